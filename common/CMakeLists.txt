@@ -1,0 +1,8 @@
+# Code two or more services share. Each module is a static library; only dds/ links Fast DDS.
+#   base/  svr_base   logging, configuration, time, shutdown signals (no DDS, no messages)
+#   msgs/  svr_msgs   message <-> Eigen / OpenCV conversions (IDL types, no DDS entities)
+#          svr_msgs_pcl  PointCloud2 <-> PCL, kept apart so PCL headers stay out of the rest
+#   dds/   svr_dds    the node wrapper: participant, QoS classes, typed pub/sub, type registry
+add_subdirectory(base)
+add_subdirectory(msgs)
+add_subdirectory(dds)

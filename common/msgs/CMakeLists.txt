@@ -1,0 +1,1 @@
+# msgs module (being written)

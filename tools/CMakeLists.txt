@@ -1,0 +1,2 @@
+add_subdirectory(svr)
+add_subdirectory(demo_sensors)

@@ -1,0 +1,79 @@
+// svr: inspect an SVR (or any ROS 2 / Fast DDS) domain from the command line.
+#include <CLI/CLI.hpp>
+#include <cstdlib>
+#include <iostream>
+
+#include "svr/base/logging.h"
+#include "svr/base/shutdown.h"
+#include "topic_commands.h"
+
+namespace {
+
+void AddStreamOptions(CLI::App& command, svr::cli::StreamOptions& options) {
+  command.add_option("topic", options.topic, "ROS 2 topic name, e.g. /svr/real/imu")->required();
+  command.add_option("--duration", options.duration_s, "stop after this many seconds");
+  command.add_option("--timeout", [&options](const CLI::results_t& r) {
+    options.discovery_timeout = std::chrono::milliseconds(static_cast<long>(std::stod(r.at(0)) * 1000));
+    return true;
+  }, "seconds to wait for a writer of the topic (default 5)");
+  command.add_flag("--reliable", options.reliable, "subscribe reliable instead of best effort");
+  command.add_flag("--transient-local", options.transient_local, "also receive latched samples (implies --reliable)");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  svr::ShutdownSignal shutdown;  // first: every thread started later inherits the signal mask
+  CLI::App app{"svr: inspect topics and nodes on the DDS domain (SVR_DOMAIN_ID, else ROS_DOMAIN_ID, else 0)"};
+  app.require_subcommand(1);
+  std::string log_level;
+  std::optional<int> domain;
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical, off");
+  app.add_option("--domain", domain, "DDS domain id (overrides SVR_DOMAIN_ID / ROS_DOMAIN_ID)")->check(CLI::Range(0, 232));
+
+  svr::cli::GraphOptions graph;
+  double wait_s = 2.0;
+  svr::cli::StreamOptions stream;
+
+  CLI::App* topic = app.add_subcommand("topic", "topics on the domain");
+  topic->require_subcommand(1);
+  CLI::App* list = topic->add_subcommand("list", "topics with their types and writer/reader counts");
+  list->add_option("--wait", wait_s, "seconds to listen for discovery (default 2)");
+  list->add_flag("--dds", graph.show_dds_names, "also show DDS topic and type names");
+
+  CLI::App* echo = topic->add_subcommand("echo", "print samples, decoded");
+  AddStreamOptions(*echo, stream);
+  echo->add_option("--count", stream.count, "stop after this many samples");
+  echo->add_option("--max-elements", stream.max_elements, "summarise arrays longer than this (default 32)");
+
+  CLI::App* hz = topic->add_subcommand("hz", "publishing rate");
+  AddStreamOptions(*hz, stream);
+  hz->add_option("--window", stream.window, "samples in the statistics window (default 10000)");
+
+  CLI::App* bw = topic->add_subcommand("bw", "bandwidth");
+  AddStreamOptions(*bw, stream);
+
+  CLI::App* node = app.add_subcommand("node", "nodes (DDS participants) on the domain");
+  node->require_subcommand(1);
+  CLI::App* node_list = node->add_subcommand("list", "node names");
+  node_list->add_option("--wait", wait_s, "seconds to listen for discovery (default 2)");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    // A CLI is quiet by default; --log-level or SVR_LOG_LEVEL make it talk.
+    if (log_level.empty() && std::getenv("SVR_LOG_LEVEL") == nullptr) log_level = "warn";
+    svr::InitLogging("svr", log_level);
+    if (domain) setenv("SVR_DOMAIN_ID", std::to_string(*domain).c_str(), 1);
+    graph.discovery_wait = std::chrono::milliseconds(static_cast<long>(wait_s * 1000));
+    if (stream.transient_local) stream.reliable = true;
+    if (*list) return svr::cli::TopicList(graph);
+    if (*node_list) return svr::cli::NodeList(graph);
+    if (*echo) return svr::cli::TopicEcho(stream, shutdown);
+    if (*hz) return svr::cli::TopicHz(stream, shutdown);
+    if (*bw) return svr::cli::TopicBw(stream, shutdown);
+  } catch (const std::exception& error) {
+    std::cerr << "svr: " << error.what() << "\n";
+    return 1;
+  }
+  return 2;
+}
