@@ -11,7 +11,6 @@
 #include <sstream>
 #include <thread>
 
-#include <fastrtps/types/DynamicData.h>
 #include <fastrtps/types/DynamicType.h>
 
 #include "svr/base/shutdown.h"
@@ -172,13 +171,12 @@ int TopicEcho(const StreamOptions& options, ShutdownSignal& shutdown) {
   std::uint64_t printed = 0;
   dds::PrintOptions print;
   print.max_elements = options.max_elements;
-  auto subscription = node.CreateDynamicSubscription(
-      options.topic, type, StreamQos(options),
-      [&](eprosima::fastrtps::types::DynamicData& data, const dds::MessageInfo&) {
+  auto subscription = node.CreateRawSubscription(
+      options.topic, dds_type, StreamQos(options), [&](const dds::RawMessage& message, const dds::MessageInfo&) {
         std::lock_guard<std::mutex> lock(mutex);
         if (options.count && printed >= *options.count) return;
         std::ostringstream text;
-        dds::PrintDynamicData(data, type, text, print);
+        dds::PrintCdr(message.bytes, type, text, print);  // a DecodeError is a counted, logged drop
         std::cout << text.str() << "---" << std::endl;
         ++printed;
       });

@@ -22,8 +22,6 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
-#include <fastrtps/types/DynamicData.h>
-#include <fastrtps/types/DynamicPubSubType.h>
 #include <fastrtps/types/DynamicType.h>
 #include <fastrtps/types/TypeObjectFactory.h>
 #include <spdlog/spdlog.h>
@@ -516,23 +514,6 @@ std::unique_ptr<Subscription> Node::CreateRawSubscription(
       std::type_index(typeid(RawMessage)), dds_type_name, topic, qos,
       [callback = std::move(callback)](const void* sample, const MessageInfo& info) {
         callback(*static_cast<const RawMessage*>(sample), info);
-      }));
-}
-
-std::unique_ptr<Subscription> Node::CreateDynamicSubscription(
-    const std::string& topic, const types::DynamicType_ptr& type, const TopicQos& qos,
-    std::function<void(types::DynamicData&, const MessageInfo&)> callback) {
-  if (!type) throw std::invalid_argument("CreateDynamicSubscription: no dynamic type for " + topic);
-  auto* type_support = new types::DynamicPubSubType(type);
-  type_support->setName(type->get_name().c_str());
-  // A reader that announces the type object would be matched on its structure as well; the
-  // caller only wants to read, so behave like a ROS 2 reader and match by name.
-  type_support->auto_fill_type_object(false);
-  type_support->auto_fill_type_information(false);
-  return std::make_unique<Subscription>(std::make_unique<detail::FastDdsReader>(
-      impl_, fdds::TypeSupport(type_support), topic, qos,
-      [callback = std::move(callback)](const void* sample, const MessageInfo& info) {
-        callback(*static_cast<types::DynamicData*>(const_cast<void*>(sample)), info);
       }));
 }
 

@@ -12,9 +12,6 @@
 
 #include <fastrtps/types/DynamicTypePtr.h>
 
-namespace eprosima::fastrtps::types {
-class DynamicData;
-}
 
 #include "svr/dds/graph.h"
 #include "svr/dds/qos.h"
@@ -136,12 +133,6 @@ class Node {
   std::unique_ptr<Subscription> CreateRawSubscription(const std::string& topic, const std::string& dds_type_name,
                                                       const TopicQos& qos,
                                                       std::function<void(const RawMessage&, const MessageInfo&)> callback);
-
-  /// Reads samples decoded with a dynamic type — compiled-in (TypeRegistry::MakeDynamicType)
-  /// or discovered (DiscoveredType) — for generic tools such as `svr topic echo`.
-  std::unique_ptr<Subscription> CreateDynamicSubscription(
-      const std::string& topic, const eprosima::fastrtps::types::DynamicType_ptr& type, const TopicQos& qos,
-      std::function<void(eprosima::fastrtps::types::DynamicData&, const MessageInfo&)> callback);
 
   /// A node-wide counter reported in the heartbeat under @p name; created on first use.
   Counter& GetCounter(const std::string& name);

@@ -1,0 +1,24 @@
+#pragma once
+
+// Command-line options every SVR executable shares. CLI11 stays out of the other headers.
+
+#include <string>
+
+namespace CLI {
+class App;
+}  // namespace CLI
+
+namespace svr {
+
+/// Values of the common options; empty when the option was not given.
+struct CommonOptions {
+  std::string config_path;  // --config / -c: YAML configuration file
+  std::string log_level;    // --log-level: for InitLogging(); empty defers to $SVR_LOG_LEVEL
+};
+
+/// Adds `--config,-c FILE` (must be an existing file) and `--log-level LEVEL` (one of
+/// AcceptedLogLevels()) to `app`, storing into `options`, which must outlive parsing.
+/// Neither is required; make --config required with app.get_option("--config")->required().
+void AddCommonOptions(CLI::App& app, CommonOptions& options);
+
+}  // namespace svr

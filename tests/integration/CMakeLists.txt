@@ -1,0 +1,4 @@
+svr_add_test(integration_node_pubsub_test SOURCES node_pubsub_test.cpp LIBS svr_dds svr_msgs)
+svr_add_test(integration_large_sample_test SOURCES large_sample_test.cpp LIBS svr_dds)
+svr_add_test(integration_cli_test SOURCES cli_test.cpp LIBS svr_base)
+add_dependencies(integration_cli_test svr svr_demo_sensors)

@@ -1,0 +1,185 @@
+// End-to-end tests of the programs: svr_demo_sensors publishes, `svr` inspects, as separate
+// processes on a private domain, the way a user runs them.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <dirent.h>
+#include <fstream>
+#include <set>
+#include <string>
+#include <thread>
+
+#include "test_domain.h"
+
+namespace {
+
+using namespace std::chrono_literals;
+using ::testing::HasSubstr;
+using ::testing::MatchesRegex;
+
+const std::string kSvr = std::string(SVR_BINARY_DIR) + "/tools/svr/svr";
+const std::string kDemo = std::string(SVR_BINARY_DIR) + "/tools/demo_sensors/svr_demo_sensors";
+const std::string kDemoConfig = std::string(SVR_SOURCE_DIR) + "/deploy/config/demo_sensors.yaml";
+
+struct Result {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+Result RunCommand(const std::string& command) {
+  Result result;
+  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return result;
+  std::array<char, 4096> buffer{};
+  std::size_t n = 0;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), n);
+  const int status = ::pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+/// A child process started with fork/exec, killed at the end of the test if still running.
+class Process {
+ public:
+  explicit Process(std::vector<std::string> args) {
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      std::vector<char*> argv;
+      for (auto& arg : args) argv.push_back(arg.data());
+      argv.push_back(nullptr);
+      ::execv(argv[0], argv.data());
+      ::_exit(127);
+    }
+  }
+  ~Process() {
+    if (pid_ > 0 && !exited_) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  /// Sends @p signal and returns the exit code, or -1 if it died of a signal or hung.
+  int StopWith(int signal) {
+    ::kill(pid_, signal);
+    return Wait(10s);
+  }
+  int Wait(std::chrono::seconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    int status = 0;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        exited_ = true;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+    return -1;
+  }
+
+ private:
+  pid_t pid_ = -1;
+  bool exited_ = false;
+};
+
+std::set<std::string> SharedMemoryFiles() {
+  std::set<std::string> names;
+  if (DIR* dir = ::opendir("/dev/shm")) {
+    while (dirent* entry = ::readdir(dir)) {
+      const std::string name = entry->d_name;
+      // Fast DDS's per-port files are shared, reusable and kept by design; segments are not.
+      if (name.rfind("fastrtps_", 0) == 0 && name.rfind("fastrtps_port", 0) != 0) names.insert(name);
+    }
+    ::closedir(dir);
+  }
+  return names;
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { svr::testing::UsePrivateDomain(); }
+};
+
+TEST_F(CliTest, TopicListShowsRos2TypeNamesAndCounts) {
+  Process demo({kDemo, "--config", kDemoConfig, "--duration", "20"});
+  const Result list = RunCommand(kSvr + " topic list --wait 2");
+  EXPECT_EQ(list.exit_code, 0) << list.output;
+  EXPECT_THAT(list.output, MatchesRegex("(.|\n)*/svr/demo/imu +sensor_msgs/msg/Imu +1 +0\n(.|\n)*"));
+  EXPECT_THAT(list.output, MatchesRegex("(.|\n)*/svr/demo/lidar/points +sensor_msgs/msg/PointCloud2 +1 +0\n(.|\n)*"));
+  EXPECT_THAT(list.output, HasSubstr("/svr/heartbeat"));
+
+  const Result nodes = RunCommand(kSvr + " node list --wait 2");
+  EXPECT_THAT(nodes.output, HasSubstr("svr_demo_sensors"));
+}
+
+TEST_F(CliTest, TopicEchoDecodesImuAndPointCloud2) {
+  Process demo({kDemo, "--config", kDemoConfig, "--duration", "20"});
+  const Result imu = RunCommand(kSvr + " topic echo /svr/demo/imu --count 2");
+  EXPECT_EQ(imu.exit_code, 0) << imu.output;
+  EXPECT_THAT(imu.output, HasSubstr("  frame_id: imu_link\n"));
+  EXPECT_THAT(imu.output, HasSubstr("angular_velocity:\n  x: 0.0\n  y: 0.0\n  z: 0.3\n"));
+  EXPECT_THAT(imu.output, HasSubstr("linear_acceleration_covariance: [0.0001, 0.0, 0.0, 0.0, 0.0001,"));
+
+  const Result cloud = RunCommand(kSvr + " topic echo /svr/demo/lidar/points --count 1");
+  EXPECT_EQ(cloud.exit_code, 0) << cloud.output;
+  EXPECT_THAT(cloud.output, HasSubstr("width: 28800\n"));
+  EXPECT_THAT(cloud.output, HasSubstr("- name: ring\n  offset: 16\n  datatype: 4\n"));
+  EXPECT_THAT(cloud.output, HasSubstr("data: <633600 x uint8: "));
+}
+
+TEST_F(CliTest, TopicHzAndBwMeasureTheStream) {
+  Process demo({kDemo, "--config", kDemoConfig, "--duration", "20"});
+  const Result hz = RunCommand(kSvr + " topic hz /svr/demo/imu --duration 3");
+  EXPECT_EQ(hz.exit_code, 0) << hz.output;
+  // Configured at 200 Hz; a shared 2-core machine may jitter, not halve it.
+  double rate = 0;
+  const auto at = hz.output.rfind("average rate: ");
+  ASSERT_NE(at, std::string::npos) << hz.output;
+  rate = std::stod(hz.output.substr(at + 14));
+  EXPECT_GT(rate, 150.0);
+  EXPECT_LT(rate, 250.0);
+
+  const Result bw = RunCommand(kSvr + " topic bw /svr/demo/lidar/points --duration 3");
+  EXPECT_EQ(bw.exit_code, 0) << bw.output;
+  // 28800 points x 22 B = 633600 B of data plus ~190 B of header and field descriptions.
+  EXPECT_THAT(bw.output, HasSubstr("Message size mean: 633.79 KB"));
+}
+
+TEST_F(CliTest, EchoOfAMissingTopicFailsWithAClearMessage) {
+  const Result echo = RunCommand(kSvr + " topic echo /svr/nothing/here --timeout 1");
+  EXPECT_NE(echo.exit_code, 0);
+  EXPECT_THAT(echo.output, HasSubstr("no writer of /svr/nothing/here seen on domain"));
+}
+
+TEST_F(CliTest, BadConfigExitsNonZeroNamingFileKeyAndExpectedType) {
+  const std::string path = ::testing::TempDir() + "/bad_demo.yaml";
+  std::ofstream(path) << "imu:\n  rate_hz: fast\nlidar:\n  beams: 16\n";
+  const Result wrong_type = RunCommand(kDemo + " --config " + path + " --duration 1");
+  EXPECT_EQ(wrong_type.exit_code, 2) << wrong_type.output;
+  EXPECT_THAT(wrong_type.output, HasSubstr(path));
+  EXPECT_THAT(wrong_type.output, HasSubstr("'imu.rate_hz'"));
+  EXPECT_THAT(wrong_type.output, HasSubstr("expected a number"));
+
+  std::ofstream(path) << "imu:\n  rate_hz: 100\n  rat_hz: 5\nlidar:\n  beams: 16\n";
+  const Result unknown = RunCommand(kDemo + " --config " + path + " --duration 1");
+  EXPECT_EQ(unknown.exit_code, 2) << unknown.output;
+  EXPECT_THAT(unknown.output, HasSubstr("unknown key 'imu.rat_hz' (line 3)"));
+}
+
+TEST_F(CliTest, SigtermStopsCleanlyWithoutLeakingSharedMemory) {
+  const std::set<std::string> before = SharedMemoryFiles();
+  Process demo({kDemo, "--config", kDemoConfig});
+  const Result hz = RunCommand(kSvr + " topic hz /svr/demo/imu --duration 1");  // it is really running
+  EXPECT_EQ(hz.exit_code, 0) << hz.output;
+  EXPECT_EQ(demo.StopWith(SIGTERM), 0);
+  std::set<std::string> leaked;
+  for (const auto& name : SharedMemoryFiles()) {
+    if (before.count(name) == 0) leaked.insert(name);
+  }
+  EXPECT_TRUE(leaked.empty()) << "left in /dev/shm: " << *leaked.begin();
+}
+
+}  // namespace

@@ -1,0 +1,245 @@
+// In-process integration tests of the node wrapper: two participants on a private domain.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <mutex>
+
+#include "rosgraph_msgs/msg/Clock.h"
+#include "sensor_msgs/msg/Imu.h"
+#include "sensor_msgs/msg/ImuPubSubTypes.h"
+#include "svr/dds/node.h"
+#include "svr/dds/topic_names.h"
+#include "svr_msgs/msg/Heartbeat.h"
+#include "test_domain.h"
+
+namespace svr::dds {
+namespace {
+
+using namespace std::chrono_literals;
+using ::testing::HasSubstr;
+using svr::testing::WaitUntil;
+
+class NodePubSubTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { svr::testing::UsePrivateDomain(); }
+
+  static NodeOptions Options(const std::string& name) {
+    NodeOptions options;
+    options.name = name;
+    options.heartbeat_period = 0ms;
+    return options;
+  }
+
+  static sensor_msgs::msg::Imu MakeImu(int index) {
+    sensor_msgs::msg::Imu imu;
+    imu.header().frame_id("imu_link");
+    imu.header().stamp().sec(index);
+    imu.angular_velocity().z(0.01 * index);
+    imu.linear_acceleration().z(9.81);
+    return imu;
+  }
+};
+
+TEST_F(NodePubSubTest, DeliversTypedMessagesInOrder) {
+  Node writer_node(Options("writer"));
+  Node reader_node(Options("reader"));
+  std::mutex mutex;
+  std::vector<sensor_msgs::msg::Imu> received;
+  auto subscription = reader_node.CreateSubscription<sensor_msgs::msg::Imu>(
+      "/test/imu", TopicQos::State(), [&](const sensor_msgs::msg::Imu& imu, const MessageInfo& info) {
+        EXPECT_GT(info.source_timestamp_ns, 0);
+        std::lock_guard<std::mutex> lock(mutex);
+        received.push_back(imu);
+      });
+  auto publisher = writer_node.CreatePublisher<sensor_msgs::msg::Imu>("/test/imu", TopicQos::State());
+  ASSERT_TRUE(WaitUntil([&] { return publisher->MatchedReaders() == 1; }));
+  for (int i = 0; i < 20; ++i) ASSERT_TRUE(publisher->Publish(MakeImu(i)));
+  ASSERT_TRUE(WaitUntil([&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    return received.size() == 20;
+  }));
+  for (int i = 0; i < 20; ++i) EXPECT_EQ(received[static_cast<std::size_t>(i)], MakeImu(i));
+  EXPECT_EQ(subscription->received(), 20U);
+  EXPECT_EQ(writer_node.GetCounter("/test/imu published").load(), 20U);
+}
+
+// ROS 2 naming: a reader that knows nothing but the ROS 2 DDS names ("rt/...",
+// "sensor_msgs::msg::dds_::Imu_") — as a ROS 2 node does — matches our writer, and the
+// bytes it gets are the CDR our generated type decodes.
+TEST_F(NodePubSubTest, ReaderKnowingOnlyRos2NamesInteroperates) {
+  Node writer_node(Options("writer"));
+  Node reader_node(Options("ros2_like_reader"));
+  std::mutex mutex;
+  std::vector<RawMessage> received;
+  auto subscription = reader_node.CreateRawSubscription(
+      "/test/ros2_named", "sensor_msgs::msg::dds_::Imu_", TopicQos::State(),
+      [&](const RawMessage& message, const MessageInfo&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        received.push_back(message);
+      });
+  auto publisher = writer_node.CreatePublisher<sensor_msgs::msg::Imu>("/test/ros2_named", TopicQos::State());
+  ASSERT_TRUE(WaitUntil([&] { return publisher->MatchedReaders() == 1; }));
+  ASSERT_TRUE(publisher->Publish(MakeImu(7)));
+  ASSERT_TRUE(WaitUntil([&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    return received.size() == 1;
+  }));
+  sensor_msgs::msg::ImuPubSubType typed;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(received[0].bytes.size()));
+  std::copy(received[0].bytes.begin(), received[0].bytes.end(), payload.data);
+  payload.length = static_cast<std::uint32_t>(received[0].bytes.size());
+  sensor_msgs::msg::Imu decoded;
+  ASSERT_TRUE(typed.deserialize(&payload, &decoded));
+  EXPECT_EQ(decoded, MakeImu(7));
+
+  // Both sides discovered each other under the ROS 2 names.
+  bool saw_writer = false;
+  for (const auto& endpoint : reader_node.Graph().endpoints) {
+    if (endpoint.is_writer && endpoint.dds_topic == "rt/test/ros2_named") {
+      saw_writer = true;
+      EXPECT_EQ(endpoint.dds_type, "sensor_msgs::msg::dds_::Imu_");
+    }
+  }
+  EXPECT_TRUE(saw_writer);
+}
+
+// The fastddsgen 2.3 defect: type objects registered under "sensor_msgs::msg::Imu" only.
+// With the registry's fix our writers announce type information for the ROS 2 name, and a
+// remote participant can build the type from what was announced.
+TEST_F(NodePubSubTest, WritersAnnounceTypeInformationUnderTheRos2Name) {
+  Node writer_node(Options("writer"));
+  Node observer(Options("observer"));
+  auto publisher = writer_node.CreatePublisher<sensor_msgs::msg::Imu>("/test/typed", TopicQos::Sensor());
+  const DiscoveredEndpoint* found = nullptr;
+  GraphSnapshot graph;
+  ASSERT_TRUE(WaitUntil([&] {
+    graph = observer.Graph();
+    for (const auto& endpoint : graph.endpoints) {
+      if (endpoint.is_writer && endpoint.dds_topic == "rt/test/typed") found = &endpoint;
+    }
+    return found != nullptr;
+  }));
+  EXPECT_TRUE(found->has_type_information);
+  EXPECT_TRUE(found->has_type_object);
+  EXPECT_EQ(graph.ParticipantName(found->participant), "writer");
+}
+
+TEST_F(NodePubSubTest, CallbackErrorsAreCountedDropsNotCrashes) {
+  Node writer_node(Options("writer"));
+  Node reader_node(Options("reader"));
+  std::atomic<int> accepted{0};
+  auto subscription = reader_node.CreateSubscription<sensor_msgs::msg::Imu>(
+      "/test/validated", TopicQos::State(), [&](const sensor_msgs::msg::Imu& imu, const MessageInfo&) {
+        if (imu.header().frame_id().empty()) throw std::runtime_error("Imu: empty frame_id");
+        ++accepted;
+      });
+  auto publisher = writer_node.CreatePublisher<sensor_msgs::msg::Imu>("/test/validated", TopicQos::State());
+  ASSERT_TRUE(WaitUntil([&] { return publisher->MatchedReaders() == 1; }));
+  sensor_msgs::msg::Imu bad = MakeImu(1);
+  bad.header().frame_id("");
+  for (int i = 0; i < 5; ++i) {
+    publisher->Publish(MakeImu(i));
+    publisher->Publish(bad);
+  }
+  ASSERT_TRUE(WaitUntil([&] { return subscription->received() == 10; }));
+  EXPECT_EQ(accepted.load(), 5);
+  EXPECT_EQ(subscription->dropped_invalid(), 5U);
+  EXPECT_EQ(reader_node.GetCounter("/test/validated dropped_invalid").load(), 5U);
+}
+
+TEST_F(NodePubSubTest, StaticTopicsReachLateJoiners) {
+  Node writer_node(Options("writer"));
+  auto publisher = writer_node.CreatePublisher<sensor_msgs::msg::Imu>("/test/latched", TopicQos::Static());
+  ASSERT_TRUE(publisher->Publish(MakeImu(42)));
+  Node late(Options("late_joiner"));
+  std::atomic<int> got{-1};
+  auto subscription = late.CreateSubscription<sensor_msgs::msg::Imu>(
+      "/test/latched", TopicQos::Static(),
+      [&](const sensor_msgs::msg::Imu& imu, const MessageInfo&) { got = imu.header().stamp().sec(); });
+  ASSERT_TRUE(WaitUntil([&] { return got.load() == 42; }));
+}
+
+TEST_F(NodePubSubTest, MissedDeadlineIsDetected) {
+  Node writer_node(Options("writer"));
+  Node reader_node(Options("reader"));
+  auto subscription = reader_node.CreateSubscription<sensor_msgs::msg::Imu>(
+      "/test/commands", TopicQos::State(50ms), [](const sensor_msgs::msg::Imu&, const MessageInfo&) {});
+  auto publisher = writer_node.CreatePublisher<sensor_msgs::msg::Imu>("/test/commands", TopicQos::State(50ms));
+  ASSERT_TRUE(WaitUntil([&] { return publisher->MatchedReaders() == 1; }));
+  publisher->Publish(MakeImu(1));
+  // No further samples: the reader must notice the stream stopped.
+  ASSERT_TRUE(WaitUntil([&] { return subscription->deadline_missed() >= 2; }));
+}
+
+TEST_F(NodePubSubTest, HeartbeatCarriesNameHealthAndCounters) {
+  NodeOptions options = Options("beating");
+  options.heartbeat_period = 50ms;
+  Node node(options);
+  node.GetCounter("frames dropped_malformed") += 3;
+  node.SetHealth(Health::kWarn, "camera late");
+  Node monitor(Options("monitor"));
+  std::mutex mutex;
+  std::optional<svr_msgs::msg::Heartbeat> last;
+  auto subscription = monitor.CreateSubscription<svr_msgs::msg::Heartbeat>(
+      "/svr/heartbeat", TopicQos::State(), [&](const svr_msgs::msg::Heartbeat& beat, const MessageInfo&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        last = beat;
+      });
+  ASSERT_TRUE(WaitUntil([&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    return last && last->sequence_number() >= 2 && last->state() == static_cast<std::uint8_t>(Health::kWarn);
+  }));
+  std::lock_guard<std::mutex> lock(mutex);
+  EXPECT_EQ(last->node(), "beating");
+  EXPECT_EQ(last->message(), "camera late");
+  bool found = false;
+  for (const auto& counter : last->counters()) {
+    if (counter.name() == "frames dropped_malformed") found = counter.value() == 3;
+  }
+  EXPECT_TRUE(found);
+}
+
+TEST_F(NodePubSubTest, SimTimeFollowsClockTopic) {
+  NodeOptions options = Options("sim_follower");
+  options.use_sim_time = true;
+  Node follower(options);
+  EXPECT_EQ(follower.Now(), 0);
+  Node clock_node(Options("clock"));
+  auto clock = clock_node.CreatePublisher<rosgraph_msgs::msg::Clock>("/clock", TopicQos::Sensor(1));
+  ASSERT_TRUE(WaitUntil([&] { return clock->MatchedReaders() == 1; }));
+  rosgraph_msgs::msg::Clock tick;
+  tick.clock().sec(100);
+  tick.clock().nanosec(250);
+  ASSERT_TRUE(WaitUntil([&] {
+    clock->Publish(tick);
+    return follower.Now() == 100'000'000'250LL;
+  }));
+}
+
+TEST_F(NodePubSubTest, RejectsBadNamesAndTypesClearly) {
+  Node node(Options("validator"));
+  try {
+    node.CreatePublisher<sensor_msgs::msg::Imu>("relative/imu", TopicQos::Sensor());
+    ADD_FAILURE() << "accepted a relative topic name";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_THAT(error.what(), HasSubstr("must be absolute"));
+  }
+  try {
+    node.CreatePublisher<int>("/test/int", TopicQos::Sensor());
+    ADD_FAILURE() << "accepted a non-IDL type";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_THAT(error.what(), HasSubstr("is not an IDL type of this build"));
+  }
+  auto imu = node.CreatePublisher<sensor_msgs::msg::Imu>("/test/one_type", TopicQos::Sensor());
+  try {
+    node.CreateRawPublisher("/test/one_type", "sensor_msgs::msg::dds_::Image_", TopicQos::Sensor());
+    ADD_FAILURE() << "accepted a second type on one topic";
+  } catch (const std::exception& error) {
+    EXPECT_THAT(error.what(), HasSubstr("already has type sensor_msgs::msg::dds_::Imu_"));
+  }
+  EXPECT_THROW(Node(NodeOptions{}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace svr::dds

@@ -1,0 +1,6 @@
+svr_add_test(dds_topic_names_test SOURCES topic_names_test.cpp LIBS svr_dds)
+svr_add_test(dds_domain_test SOURCES domain_test.cpp LIBS svr_dds)
+svr_add_test(dds_qos_test SOURCES qos_test.cpp LIBS svr_dds)
+svr_add_test(dds_type_registry_test SOURCES type_registry_test.cpp LIBS svr_dds)
+svr_add_test(dds_dynamic_printer_test SOURCES dynamic_printer_test.cpp LIBS svr_dds)
+svr_add_test(dds_raw_type_test SOURCES raw_type_test.cpp LIBS svr_dds)
