@@ -2,3 +2,4 @@ svr_add_test(integration_node_pubsub_test SOURCES node_pubsub_test.cpp LIBS svr_
 svr_add_test(integration_large_sample_test SOURCES large_sample_test.cpp LIBS svr_dds)
 svr_add_test(integration_cli_test SOURCES cli_test.cpp LIBS svr_base)
 add_dependencies(integration_cli_test svr svr_demo_sensors)
+svr_add_test(integration_xml_profile_test SOURCES xml_profile_test.cpp LIBS svr_dds)

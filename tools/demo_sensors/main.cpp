@@ -14,6 +14,7 @@
 #include "svr/base/logging.h"
 #include "svr/base/shutdown.h"
 #include "svr/dds/node.h"
+#include "svr/dds/topics.h"
 #include "svr/msgs/pointcloud2.h"
 #include "svr/msgs/time.h"
 
@@ -24,14 +25,14 @@ constexpr double kGravity = 9.80665;  // m/s^2, standard gravity
 struct DemoConfig {
   double imu_rate_hz = 200.0;
   std::string imu_frame = "imu_link";
-  std::string imu_topic = "/svr/demo/imu";
+  std::string imu_topic = svr::dds::topics::kDemoImu;
   double yaw_rate_rad_s = 0.3;
   double lidar_rate_hz = 10.0;
   int lidar_beams = 16;
   int lidar_points_per_beam = 1800;
   double room_radius_m = 5.0;
   std::string lidar_frame = "lidar_link";
-  std::string lidar_topic = "/svr/demo/lidar/points";
+  std::string lidar_topic = svr::dds::topics::kDemoLidar;
 
   static DemoConfig FromYaml(const svr::ConfigNode& root) {
     DemoConfig c;

@@ -5,6 +5,7 @@
 
 #include "svr/base/logging.h"
 #include "svr/base/shutdown.h"
+#include "svr/dds/topics.h"
 #include "topic_commands.h"
 
 namespace {
@@ -58,6 +59,10 @@ int main(int argc, char** argv) {
   CLI::App* node_list = node->add_subcommand("list", "node names");
   node_list->add_option("--wait", wait_s, "seconds to listen for discovery (default 2)");
 
+  CLI::App* docs = app.add_subcommand("docs", "print generated documentation");
+  docs->require_subcommand(1);
+  CLI::App* docs_topics = docs->add_subcommand("topics", "the topic table of docs/topics.md");
+
   CLI11_PARSE(app, argc, argv);
   try {
     // A CLI is quiet by default; --log-level or SVR_LOG_LEVEL make it talk.
@@ -66,6 +71,10 @@ int main(int argc, char** argv) {
     if (domain) setenv("SVR_DOMAIN_ID", std::to_string(*domain).c_str(), 1);
     graph.discovery_wait = std::chrono::milliseconds(static_cast<long>(wait_s * 1000));
     if (stream.transient_local) stream.reliable = true;
+    if (*docs_topics) {
+      std::cout << svr::dds::RenderTopicTable();
+      return 0;
+    }
     if (*list) return svr::cli::TopicList(graph);
     if (*node_list) return svr::cli::NodeList(graph);
     if (*echo) return svr::cli::TopicEcho(stream, shutdown);

@@ -81,19 +81,22 @@ dds::TopicQos StreamQos(const StreamOptions& options) {
 }
 
 /// Runs until shutdown, the duration elapses, or @p done returns true; calls @p report
-/// about once a second.
+/// about once a second, and once at the end if it never did.
 template <class Done, class Report>
 void RunStream(const StreamOptions& options, ShutdownSignal& shutdown, Done done, Report report) {
   const auto start = Clock::now();
   auto next_report = start + std::chrono::seconds(1);
+  bool reported = false;
   while (!done()) {
     if (options.duration_s && Clock::now() - start >= std::chrono::duration<double>(*options.duration_s)) break;
     if (shutdown.WaitFor(std::chrono::milliseconds(20))) break;
     if (Clock::now() >= next_report) {
       report();
+      reported = true;
       next_report += std::chrono::seconds(1);
     }
   }
+  if (!reported) report();
 }
 
 }  // namespace
@@ -227,7 +230,6 @@ int TopicHz(const StreamOptions& options, ShutdownSignal& shutdown) {
     std::lock_guard<std::mutex> lock(mutex);
     return options.count && total >= *options.count;
   }, report);
-  report();
   std::printf("received %llu messages on %s (dropped %llu, lost %llu)\n", static_cast<unsigned long long>(total),
               options.topic.c_str(), static_cast<unsigned long long>(subscription->dropped_invalid()),
               static_cast<unsigned long long>(subscription->lost()));
@@ -276,7 +278,6 @@ int TopicBw(const StreamOptions& options, ShutdownSignal& shutdown) {
     std::lock_guard<std::mutex> lock(mutex);
     return options.count && total >= *options.count;
   }, report);
-  report();
   return total > 0 ? 0 : 3;
 }
 

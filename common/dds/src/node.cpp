@@ -32,6 +32,7 @@
 #include "svr/dds/domain.h"
 #include "svr/dds/error.h"
 #include "svr/dds/topic_names.h"
+#include "svr/dds/topics.h"
 #include "svr/dds/type_registry.h"
 #include "svr_msgs/msg/Heartbeat.h"
 
@@ -49,8 +50,6 @@ constexpr std::uint32_t kShmSegmentBytes = 16U * 1024U * 1024U;
 constexpr std::uint32_t kShmMaxMessageBytes = 4U * 1024U * 1024U;
 // At most one log line per second per endpoint for dropped samples; counts are exact.
 constexpr std::chrono::seconds kDropLogInterval{1};
-constexpr const char* kHeartbeatTopic = "/svr/heartbeat";
-constexpr const char* kClockTopic = "/clock";
 
 
 template <class T>
@@ -441,14 +440,14 @@ Node::Node(NodeOptions options) : impl_(std::make_shared<detail::NodeImpl>()) {
   x->use_sim_time = options.use_sim_time;
   if (options.use_sim_time) {
     x->clock_reader = CreateSubscription<rosgraph_msgs::msg::Clock>(
-        kClockTopic, TopicQos::Sensor(1), [x](const rosgraph_msgs::msg::Clock& clock, const MessageInfo&) {
+        topics::kClock, TopicQos::Sensor(1), [x](const rosgraph_msgs::msg::Clock& clock, const MessageInfo&) {
           const std::int64_t ns = static_cast<std::int64_t>(clock.clock().sec()) * 1'000'000'000LL +
                                   static_cast<std::int64_t>(clock.clock().nanosec());
           x->sim_time_ns.store(ns, std::memory_order_relaxed);
         });
   }
   if (options.heartbeat_period.count() > 0) {
-    x->heartbeat_writer = CreatePublisher<svr_msgs::msg::Heartbeat>(kHeartbeatTopic, TopicQos::State(std::chrono::nanoseconds{0}, 1));
+    x->heartbeat_writer = CreatePublisher<svr_msgs::msg::Heartbeat>(topics::kHeartbeat, TopicQos::State(std::chrono::nanoseconds{0}, 1));
     x->heartbeat_thread = std::thread([this, x, period = options.heartbeat_period] {
       std::uint64_t sequence = 0;
       std::unique_lock<std::mutex> lock(x->mutex);

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# The main job. Until the services of the closed-loop issue exist it runs what exists:
+# the synthetic sensor streams on DDS, inspected with the svr CLI, then a clean stop.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${SVR_BUILD_DIR:-$root/build}"
+seconds="${SVR_MAIN_SECONDS:-5}"
+export SVR_DOMAIN_ID="${SVR_DOMAIN_ID:-42}"
+
+"$root/deploy/build.sh"
+svr="$build/tools/svr/svr"
+demo="$build/tools/demo_sensors/svr_demo_sensors"
+
+echo "== main: starting svr_demo_sensors on domain $SVR_DOMAIN_ID"
+"$demo" --config "$root/deploy/config/demo_sensors.yaml" &
+demo_pid=$!
+trap 'kill -TERM $demo_pid 2>/dev/null || true' EXIT
+
+echo "== main: svr topic list"
+"$svr" topic list --wait 2
+echo "== main: svr node list"
+"$svr" node list --wait 1
+echo "== main: svr topic echo /svr/demo/imu --count 1"
+"$svr" topic echo /svr/demo/imu --count 1
+echo "== main: svr topic hz /svr/demo/imu for ${seconds} s"
+"$svr" topic hz /svr/demo/imu --duration "$seconds" | tee /tmp/svr_main_hz.txt
+echo "== main: svr topic bw /svr/demo/lidar/points for ${seconds} s"
+"$svr" topic bw /svr/demo/lidar/points --duration "$seconds"
+
+echo "== main: stopping svr_demo_sensors (SIGTERM)"
+kill -TERM "$demo_pid"
+set +e
+wait "$demo_pid"
+demo_exit=$?
+set -e
+trap - EXIT
+
+rate="$(grep 'average rate' /tmp/svr_main_hz.txt | tail -n 1 | awk '{print $3}')"
+received="$(grep -o 'received [0-9]* messages' /tmp/svr_main_hz.txt | awk '{print $2}')"
+echo
+echo "| item | value |"
+echo "|---|---|"
+echo "| IMU rate seen by svr topic hz | ${rate:-none} Hz |"
+echo "| IMU messages received | ${received:-0} |"
+echo "| svr_demo_sensors exit code after SIGTERM | $demo_exit |"
+[[ "$demo_exit" -eq 0 && -n "$rate" ]]
