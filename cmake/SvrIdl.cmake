@@ -72,6 +72,9 @@ function(svr_add_idl target idl)
     COMMENT "fastddsgen ${idl}"
     VERBATIM)
   target_sources(${target} PRIVATE ${outputs})
+  # Type-object code runs once at start-up and is the largest generated unit: build it
+  # unoptimised to save compile time on small machines; serialization keeps -O3.
+  set_source_files_properties(${out_dir}/${name}TypeObject.cxx PROPERTIES COMPILE_OPTIONS -O0)
   set_property(TARGET ${target} APPEND PROPERTY SVR_IDL_TYPES "${package}/msg/${name}")
 endfunction()
 

@@ -3,3 +3,5 @@ svr_add_test(integration_large_sample_test SOURCES large_sample_test.cpp LIBS sv
 svr_add_test(integration_cli_test SOURCES cli_test.cpp LIBS svr_base)
 add_dependencies(integration_cli_test svr svr_demo_sensors)
 svr_add_test(integration_xml_profile_test SOURCES xml_profile_test.cpp LIBS svr_dds)
+svr_add_test(integration_discovered_type_test SOURCES discovered_type_test.cpp LIBS svr_dds)
+add_dependencies(integration_discovered_type_test svr)

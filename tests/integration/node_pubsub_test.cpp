@@ -8,6 +8,10 @@
 #include "rosgraph_msgs/msg/Clock.h"
 #include "sensor_msgs/msg/Imu.h"
 #include "sensor_msgs/msg/ImuPubSubTypes.h"
+#include "sensor_msgs/msg/Image.h"
+#include "sensor_msgs/msg/PointCloud2.h"
+#include "svr/msgs/image.h"
+#include "svr/msgs/pointcloud2.h"
 #include "svr/dds/node.h"
 #include "svr/dds/topic_names.h"
 #include "svr_msgs/msg/Heartbeat.h"
@@ -146,6 +150,48 @@ TEST_F(NodePubSubTest, CallbackErrorsAreCountedDropsNotCrashes) {
   EXPECT_EQ(accepted.load(), 5);
   EXPECT_EQ(subscription->dropped_invalid(), 5U);
   EXPECT_EQ(reader_node.GetCounter("/test/validated dropped_invalid").load(), 5U);
+}
+
+// The Done-when of the foundation: a malformed PointCloud2 or Image is rejected with a
+// counted, logged error; the well-formed ones around it still get through.
+TEST_F(NodePubSubTest, MalformedCloudsAndImagesAreCountedDrops) {
+  Node writer_node(Options("writer"));
+  Node reader_node(Options("reader"));
+  std::atomic<int> clouds{0};
+  std::atomic<int> images{0};
+  auto cloud_reader = reader_node.CreateSubscription<sensor_msgs::msg::PointCloud2>(
+      "/test/cloud", TopicQos::State(), [&](const sensor_msgs::msg::PointCloud2& cloud, const MessageInfo&) {
+        clouds += static_cast<int>(svr::msgs::FromPointCloud2(cloud).points.size());
+      });
+  auto image_reader = reader_node.CreateSubscription<sensor_msgs::msg::Image>(
+      "/test/image", TopicQos::State(), [&](const sensor_msgs::msg::Image& image, const MessageInfo&) {
+        images += svr::msgs::ToCvMat(image).rows;
+      });
+  auto cloud_writer = writer_node.CreatePublisher<sensor_msgs::msg::PointCloud2>("/test/cloud", TopicQos::State());
+  auto image_writer = writer_node.CreatePublisher<sensor_msgs::msg::Image>("/test/image", TopicQos::State());
+  ASSERT_TRUE(WaitUntil([&] { return cloud_writer->MatchedReaders() == 1 && image_writer->MatchedReaders() == 1; }));
+
+  std_msgs::msg::Header header;
+  header.frame_id("sensor");
+  svr::msgs::LidarPoint point;
+  point.position = Eigen::Vector3f(1, 2, 3);
+  sensor_msgs::msg::PointCloud2 good_cloud = svr::msgs::ToPointCloud2({point, point}, header);
+  sensor_msgs::msg::PointCloud2 truncated_cloud = good_cloud;
+  truncated_cloud.data().resize(10);
+  sensor_msgs::msg::Image good_image = svr::msgs::ToImageMsg(cv::Mat(4, 6, CV_8UC3, cv::Scalar(1, 2, 3)), "bgr8", header);
+  sensor_msgs::msg::Image unknown_encoding = good_image;
+  unknown_encoding.encoding("yuv_nonsense");
+
+  cloud_writer->Publish(good_cloud);
+  cloud_writer->Publish(truncated_cloud);
+  cloud_writer->Publish(good_cloud);
+  image_writer->Publish(unknown_encoding);
+  image_writer->Publish(good_image);
+  ASSERT_TRUE(WaitUntil([&] { return cloud_reader->received() == 3 && image_reader->received() == 2; }));
+  EXPECT_EQ(clouds.load(), 4);  // two good clouds of two points
+  EXPECT_EQ(images.load(), 4);  // one good image of four rows
+  EXPECT_EQ(cloud_reader->dropped_invalid(), 1U);
+  EXPECT_EQ(image_reader->dropped_invalid(), 1U);
 }
 
 TEST_F(NodePubSubTest, StaticTopicsReachLateJoiners) {
