@@ -1,0 +1,16 @@
+# Benchmark programs. Each prints its table and, with --write-docs, rewrites its own section
+# of docs/benchmarks.md.
+
+# DDS transport: PointCloud2 latency/throughput between two processes, wrapper vs bare Fast DDS.
+add_executable(svr_bench_dds
+  dds_latency.cpp
+  dds_latency_process.cpp
+  dds_latency_report.cpp
+  dds_latency_transport.cpp)
+target_link_libraries(svr_bench_dds PRIVATE svr_dds svr_base CLI11::CLI11)
+target_compile_options(svr_bench_dds PRIVATE ${SVR_WARNING_FLAGS})
+
+# World engine sensors (issue 3): scene build, lidar scan and camera frame times.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/world/CMakeLists.txt)
+  add_subdirectory(world)
+endif()

@@ -23,12 +23,13 @@ const char* ImplName(Impl impl);
 Impl ParseImpl(const std::string& name);
 
 /// Which measurement a sample belongs to; carried in the sample's payload.
-enum class Phase : std::uint8_t { kLatency = 'L', kThroughput = 'T' };
+enum class Phase : std::uint8_t { kLatency = 'L', kBurst = 'B' };  ///< paced, back-to-back
 
 /// What the subscriber reads back from a received sample.
 struct SampleTag {
-  std::uint64_t sequence = 0;
+  std::uint64_t sequence = 0;  ///< per phase (and per burst), from 0
   Phase phase = Phase::kLatency;
+  std::uint8_t burst = 0;  ///< which back-to-back burst of the run
   std::int64_t send_ns = 0;  ///< CLOCK_MONOTONIC at the publisher, from header.stamp
 };
 
@@ -38,14 +39,14 @@ std::int64_t MonotonicNowNs();
 /// A PointCloud2 (x, y, z, intensity float32 fields) whose data field is sized so that the
 /// serialized sample, 4-byte encapsulation included, is exactly @p serialized_bytes.
 /// @throws std::invalid_argument if @p serialized_bytes is too small for the fixed part plus
-///         the 9-byte tag, or the size cannot be met exactly.
+///         the 10-byte tag, or the size cannot be met exactly.
 sensor_msgs::msg::PointCloud2 MakeCloud(std::size_t serialized_bytes);
 
 /// The serialized size of @p cloud (encapsulation included), as Fast DDS writes it.
 std::size_t SerializedSize(const sensor_msgs::msg::PointCloud2& cloud);
 
-/// Stamps @p cloud for sending: header.stamp = @p send_ns, tag (sequence, phase) in data[0..8].
-void Tag(sensor_msgs::msg::PointCloud2& cloud, std::uint64_t sequence, Phase phase, std::int64_t send_ns);
+/// Stamps @p cloud for sending: header.stamp = @p tag.send_ns, the rest of @p tag in data[0..9].
+void Tag(sensor_msgs::msg::PointCloud2& cloud, const SampleTag& tag);
 /// Reads what Tag() wrote.
 SampleTag ReadTag(const sensor_msgs::msg::PointCloud2& cloud);
 
