@@ -5,7 +5,7 @@ add_library(svr_msgs STATIC
   src/pointcloud2.cpp
   src/time.cpp)
 target_include_directories(svr_msgs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(svr_msgs PUBLIC svr_idl Eigen3::Eigen opencv_core opencv_imgproc)
+target_link_libraries(svr_msgs PUBLIC svr_idl svr_geometry Eigen3::Eigen opencv_core opencv_imgproc)
 target_compile_options(svr_msgs PRIVATE ${SVR_WARNING_FLAGS})
 
 # svr_msgs_pcl: PointCloud2 <-> pcl::PointCloud, on top of svr_msgs's reader and writer.

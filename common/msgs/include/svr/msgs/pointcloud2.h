@@ -7,17 +7,13 @@
 #include <Eigen/Core>
 
 #include "sensor_msgs/msg/PointCloud2.h"
+#include "svr/geometry/lidar_point.h"
 #include "std_msgs/msg/Header.h"
 
 namespace svr::msgs {
 
-/// One lidar return, in the frame of the cloud's header (p_lidar_point for a lidar frame).
-struct LidarPoint {
-  Eigen::Vector3f position = Eigen::Vector3f::Zero();  // m
-  float intensity = 0;                                 // driver units
-  std::uint16_t ring = 0;                              // laser (beam) index
-  float time_offset_s = 0;                             // s, relative to the header stamp
-};
+/// One lidar return; defined in common/geometry so that cores need no message types.
+using LidarPoint = svr::LidarPoint;
 
 /// The points of a PointCloud2 and which optional attributes the cloud carried.
 /// Attributes it did not carry are 0 in every point.
