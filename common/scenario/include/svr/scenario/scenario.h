@@ -1,0 +1,104 @@
+#pragma once
+
+// A scenario: the ego's start and route and scripted agents with triggered events, as
+// plain data loaded from YAML (format in docs/worlds.md, "Scenarios"). The paper's three
+// NHTSA pre-crash cases ship in deploy/scenarios/.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "svr/world/world.h"
+
+namespace svr::scenario {
+
+/// A place on a lane: arc length along the lane in its direction of travel.
+struct LanePosition {
+  world::LaneRef lane;
+  double s_m = 0;  ///< >= 0, along world::LaneTravelPath(road, lane)
+};
+
+/// When an event fires. Exactly one condition is set.
+struct Trigger {
+  enum class Kind {
+    kTime,               ///< scenario time >= value (s)
+    kEgoDistanceBelow,   ///< centre distance agent-ego < value (m)
+    kTimeToCollisionBelow,  ///< ego closing on the agent (or the agent on the ego) with TTC < value (s)
+    kAheadOfEgo,         ///< agent ahead of the ego along the ego's lane by >= value (m)
+    kLightState,         ///< traffic light `light` shows `state`
+    kAfterEvent,         ///< event `event` of this agent fired at least value (s) ago
+  };
+  Kind kind = Kind::kTime;
+  double value = 0;
+  std::string light;
+  world::LightState state = world::LightState::kRed;
+  std::string event;
+};
+
+/// What an event does to its agent.
+struct Action {
+  enum class Kind {
+    kSetSpeed,    ///< accelerate or decelerate at accel_mps2 to speed_mps
+    kChangeLane,  ///< move to lane `lane` of the same road over duration_s, keeping s
+    kStop,        ///< brake at accel_mps2 to standstill
+  };
+  Kind kind = Kind::kSetSpeed;
+  double speed_mps = 0;
+  double accel_mps2 = 1.0;  ///< > 0, magnitude
+  int lane = 0;
+  double duration_s = 1.0;  ///< > 0
+};
+
+struct Event {
+  std::string id;
+  Trigger when;
+  Action action;
+};
+
+struct AgentSpec {
+  enum class Kind { kVehicle, kPedestrian };
+  std::string id;
+  Kind kind = Kind::kVehicle;
+  Eigen::Vector3d size{0.32, 0.22, 0.25};  ///< m; a LIMO-sized vehicle by default
+  std::string material = "agent_vehicle";
+  /// Exactly one of: follow a lane from a start position, or walk/drive waypoints.
+  std::optional<LanePosition> start;
+  std::vector<Eigen::Vector2d> waypoints;  ///< >= 2 when used
+  bool loop = false;                       ///< waypoints: start over at the end
+  double speed_mps = 0;                    ///< initial speed, >= 0
+  bool obeys_lights = false;               ///< lane agents: stop at a red or yellow stop line
+  std::vector<Event> events;
+};
+
+struct EgoSpec {
+  LanePosition start;
+  double speed_mps = 0;
+  double target_speed_mps = 0.5;  ///< cruise speed of the expert driver, > 0
+  /// Lanes the ego drives through, in order, starting with start.lane. The expert derives
+  /// its high-level commands (left/right/straight) from the turns between them.
+  std::vector<world::LaneRef> route;
+};
+
+struct Scenario {
+  std::string name;
+  std::string source_path;
+  std::string world_path;    ///< resolved relative to the scenario file
+  std::string physical_path; ///< perturbation file for the physical stand-in, may be empty
+  double duration_s = 30;    ///< > 0
+  std::uint64_t seed = 1;
+  EgoSpec ego;
+  std::vector<AgentSpec> agents;
+};
+
+/// Reads a scenario and checks every lane, light and event reference against @p world.
+/// @throws svr::ConfigError naming the file, the key path and the reason.
+Scenario LoadScenario(const std::string& path, const world::World& world);
+Scenario LoadScenarioFromString(const std::string& yaml, const std::string& origin, const world::World& world);
+
+/// Only the world and perturbation paths, to know which world to load first.
+/// @throws svr::ConfigError as LoadScenario.
+std::pair<std::string, std::string> ScenarioWorldPaths(const std::string& path);
+
+}  // namespace svr::scenario

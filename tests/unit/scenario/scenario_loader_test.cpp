@@ -1,0 +1,110 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "scenario_test_world.h"
+#include "svr/base/config.h"
+#include "svr/scenario/scenario.h"
+
+namespace svr::scenario {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+
+const world::World& World() {
+  static const world::World kWorld = testing::TestWorld();
+  return kWorld;
+}
+
+constexpr const char* kValid = R"(
+name: cut_in_test
+world: test_strip.yaml
+physical: test_strip.physical.yaml
+duration_s: 12
+ego:
+  start: {road: avenue, lane: 0, s_m: 1.0}
+  target_speed_mps: 0.5
+agents:
+  - id: cutter
+    start: {road: avenue, lane: 1, s_m: 0.2}
+    speed_mps: 0.5
+    events:
+      - id: pass
+        when: {time_s: 1.0}
+        do: {set_speed_mps: 0.9, accel_mps2: 0.5}
+      - id: cut
+        when: {ahead_of_ego_m: 0.6}
+        do: {change_lane: 0, duration_s: 1.0}
+      - id: brake
+        when: {after_event: {id: cut, delay_s: 0.5}}
+        do: {stop: true, accel_mps2: 2.0}
+  - id: walker
+    kind: pedestrian
+    waypoints: [{xy: [8, -2]}, {xy: [8, 2]}]
+    speed_mps: 0.3
+)";
+
+std::string ErrorOf(const std::string& yaml) {
+  try {
+    LoadScenarioFromString(yaml, "scenarios/bad.yaml", World());
+  } catch (const ConfigError& error) {
+    return error.what();
+  }
+  return "(no error)";
+}
+
+std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return text.replace(at, from.size(), to);
+}
+
+TEST(LoadScenario, ReadsEgoAgentsAndEventsAndResolvesPaths) {
+  const Scenario scenario = LoadScenarioFromString(kValid, "deploy/scenarios/cut_in_test.yaml", World());
+  EXPECT_EQ(scenario.name, "cut_in_test");
+  EXPECT_EQ(scenario.world_path, "deploy/scenarios/test_strip.yaml");
+  EXPECT_EQ(scenario.physical_path, "deploy/scenarios/test_strip.physical.yaml");
+  EXPECT_DOUBLE_EQ(scenario.duration_s, 12);
+  EXPECT_EQ(scenario.ego.start.lane.road, "avenue");
+  EXPECT_DOUBLE_EQ(scenario.ego.start.s_m, 1.0);
+  ASSERT_EQ(scenario.ego.route.size(), 1U);  // the start lane is always the first of the route
+  ASSERT_EQ(scenario.agents.size(), 2U);
+  const AgentSpec& cutter = scenario.agents[0];
+  ASSERT_EQ(cutter.events.size(), 3U);
+  EXPECT_EQ(cutter.events[1].when.kind, Trigger::Kind::kAheadOfEgo);
+  EXPECT_EQ(cutter.events[1].action.kind, Action::Kind::kChangeLane);
+  EXPECT_EQ(cutter.events[2].when.kind, Trigger::Kind::kAfterEvent);
+  EXPECT_EQ(cutter.events[2].when.event, "cut");
+  EXPECT_DOUBLE_EQ(cutter.events[2].when.value, 0.5);
+  EXPECT_EQ(cutter.events[2].action.kind, Action::Kind::kStop);
+  EXPECT_EQ(scenario.agents[1].kind, AgentSpec::Kind::kPedestrian);
+  EXPECT_EQ(scenario.agents[1].waypoints.size(), 2U);
+}
+
+TEST(LoadScenario, RejectsALaneOfAMissingRoadNamingFileKeyAndReason) {
+  const std::string message = ErrorOf(Replace(kValid, "start: {road: avenue, lane: 0, s_m: 1.0}",
+                                              "start: {road: boulevard, lane: 0, s_m: 1.0}"));
+  EXPECT_THAT(message, AllOf(HasSubstr("scenarios/bad.yaml"), HasSubstr("ego.start.road"),
+                             HasSubstr("no road with id 'boulevard'")));
+}
+
+TEST(LoadScenario, RejectsUnknownKeysMissingFieldsAndBadReferences) {
+  EXPECT_THAT(ErrorOf(Replace(kValid, "duration_s: 12", "duration_s: 12\nspeeed: 3")), HasSubstr("unknown key 'speeed'"));
+  EXPECT_THAT(ErrorOf(Replace(kValid, "name: cut_in_test\n", "")), HasSubstr("missing required key 'name'"));
+  EXPECT_THAT(ErrorOf(Replace(kValid, "lane: 1, s_m: 0.2", "lane: 7, s_m: 0.2")),
+              AllOf(HasSubstr("agents[0].start.lane"), HasSubstr("out of range")));
+  EXPECT_THAT(ErrorOf(Replace(kValid, "s_m: 0.2", "s_m: 99")), AllOf(HasSubstr("agents[0].start.s_m"), HasSubstr("must be in [0, 20")));
+  EXPECT_THAT(ErrorOf(Replace(kValid, "{change_lane: 0,", "{change_lane: 2,")),
+              HasSubstr("not a lane in the agent's direction of travel"));
+  EXPECT_THAT(ErrorOf(Replace(kValid, "{id: cut, delay_s: 0.5}", "{id: cutt, delay_s: 0.5}")),
+              HasSubstr("no earlier event 'cutt'"));
+  EXPECT_THAT(ErrorOf(Replace(kValid, "when: {time_s: 1.0}", "when: {time_s: 1.0, ttc_below_s: 2}")),
+              HasSubstr("needs exactly one of time_s"));
+  EXPECT_THAT(ErrorOf(Replace(kValid, "speed_mps: 0.3", "speed_mps: -0.3")),
+              AllOf(HasSubstr("agents[1].speed_mps"), HasSubstr("expected a value in [0, 20]")));
+  EXPECT_THAT(ErrorOf(Replace(kValid, "when: {time_s: 1.0}", "when: {light: {id: light_nb, state: red}}")),
+              HasSubstr("no traffic light 'light_nb'"));
+}
+
+}  // namespace
+}  // namespace svr::scenario

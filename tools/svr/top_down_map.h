@@ -1,0 +1,30 @@
+// A top-down picture of a world: roads, markings, objects, lights (coloured by their state),
+// optional lidar points and agent footprints. For people, not for algorithms.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "svr/geometry/lidar_point.h"
+#include "svr/vehicle/footprint.h"
+#include "svr/world/world.h"
+
+namespace svr::cli {
+
+struct MapOverlay {
+  std::vector<vehicle::Footprint> agents;       ///< drawn red
+  std::vector<vehicle::Footprint> egos;         ///< drawn blue
+  std::vector<Eigen::Vector2d> trajectory;      ///< ego path so far, drawn blue
+  std::vector<LidarPoint> scan;                 ///< in the lidar frame
+  Eigen::Isometry3d X_world_lidar = Eigen::Isometry3d::Identity();
+  double time_s = 0;                            ///< for traffic-light states
+  std::string caption;
+};
+
+/// Renders @p world from above at @p pixels_per_metre (the whole ground square).
+cv::Mat DrawTopDown(const world::World& world, const MapOverlay& overlay, double pixels_per_metre = 40);
+
+}  // namespace svr::cli
