@@ -7,6 +7,7 @@
 #include "svr/base/shutdown.h"
 #include "svr/dds/topics.h"
 #include "topic_commands.h"
+#include "world_commands.h"
 
 namespace {
 
@@ -59,6 +60,29 @@ int main(int argc, char** argv) {
   CLI::App* node_list = node->add_subcommand("list", "node names");
   node_list->add_option("--wait", wait_s, "seconds to listen for discovery (default 2)");
 
+  CLI::App* world = app.add_subcommand("world", "pictures of the world engine");
+  world->require_subcommand(1);
+  svr::cli::RenderOptions render;
+  CLI::App* world_render = world->add_subcommand("render", "camera views of both worlds and a top-down map with a lidar scan");
+  world_render->add_option("world", render.world_path, "world file (deploy/worlds/...)")->required()->check(CLI::ExistingFile);
+  world_render->add_option("--physical", render.physical_path, "perturbation file: also render the physical world")
+      ->check(CLI::ExistingFile);
+  world_render->add_option("--x", render.x, "base x in the twin frame (m)");
+  world_render->add_option("--y", render.y, "base y in the twin frame (m)");
+  world_render->add_option("--yaw", render.yaw_deg, "base yaw (deg)");
+  world_render->add_option("--width", render.width, "image width (px)")->check(CLI::Range(16, 4096));
+  world_render->add_option("--height", render.height, "image height (px)")->check(CLI::Range(16, 4096));
+  world_render->add_option("--out", render.out_dir, "output folder (default out/world)");
+  svr::cli::ScenarioOptions scenario;
+  CLI::App* world_scenario = world->add_subcommand("scenario", "run a scenario with a preview driver, save frames");
+  world_scenario->add_option("scenario", scenario.scenario_path, "scenario file (deploy/scenarios/...)")
+      ->required()->check(CLI::ExistingFile);
+  world_scenario->add_option("--out", scenario.out_dir, "output folder (default out/scenario)");
+  world_scenario->add_option("--frame-period", scenario.frame_period_s, "seconds of scenario time per saved frame")
+      ->check(CLI::Range(0.02, 100.0));
+  world_scenario->add_option("--strip-frames", scenario.strip_frames, "frames in the strip picture")->check(CLI::Range(1, 50));
+  world_scenario->add_flag("!--no-camera", scenario.camera, "skip the camera frames");
+
   CLI::App* docs = app.add_subcommand("docs", "print generated documentation");
   docs->require_subcommand(1);
   CLI::App* docs_topics = docs->add_subcommand("topics", "the topic table of docs/topics.md");
@@ -75,6 +99,8 @@ int main(int argc, char** argv) {
       std::cout << svr::dds::RenderTopicTable();
       return 0;
     }
+    if (*world_render) return svr::cli::WorldRender(render);
+    if (*world_scenario) return svr::cli::WorldScenario(scenario);
     if (*list) return svr::cli::TopicList(graph);
     if (*node_list) return svr::cli::NodeList(graph);
     if (*echo) return svr::cli::TopicEcho(stream, shutdown);
