@@ -1,13 +1,18 @@
 # Benchmark programs. Each prints its table and, with --write-docs, rewrites its own section
 # of docs/benchmarks.md.
 
+# Shared by all benchmarks: each rewrites its own section of docs/benchmarks.md.
+add_library(svr_bench_support STATIC support/docs_section.cpp)
+target_include_directories(svr_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_options(svr_bench_support PRIVATE ${SVR_WARNING_FLAGS})
+
 # DDS transport: PointCloud2 latency/throughput between two processes, wrapper vs bare Fast DDS.
 add_executable(svr_bench_dds
   dds_latency.cpp
   dds_latency_process.cpp
   dds_latency_report.cpp
   dds_latency_transport.cpp)
-target_link_libraries(svr_bench_dds PRIVATE svr_dds svr_base CLI11::CLI11)
+target_link_libraries(svr_bench_dds PRIVATE svr_dds svr_base svr_bench_support CLI11::CLI11)
 target_compile_options(svr_bench_dds PRIVATE ${SVR_WARNING_FLAGS})
 
 # World engine sensors (issue 3): scene build, lidar scan and camera frame times.

@@ -1,6 +1,7 @@
 // Results of the DDS benchmark: statistics, the markdown table and the docs section.
 #pragma once
 
+#include "docs_section.h"
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -86,13 +87,5 @@ std::string TargetVerdict(const std::vector<ConfigResult>& results, const std::v
 std::string DocsSection(const std::vector<ConfigResult>& results, const std::vector<std::size_t>& sizes,
                         const RunInfo& info);
 
-/// Replaces the "## DDS transport" section of the markdown file at @p path (up to the next
-/// "## " heading) with @p section, appends it if absent, or creates the file with a short top.
-/// @throws std::runtime_error if the file cannot be read or written.
-void WriteDocsSection(const std::string& path, const std::string& section);
-
-/// Checks before a long run that WriteDocsSection(@p path, ...) can write its temporary file.
-/// @throws std::runtime_error naming the path otherwise.
-void CheckDocsWritable(const std::string& path);
 
 }  // namespace svr::bench

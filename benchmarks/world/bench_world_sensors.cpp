@@ -6,6 +6,7 @@
 //
 // Worlds are built in code (no world file), seeded, so every run traces the same rays.
 
+#include "docs_section.h"
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -299,53 +300,6 @@ std::string CpuModel() {
   return "unknown";
 }
 
-void WriteDocsSection(const std::string& path, const std::string& section) {
-  std::vector<std::string> lines;
-  bool exists = false;
-  {
-    std::ifstream in(path);
-    if (in) {
-      exists = true;
-      for (std::string line; std::getline(in, line);) lines.push_back(line);
-      if (in.bad()) throw std::runtime_error("cannot read " + path);
-    }
-  }
-  std::vector<std::string> section_lines;
-  {
-    std::istringstream in(section);
-    for (std::string line; std::getline(in, line);) section_lines.push_back(line);
-  }
-  if (!exists) {
-    lines = {"# Benchmarks", "",
-             "Every table here is printed by a program, which also rewrites its own section; the "
-             "command is given with each table.",
-             ""};
-  }
-  const auto is_heading2 = [](const std::string& line) { return line.rfind("## ", 0) == 0; };
-  const auto begin = std::find(lines.begin(), lines.end(), std::string(kSectionHeading));
-  if (begin == lines.end()) {
-    if (!lines.empty() && !lines.back().empty()) lines.emplace_back();
-    lines.insert(lines.end(), section_lines.begin(), section_lines.end());
-  } else {
-    const auto end = std::find_if(std::next(begin), lines.end(), is_heading2);
-    std::vector<std::string> replacement = section_lines;
-    if (end != lines.end()) replacement.emplace_back();
-    const auto at = lines.erase(begin, end);
-    lines.insert(at, replacement.begin(), replacement.end());
-  }
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + temporary);
-    for (const auto& line : lines) out << line << "\n";
-    if (!out) throw std::runtime_error("cannot write " + temporary);
-  }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    std::remove(temporary.c_str());
-    throw std::runtime_error("cannot replace " + path);
-  }
-}
-
 void SaveImages(const Scene& scene, const Eigen::Isometry3d& X_world_base,
                 const std::string& prefix) {
   CameraModel camera(BenchCamera(0));
@@ -570,7 +524,7 @@ int main(int argc, char** argv) {
   const std::string section = out.str();
   std::cout << section;
   if (!docs.empty()) {
-    WriteDocsSection(docs, section);
+    svr::bench::WriteDocsSection(docs, section);
     std::cout << "\nwrote section '" << kSectionHeading << "' of " << docs << "\n";
   }
   return 0;
