@@ -21,12 +21,12 @@ object_errors:
 remove: [tree_7]
 
 # In the physical world only (in the twin's frame; the offset moves them): a parcel and a
-# traffic cone on the sidewalks.
+# traffic cone on the sidewalk south of the avenue, between its curb and the buildings.
 add:
   boxes:
-    - {id: parcel, x: -4.3, y: -0.8, yaw_deg: 30, size: [0.25, 0.2, 0.2], material: wood}
+    - {id: parcel, x: -0.6, y: -1.3, yaw_deg: 30, size: [0.25, 0.2, 0.2], material: wood}
   cylinders:
-    - {id: cone, x: 0.3, y: -0.75, radius_m: 0.05, height_m: 0.15, material: curb}
+    - {id: cone, x: 0.3, y: -1.2, radius_m: 0.05, height_m: 0.15, material: curb}
 
 appearance:
   texture_contrast: 0.7

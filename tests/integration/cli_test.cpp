@@ -57,7 +57,9 @@ class Process {
     }
   }
   ~Process() {
-    if (pid_ > 0 && !exited_) {
+    // SIGTERM first: a killed DDS process would leave its shared memory behind and disturb
+    // the leak check of a test running in parallel.
+    if (pid_ > 0 && !exited_ && StopWith(SIGTERM) == -1 && !exited_) {
       ::kill(pid_, SIGKILL);
       ::waitpid(pid_, nullptr, 0);
     }
@@ -84,6 +86,27 @@ class Process {
   pid_t pid_ = -1;
   bool exited_ = false;
 };
+
+/// True if some live process has the segment /dev/shm/@p name mapped (in use, not a leak).
+/// A segment's "<name>_el" lock file counts as in use when its segment is.
+bool IsMappedByAnyProcess(std::string name) {
+  const std::string lock_suffix = "_el";
+  if (name.size() > lock_suffix.size() && name.compare(name.size() - lock_suffix.size(), lock_suffix.size(), lock_suffix) == 0) {
+    name.resize(name.size() - lock_suffix.size());
+  }
+  const std::string needle = "/dev/shm/" + name;
+  DIR* proc = ::opendir("/proc");
+  if (proc == nullptr) return false;
+  bool mapped = false;
+  while (dirent* entry = ::readdir(proc)) {
+    if (entry->d_name[0] < '0' || entry->d_name[0] > '9') continue;
+    std::ifstream maps(std::string("/proc/") + entry->d_name + "/maps");
+    for (std::string line; !mapped && std::getline(maps, line);) mapped = line.find(needle) != std::string::npos;
+    if (mapped) break;
+  }
+  ::closedir(proc);
+  return mapped;
+}
 
 std::set<std::string> SharedMemoryFiles() {
   std::set<std::string> names;
@@ -175,9 +198,11 @@ TEST_F(CliTest, SigtermStopsCleanlyWithoutLeakingSharedMemory) {
   const Result hz = RunCommand(kSvr + " topic hz /svr/demo/imu --duration 1");  // it is really running
   EXPECT_EQ(hz.exit_code, 0) << hz.output;
   EXPECT_EQ(demo.StopWith(SIGTERM), 0);
+  // New segment files that no process maps are leaks; ones mapped by other tests running in
+  // parallel are in use.
   std::set<std::string> leaked;
   for (const auto& name : SharedMemoryFiles()) {
-    if (before.count(name) == 0) leaked.insert(name);
+    if (before.count(name) == 0 && !IsMappedByAnyProcess(name)) leaked.insert(name);
   }
   EXPECT_TRUE(leaked.empty()) << "left in /dev/shm: " << *leaked.begin();
 }

@@ -1,2 +1,3 @@
 svr_add_test(scenario_loader_test SOURCES scenario_loader_test.cpp LIBS svr_scenario)
 svr_add_test(scenario_runner_test SOURCES scenario_runner_test.cpp LIBS svr_scenario)
+svr_add_test(scenario_shipped_test SOURCES shipped_scenarios_test.cpp LIBS svr_scenario)

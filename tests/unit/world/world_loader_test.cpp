@@ -30,6 +30,39 @@ std::string ShippedWorld(const std::string& name) {
 
 World Load(const std::string& yaml) { return LoadWorldFromString(yaml, kOrigin); }
 
+// How far p_W lies outside the square of `intersection`, m: the larger of its coordinates in
+// the square's frame minus half the side (negative inside). Never more than the Euclidean
+// distance to the square, so `OutsideSquare(...) > r` is a safe clearance test.
+double OutsideSquare(const Intersection& intersection, const Eigen::Vector2d& p_W) {
+  const Eigen::Vector2d d = p_W - intersection.center;
+  const double c = std::cos(intersection.yaw);
+  const double s = std::sin(intersection.yaw);
+  const Eigen::Vector2d p_I(c * d.x() + s * d.y(), -s * d.x() + c * d.y());
+  return p_I.cwiseAbs().maxCoeff() - intersection.size_m / 2;
+}
+
+// A stop line belongs to the approach of an intersection when it lies just before the square:
+// outside it by at most this much (mocam_city: 0.1 m).
+constexpr double kApproachM = 0.25;
+// File coordinates have at most 4 decimals; points computed from them agree to far better.
+constexpr double kCoordinateTolerance = 1e-9;
+
+// The middle of a stop line's bar, in W.
+Eigen::Vector2d StopLineCenter(const World& world, const StopLine& stop_line) {
+  const StopLineSegment bar = StopLineGeometry(*world.FindRoad(stop_line.road), stop_line);
+  return (bar.left_W + bar.right_W) / 2;
+}
+
+// The intersection whose approach `stop_line` is on, or nullptr.
+const Intersection* ApproachOf(const World& world, const StopLine& stop_line) {
+  const Eigen::Vector2d at = StopLineCenter(world, stop_line);
+  for (const Intersection& intersection : world.intersections) {
+    const double outside = OutsideSquare(intersection, at);
+    if (outside > 0 && outside <= kApproachM) return &intersection;
+  }
+  return nullptr;
+}
+
 // The what() of the ConfigError `f` throws; records a failure if it throws none.
 template <class F>
 std::string ConfigErrorOf(F&& f) {
@@ -86,17 +119,15 @@ TEST(ShippedWorlds, MocamCityHasTwoSignalisedFourWayIntersections) {
   EXPECT_GE(world.traffic_lights.size(), 4U);
   EXPECT_FALSE(world.boxes.empty());
   EXPECT_FALSE(world.cylinders.empty());
-  // A 4-way intersection: four stop lines, each with a light, within 1 m of its centre.
+  // A 4-way intersection: four stop lines just before its square, each with a light.
   int four_way = 0;
   for (const Intersection& intersection : world.intersections) {
     int signalised_approaches = 0;
     for (const TrafficLight& light : world.traffic_lights) {
       const StopLine* stop_line = world.FindStopLine(light.stop_line);
       ASSERT_NE(stop_line, nullptr);
-      const Road* road = world.FindRoad(stop_line->road);
-      ASSERT_NE(road, nullptr);
-      const Eigen::Vector2d at = RoadCenterline(*road).PointAt(stop_line->s_m);
-      if ((at - intersection.center).norm() < 1.0) {
+      ASSERT_NE(world.FindRoad(stop_line->road), nullptr);
+      if (ApproachOf(world, *stop_line) == &intersection) {
         ++signalised_approaches;
       }
     }
@@ -105,20 +136,75 @@ TEST(ShippedWorlds, MocamCityHasTwoSignalisedFourWayIntersections) {
   EXPECT_EQ(four_way, 2);
 }
 
+TEST(ShippedWorlds, MocamAvenueHasTwoLanesEachWayAndRoomForThemAtEveryJunction) {
+  const World world = LoadWorld(ShippedWorld("mocam_city.yaml"));
+  const Road* avenue = world.FindRoad("main_ew");
+  ASSERT_NE(avenue, nullptr);
+  EXPECT_EQ(avenue->lanes, 4);
+  EXPECT_DOUBLE_EQ(RoadWidth(*avenue), 1.8);  // 4 x 0.45 m
+  EXPECT_FALSE(LaneRunsAgainstCenterline(*avenue, 0));  // eastbound
+  EXPECT_FALSE(LaneRunsAgainstCenterline(*avenue, 1));
+  EXPECT_TRUE(LaneRunsAgainstCenterline(*avenue, 2));   // westbound
+  EXPECT_TRUE(LaneRunsAgainstCenterline(*avenue, 3));
+  // Where a road runs into a junction (its centreline comes inside the square), the square
+  // spans the road's full width there.
+  int roads_at_junctions = 0;
+  for (const Intersection& intersection : world.intersections) {
+    for (const Road& road : world.roads) {
+      const LanePath centerline = RoadCenterline(road);
+      const double s = centerline.Project(intersection.center).s_m;
+      const Eigen::Vector2d on = centerline.PointAt(s);
+      if (OutsideSquare(intersection, on) >= 0) continue;
+      ++roads_at_junctions;
+      const double heading = centerline.HeadingAt(s);
+      const Eigen::Vector2d half_width =
+          RoadWidth(road) / 2 * Eigen::Vector2d(-std::sin(heading), std::cos(heading));
+      EXPECT_LE(OutsideSquare(intersection, on + half_width), kCoordinateTolerance)
+          << intersection.id << " is narrower than " << road.id;
+      EXPECT_LE(OutsideSquare(intersection, on - half_width), kCoordinateTolerance)
+          << intersection.id << " is narrower than " << road.id;
+    }
+  }
+  EXPECT_EQ(roads_at_junctions, 16);  // 8 junctions, 2 roads each
+  // Stop lines lie before the squares, never inside one, and cross every lane of their
+  // direction (both eastbound lanes of the avenue, say).
+  for (const StopLine& stop_line : world.stop_lines) {
+    const Road& road = *world.FindRoad(stop_line.road);
+    const StopLineSegment bar = StopLineGeometry(road, stop_line);
+    for (const Intersection& intersection : world.intersections) {
+      for (const Eigen::Vector2d& p : {bar.left_W, bar.right_W}) {
+        EXPECT_GT(OutsideSquare(intersection, p), stop_line.width_m / 2)
+            << stop_line.id << " reaches into " << intersection.id;
+      }
+    }
+    EXPECT_NE(ApproachOf(world, stop_line), nullptr) << stop_line.id;
+    ASSERT_FALSE(stop_line.lanes.empty()) << stop_line.id;
+    std::vector<int> same_direction;
+    for (int lane = 0; lane < road.lanes; ++lane) {
+      if (LaneRunsAgainstCenterline(road, lane) ==
+          LaneRunsAgainstCenterline(road, stop_line.lanes.front())) {
+        same_direction.push_back(lane);
+      }
+    }
+    std::vector<int> lanes = stop_line.lanes;
+    std::sort(lanes.begin(), lanes.end());
+    EXPECT_EQ(lanes, same_direction) << stop_line.id;
+  }
+}
+
 TEST(ShippedWorlds, MocamCrossingDirectionsAreNeverGreenTogether) {
   const World world = LoadWorld(ShippedWorld("mocam_city.yaml"));
-  // Lights whose stop lines are on different roads and within 1.5 m of each other control
-  // crossing directions of the same intersection.
-  const auto stop_point = [&](const TrafficLight& light) {
-    const StopLine* stop_line = world.FindStopLine(light.stop_line);
-    return RoadCenterline(*world.FindRoad(stop_line->road)).PointAt(stop_line->s_m);
+  // Lights whose stop lines are on different roads at the approaches of the same
+  // intersection control crossing directions.
+  const auto approach = [&](const TrafficLight& light) {
+    return ApproachOf(world, *world.FindStopLine(light.stop_line));
   };
   int crossing_pairs = 0;
   for (const TrafficLight& a : world.traffic_lights) {
     for (const TrafficLight& b : world.traffic_lights) {
       const std::string& road_a = world.FindStopLine(a.stop_line)->road;
       const std::string& road_b = world.FindStopLine(b.stop_line)->road;
-      if (&a >= &b || road_a == road_b || (stop_point(a) - stop_point(b)).norm() > 1.5) {
+      if (&a >= &b || road_a == road_b || approach(a) == nullptr || approach(a) != approach(b)) {
         continue;
       }
       ++crossing_pairs;
@@ -136,34 +222,73 @@ TEST(ShippedWorlds, MocamCrossingDirectionsAreNeverGreenTogether) {
   EXPECT_EQ(crossing_pairs, 8);  // 2 intersections x 2 x 2 approaches
 }
 
-TEST(ShippedWorlds, ObjectsStayOffTheRoads) {
+TEST(ShippedWorlds, ObjectsStayOffTheRoadsAndJunctions) {
+  struct Probe {
+    Eigen::Vector2d p;
+    double radius;
+    std::string id;
+  };
+  for (const char* file : {"agx_indoor.yaml", "mocam_city.yaml"}) {
+    const World world = LoadWorld(ShippedWorld(file));
+    std::vector<Probe> probes;
+    for (const Box& box : world.boxes) {
+      // The footprint's outline, sampled every 5 cm, and its centre.
+      const Eigen::Isometry3d X_W_B = box.pose.ToIsometry();
+      probes.push_back({{box.pose.x, box.pose.y}, 0, box.id});
+      for (double u = -0.5; u <= 0.5; u += 0.05 / std::max(box.size.x(), box.size.y())) {
+        for (const Eigen::Vector2d& q : {Eigen::Vector2d(u, -0.5), Eigen::Vector2d(u, 0.5),
+                                         Eigen::Vector2d(-0.5, u), Eigen::Vector2d(0.5, u)}) {
+          const Eigen::Vector3d p_W =
+              X_W_B * Eigen::Vector3d(q.x() * box.size.x(), q.y() * box.size.y(), 0);
+          probes.push_back({p_W.head<2>(), 0, box.id});
+        }
+      }
+    }
+    for (const Cylinder& cylinder : world.cylinders) {
+      probes.push_back({cylinder.center, cylinder.radius_m, cylinder.id});
+    }
+    for (const TrafficLight& light : world.traffic_lights) {
+      probes.push_back({{light.pose.x, light.pose.y}, 0.05, light.id});
+    }
+    for (const Road& road : world.roads) {
+      const LanePath centerline = RoadCenterline(road);
+      const double half_width = RoadWidth(road) / 2;
+      for (const Probe& probe : probes) {
+        EXPECT_GT(std::abs(centerline.Project(probe.p).lateral_m), half_width + probe.radius)
+            << file << ": " << probe.id << " at (" << probe.p.transpose() << ") is on road "
+            << road.id;
+      }
+    }
+    for (const Intersection& intersection : world.intersections) {
+      for (const Probe& probe : probes) {
+        EXPECT_GT(OutsideSquare(intersection, probe.p), probe.radius)
+            << file << ": " << probe.id << " at (" << probe.p.transpose() << ") is in "
+            << intersection.id;
+      }
+    }
+  }
+}
+
+TEST(ShippedWorlds, CurbsAndWallsStayOffTheRoads) {
   for (const char* file : {"agx_indoor.yaml", "mocam_city.yaml"}) {
     const World world = LoadWorld(ShippedWorld(file));
     for (const Road& road : world.roads) {
       const LanePath centerline = RoadCenterline(road);
       const double half_width = RoadWidth(road) / 2;
-      const auto clear = [&](const Eigen::Vector2d& p, double radius, const std::string& id) {
-        EXPECT_GT(std::abs(centerline.Project(p).lateral_m), half_width + radius)
-            << file << ": " << id << " at (" << p.transpose() << ") is on road " << road.id;
-      };
-      for (const Box& box : world.boxes) {
-        // The footprint's outline, sampled every 5 cm, and its centre.
-        const Eigen::Isometry3d X_W_B = box.pose.ToIsometry();
-        clear({box.pose.x, box.pose.y}, 0, box.id);
-        for (double u = -0.5; u <= 0.5; u += 0.05 / std::max(box.size.x(), box.size.y())) {
-          for (const Eigen::Vector2d& q : {Eigen::Vector2d(u, -0.5), Eigen::Vector2d(u, 0.5),
-                                           Eigen::Vector2d(-0.5, u), Eigen::Vector2d(0.5, u)}) {
-            const Eigen::Vector3d p_W =
-                X_W_B * Eigen::Vector3d(q.x() * box.size.x(), q.y() * box.size.y(), 0);
-            clear(p_W.head<2>(), 0, box.id);
+      for (const Wall& wall : world.walls) {
+        // The wall's centre line sampled every 5 cm. Points beyond an open road's ends (a
+        // curb across the end of a road that meets another, say) project onto the end.
+        const LanePath line(wall.polyline, wall.closed);
+        for (double s = 0; s < line.Length(); s += 0.05) {
+          const Eigen::Vector2d p = line.PointAt(s);
+          const PathProjection on = centerline.Project(p);
+          if (!road.closed && (on.s_m <= kCoordinateTolerance ||
+                               on.s_m >= centerline.Length() - kCoordinateTolerance)) {
+            continue;
           }
+          EXPECT_GT(std::abs(on.lateral_m), half_width + wall.thickness_m / 2)
+              << file << ": " << wall.id << " at (" << p.transpose() << ") is on road " << road.id;
         }
-      }
-      for (const Cylinder& cylinder : world.cylinders) {
-        clear(cylinder.center, cylinder.radius_m, cylinder.id);
-      }
-      for (const TrafficLight& light : world.traffic_lights) {
-        clear({light.pose.x, light.pose.y}, 0.05, light.id);
       }
     }
   }

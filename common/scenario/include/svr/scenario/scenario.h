@@ -24,9 +24,9 @@ struct LanePosition {
 struct Trigger {
   enum class Kind {
     kTime,               ///< scenario time >= value (s)
-    kEgoDistanceBelow,   ///< centre distance agent-ego < value (m)
+    kEgoDistanceBelow,   ///< distance from the agent's centre to the ego's rear axle < value (m)
     kTimeToCollisionBelow,  ///< ego closing on the agent (or the agent on the ego) with TTC < value (s)
-    kAheadOfEgo,         ///< agent ahead of the ego along the ego's lane by >= value (m)
+    kAheadOfEgo,         ///< agent ahead of the ego by >= value (m), both projected on the agent's path
     kLightState,         ///< traffic light `light` shows `state`
     kAfterEvent,         ///< event `event` of this agent fired at least value (s) ago
   };

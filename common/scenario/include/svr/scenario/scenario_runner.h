@@ -36,7 +36,9 @@ struct Collision {
 ///
 /// Lane agents drive along world::LaneTravelPath of their lane at their current speed,
 /// move between lanes of the same direction with a smooth lateral blend when told to, and,
-/// if they obey lights, brake to stop at a stop line whose light is red or yellow.
+/// if they obey lights, brake to stop at a stop line whose light is red or yellow (the stop
+/// lines of their starting lane: after a lane change on a curved road the stop point is
+/// approximate).
 /// Waypoint agents (pedestrians, say) walk the polyline at their speed.
 class ScenarioRunner {
  public:
