@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job. Until the services of the closed-loop issue exist it runs what exists:
-# the synthetic sensor streams on DDS, inspected with the svr CLI, then a clean stop.
+# synthetic sensor streams on DDS inspected with the svr CLI, then the world engine's views of
+# the twin and physical MoCAM worlds and the cut-in scenario (pictures in out/main).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${SVR_BUILD_DIR:-$root/build}"
@@ -35,6 +36,12 @@ demo_exit=$?
 set -e
 trap - EXIT
 
+out="${SVR_MAIN_OUT:-$root/out/main}"
+echo "== main: world engine pictures in $out"
+"$svr" world render "$root/deploy/worlds/mocam_city.yaml" --physical "$root/deploy/worlds/mocam_city.physical.yaml" \
+    --x -5.0 --y -0.675 --out "$out/world" | tail -n 2
+"$svr" world scenario "$root/deploy/scenarios/cut_in.yaml" --out "$out/cut_in" --frame-period 1 | tail -n 3
+
 rate="$(grep 'average rate' /tmp/svr_main_hz.txt | tail -n 1 | awk '{print $3}')"
 received="$(grep -o 'received [0-9]* messages' /tmp/svr_main_hz.txt | awk '{print $2}')"
 echo
@@ -43,4 +50,5 @@ echo "|---|---|"
 echo "| IMU rate seen by svr topic hz | ${rate:-none} Hz |"
 echo "| IMU messages received | ${received:-0} |"
 echo "| svr_demo_sensors exit code after SIGTERM | $demo_exit |"
+echo "| world engine pictures | $out |"
 [[ "$demo_exit" -eq 0 && -n "$rate" ]]

@@ -1,5 +1,8 @@
 #include "top_down_map.h"
 
+#include <cmath>
+#include <limits>
+
 #include <opencv2/imgproc.hpp>
 
 #include "svr/world/road_geometry.h"
@@ -135,6 +138,36 @@ cv::Mat DrawTopDown(const world::World& world, const MapOverlay& overlay, double
                 cv::LINE_AA);
   }
   return canvas.image();
+}
+
+cv::Mat CropTopDown(const cv::Mat& map, const world::World& world, const Eigen::Vector2d& center_W, double width_m,
+                    double height_m, double pixels_per_metre) {
+  const double half = world.ground_size_m / 2;
+  // Pixel coordinates as DrawTopDown uses them (the ground square centred at the origin).
+  const int u0 = static_cast<int>(std::lround((center_W.x() - width_m / 2 + half) * pixels_per_metre));
+  const int v0 = static_cast<int>(std::lround((half - center_W.y() - height_m / 2) * pixels_per_metre));
+  cv::Rect rect(u0, v0, static_cast<int>(width_m * pixels_per_metre), static_cast<int>(height_m * pixels_per_metre));
+  rect &= cv::Rect(0, 0, map.cols, map.rows);
+  return map(rect).clone();
+}
+
+std::pair<Eigen::Vector2d, Eigen::Vector2d> ContentBounds(const world::World& world, double margin_m) {
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector2d hi = -lo;
+  auto add = [&](const Eigen::Vector2d& p) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  };
+  for (const auto& road : world.roads) {
+    for (const auto& p : road.centerline) add(p);
+  }
+  for (const auto& wall : world.walls) {
+    for (const auto& p : wall.polyline) add(p);
+  }
+  for (const auto& box : world.boxes) add({box.pose.x, box.pose.y});
+  for (const auto& cylinder : world.cylinders) add(cylinder.center);
+  if (!std::isfinite(lo.x())) return {Eigen::Vector2d::Constant(-1), Eigen::Vector2d::Constant(1)};
+  return {lo - Eigen::Vector2d::Constant(margin_m), hi + Eigen::Vector2d::Constant(margin_m)};
 }
 
 }  // namespace svr::cli

@@ -27,4 +27,12 @@ struct MapOverlay {
 /// Renders @p world from above at @p pixels_per_metre (the whole ground square).
 cv::Mat DrawTopDown(const world::World& world, const MapOverlay& overlay, double pixels_per_metre = 40);
 
+/// The part of a DrawTopDown image showing the rectangle of @p width_m x @p height_m centred
+/// at @p center_W (clipped to the image).
+cv::Mat CropTopDown(const cv::Mat& map, const world::World& world, const Eigen::Vector2d& center_W, double width_m,
+                    double height_m, double pixels_per_metre = 40);
+
+/// The axis-aligned box (min, max corners) around every road, wall and object, plus @p margin_m.
+std::pair<Eigen::Vector2d, Eigen::Vector2d> ContentBounds(const world::World& world, double margin_m = 0.5);
+
 }  // namespace svr::cli

@@ -118,7 +118,9 @@ int WorldRender(const RenderOptions& options) {
   overlay.egos.push_back(vehicle::FootprintOf(ego, vehicle::VehicleParams{}));
   overlay.caption = twin.name + ": lidar scan (" + std::to_string(scan.points.size()) + " points) at (" +
                     std::to_string(options.x).substr(0, 5) + ", " + std::to_string(options.y).substr(0, 5) + ")";
-  Save(stem + "_top_down.png", DrawTopDown(twin, overlay));
+  const auto [lo, hi] = ContentBounds(twin);
+  Save(stem + "_top_down.png",
+       CropTopDown(DrawTopDown(twin, overlay), twin, (lo + hi) / 2, hi.x() - lo.x(), hi.y() - lo.y()));
 
   if (!options.physical_path.empty()) {
     const world::World physical = world::ApplyPerturbation(twin, world::LoadPerturbation(options.physical_path));
@@ -221,7 +223,9 @@ int WorldScenario(const ScenarioOptions& options) {
       std::snprintf(caption, sizeof(caption), "%s  t = %.1f s  ego %.2f m/s", spec.name.c_str(), runner.time_s(),
                     ego.speed);
       overlay.caption = caption;
-      cv::Mat map = DrawTopDown(twin, overlay, 40);
+      const cv::Mat full = DrawTopDown(twin, overlay, 40);
+      const auto [lo, hi] = ContentBounds(twin);
+      const cv::Mat map = CropTopDown(full, twin, (lo + hi) / 2, hi.x() - lo.x(), hi.y() - lo.y());
       char name[64];
       std::snprintf(name, sizeof(name), "/frame_%03d", frame);
       Save(options.out_dir + name + "_top_down.png", map);
@@ -236,9 +240,17 @@ int WorldScenario(const ScenarioOptions& options) {
         Save(options.out_dir + name + "_camera.png", RgbToBgr(camera.Render(scene, vehicle::Pose3(ego, 0)).rgb));
       }
       if (frame % strip_every == 0 && static_cast<int>(strip.size()) < options.strip_frames) {
-        cv::Mat small;
-        cv::resize(map, small, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
-        strip.push_back(small);
+        // A 6 m x 3 m window around the ego, a little ahead of it, with the time on it.
+        const Eigen::Vector2d ahead = Eigen::Vector2d(ego.x, ego.y) + 1.0 * Eigen::Vector2d(std::cos(ego.yaw), std::sin(ego.yaw));
+        cv::Mat window = CropTopDown(full, twin, ahead + Eigen::Vector2d(0, 0.5), 6.0, 3.0);
+        char time_text[32];
+        std::snprintf(time_text, sizeof(time_text), "t = %.1f s", runner.time_s());
+        const std::string caption(time_text);
+        if (!strip.empty() && window.size() != strip.front().size()) cv::resize(window, window, strip.front().size());
+        cv::putText(window, caption, {6, 112}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 3, cv::LINE_AA);
+        cv::putText(window, caption, {6, 112}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
+        cv::line(window, {window.cols - 1, 0}, {window.cols - 1, window.rows - 1}, cv::Scalar(255, 255, 255), 2);
+        strip.push_back(window);
       }
       ++frame;
       next_frame_t += options.frame_period_s;
