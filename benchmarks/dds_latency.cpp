@@ -330,21 +330,6 @@ RunResult RunOnce(const Options& options, Impl impl, std::size_t bytes, int roun
   return result;
 }
 
-std::string ShellQuote(const std::string& arg) {
-  const bool plain = !arg.empty() && arg.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
-                                                           "0123456789_./=:,+-") == std::string::npos;
-  if (plain) return arg;
-  std::string quoted = "'";
-  for (const char c : arg) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return quoted + "'";
-}
-
-std::string CommandLine(int argc, char** argv) {
-  std::string command;
-  for (int i = 0; i < argc; ++i) command += (i == 0 ? "" : " ") + ShellQuote(argv[i]);
-  return command;
-}
-
 std::string UtcNow() {
   const std::time_t now = std::time(nullptr);
   std::tm utc{};
@@ -397,7 +382,7 @@ int RunPublisher(const Options& options, int argc, char** argv, const InterruptC
   }
 
   RunInfo info;
-  info.command = CommandLine(argc, argv);
+  info.command = svr::bench::CommandLine(argc, argv);
   info.date = UtcNow();
   info.nproc = Nproc();
   info.rounds = options.rounds;

@@ -16,4 +16,7 @@ void WriteDocsSection(const std::string& path, const std::string& section);
 /// @throws std::runtime_error naming the file.
 void CheckDocsWritable(const std::string& path);
 
+/// The command that started this program, shell-quoted, as docs/benchmarks.md quotes it.
+std::string CommandLine(int argc, char** argv);
+
 }  // namespace svr::bench

@@ -385,8 +385,7 @@ int main(int argc, char** argv) {
   app.add_option("--worlds", world_names, "world files (<name>.yaml, <name>.physical.yaml) to time");
   CLI11_PARSE(app, argc, argv);
 
-  std::string command = "./build-sim/benchmarks/world/svr_bench_world";
-  for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
+  const std::string command = svr::bench::CommandLine(argc, argv);
   const unsigned nproc = std::thread::hardware_concurrency();
 
   // The representative track.
