@@ -7,3 +7,7 @@ svr_add_test(integration_discovered_type_test SOURCES discovered_type_test.cpp L
 add_dependencies(integration_discovered_type_test svr)
 svr_add_test(integration_world_cli_test SOURCES world_cli_test.cpp LIBS opencv_core opencv_imgcodecs)
 add_dependencies(integration_world_cli_test svr)
+if(TARGET svr_recorder)
+  svr_add_test(integration_recorder_test SOURCES recorder_test.cpp LIBS svr_recorder_core svr_idl)
+  add_dependencies(integration_recorder_test svr_recorder svr_demo_sensors svr)
+endif()

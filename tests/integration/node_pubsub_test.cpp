@@ -12,6 +12,7 @@
 #include "sensor_msgs/msg/PointCloud2.h"
 #include "svr/msgs/image.h"
 #include "svr/msgs/pointcloud2.h"
+#include "svr/dds/error.h"
 #include "svr/dds/node.h"
 #include "svr/dds/topic_names.h"
 #include "svr_msgs/msg/Heartbeat.h"
@@ -50,13 +51,16 @@ TEST_F(NodePubSubTest, DeliversTypedMessagesInOrder) {
   Node reader_node(Options("reader"));
   std::mutex mutex;
   std::vector<sensor_msgs::msg::Imu> received;
+  // Keep-last must hold all 20: a shallower reliable history may replace unacknowledged
+  // samples when the writer outruns the reader, which is the QoS working, not a loss.
+  const TopicQos qos = TopicQos::State().WithDepth(32);
   auto subscription = reader_node.CreateSubscription<sensor_msgs::msg::Imu>(
-      "/test/imu", TopicQos::State(), [&](const sensor_msgs::msg::Imu& imu, const MessageInfo& info) {
+      "/test/imu", qos, [&](const sensor_msgs::msg::Imu& imu, const MessageInfo& info) {
         EXPECT_GT(info.source_timestamp_ns, 0);
         std::lock_guard<std::mutex> lock(mutex);
         received.push_back(imu);
       });
-  auto publisher = writer_node.CreatePublisher<sensor_msgs::msg::Imu>("/test/imu", TopicQos::State());
+  auto publisher = writer_node.CreatePublisher<sensor_msgs::msg::Imu>("/test/imu", qos);
   ASSERT_TRUE(WaitUntil([&] { return publisher->MatchedReaders() == 1; }));
   for (int i = 0; i < 20; ++i) ASSERT_TRUE(publisher->Publish(MakeImu(i)));
   ASSERT_TRUE(WaitUntil([&] {
@@ -261,6 +265,57 @@ TEST_F(NodePubSubTest, SimTimeFollowsClockTopic) {
     clock->Publish(tick);
     return follower.Now() == 100'000'000'250LL;
   }));
+}
+
+// One participant holds one type support per type name: a raw reader of a type this process
+// also writes typed (the recorder recording its own heartbeat) receives the same bytes.
+TEST_F(NodePubSubTest, RawAndTypedEndpointsOfOneTypeShareAProcess) {
+  Node node(Options("mixed"));
+  auto typed_writer = node.CreatePublisher<sensor_msgs::msg::Imu>("/test/mixed", TopicQos::State());
+  std::mutex mutex;
+  std::vector<RawMessage> raw;
+  auto raw_reader = node.CreateRawSubscription("/test/mixed", "sensor_msgs::msg::dds_::Imu_", TopicQos::State(),
+                                               [&](const RawMessage& message, const MessageInfo&) {
+                                                 std::lock_guard<std::mutex> lock(mutex);
+                                                 raw.push_back(message);
+                                               });
+  ASSERT_TRUE(WaitUntil([&] { return typed_writer->MatchedReaders() == 1; }));
+  ASSERT_TRUE(typed_writer->Publish(MakeImu(3)));
+  ASSERT_TRUE(WaitUntil([&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    return raw.size() == 1;
+  }));
+  sensor_msgs::msg::ImuPubSubType typed;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(raw[0].bytes.size()));
+  std::copy(raw[0].bytes.begin(), raw[0].bytes.end(), payload.data);
+  payload.length = static_cast<std::uint32_t>(raw[0].bytes.size());
+  sensor_msgs::msg::Imu decoded;
+  ASSERT_TRUE(typed.deserialize(&payload, &decoded));
+  EXPECT_EQ(decoded, MakeImu(3));
+
+  // Raw bytes written through the typed support reach a typed reader in another process.
+  Node other(Options("other"));
+  std::atomic<int> got{-1};
+  auto typed_reader = other.CreateSubscription<sensor_msgs::msg::Imu>(
+      "/test/mixed", TopicQos::State(), [&](const sensor_msgs::msg::Imu& imu, const MessageInfo&) { got = imu.header().stamp().sec(); });
+  auto raw_writer = node.CreateRawPublisher("/test/mixed", "sensor_msgs::msg::dds_::Imu_", TopicQos::State());
+  ASSERT_TRUE(WaitUntil([&] { return raw_writer->MatchedReaders() >= 1; }));
+  ASSERT_TRUE(WaitUntil([&] {
+    raw_writer->Publish(raw[0]);
+    return got.load() == 3;
+  }));
+}
+
+TEST_F(NodePubSubTest, TypedEndpointsAfterRawOnesOfTheSameTypeAreRefusedClearly) {
+  Node node(Options("raw_first"));
+  auto raw_reader = node.CreateRawSubscription("/test/raw_first", "sensor_msgs::msg::dds_::Imu_", TopicQos::Sensor(),
+                                               [](const RawMessage&, const MessageInfo&) {});
+  try {
+    node.CreatePublisher<sensor_msgs::msg::Imu>("/test/raw_first_typed", TopicQos::Sensor());
+    ADD_FAILURE() << "accepted a typed writer after a raw reader of the same type";
+  } catch (const DdsError& error) {
+    EXPECT_THAT(error.what(), HasSubstr("already read or written as raw bytes in this process"));
+  }
 }
 
 TEST_F(NodePubSubTest, RejectsBadNamesAndTypesClearly) {

@@ -6,6 +6,7 @@
 #include "svr/base/logging.h"
 #include "svr/base/shutdown.h"
 #include "svr/dds/topics.h"
+#include "bag_commands.h"
 #include "topic_commands.h"
 #include "world_commands.h"
 
@@ -83,6 +84,14 @@ int main(int argc, char** argv) {
   world_scenario->add_option("--strip-frames", scenario.strip_frames, "frames in the strip picture")->check(CLI::Range(1, 50));
   world_scenario->add_flag("!--no-camera", scenario.camera, "skip the camera frames");
 
+  CLI::App* bag = app.add_subcommand("bag", "rosbag2 bags");
+  bag->require_subcommand(1);
+  std::string bag_path;
+  CLI::App* bag_info = bag->add_subcommand("info", "duration, topics, types, counts, rates, size");
+  bag_info->add_option("bag", bag_path, "bag folder or .db3 file")->required()->check(CLI::ExistingPath);
+  CLI::App* bag_reindex = bag->add_subcommand("reindex", "rebuild metadata.yaml from the .db3 files");
+  bag_reindex->add_option("bag", bag_path, "bag folder")->required()->check(CLI::ExistingDirectory);
+
   CLI::App* docs = app.add_subcommand("docs", "print generated documentation");
   docs->require_subcommand(1);
   CLI::App* docs_topics = docs->add_subcommand("topics", "the topic table of docs/topics.md");
@@ -99,6 +108,8 @@ int main(int argc, char** argv) {
       std::cout << svr::dds::RenderTopicTable();
       return 0;
     }
+    if (*bag_info) return svr::cli::BagInfo(bag_path);
+    if (*bag_reindex) return svr::cli::BagReindex(bag_path);
     if (*world_render) return svr::cli::WorldRender(render);
     if (*world_scenario) return svr::cli::WorldScenario(scenario);
     if (*list) return svr::cli::TopicList(graph);

@@ -113,8 +113,10 @@ struct NodeImpl : public fdds::DomainParticipantListener {
     return *slot;
   }
 
-  /// Registers the type (once) and returns the topic, creating it on first use.
-  fdds::Topic* AcquireTopic(const std::string& dds_topic, fdds::TypeSupport& type) {
+  /// Registers the type (once) and returns the topic, creating it on first use. @p registered
+  /// receives the type support the participant actually holds for that type name: the first
+  /// one registered, which may be typed while @p type is raw or the other way round.
+  fdds::Topic* AcquireTopic(const std::string& dds_topic, fdds::TypeSupport& type, fdds::TypeSupport& registered) {
     std::lock_guard<std::mutex> lock(entities_mutex);
     auto found = topics.find(dds_topic);
     if (found != topics.end()) {
@@ -123,12 +125,14 @@ struct NodeImpl : public fdds::DomainParticipantListener {
                        " in this process, not " + type.get_type_name());
       }
       ++found->second.second;
+      registered = participant->find_type(type.get_type_name());
       return found->second.first;
     }
     if (participant->find_type(type.get_type_name()).empty() &&
         type.register_type(participant) != ReturnCode_t::RETCODE_OK) {
       throw DdsError("cannot register type " + type.get_type_name());
     }
+    registered = participant->find_type(type.get_type_name());
     fdds::Topic* topic = participant->create_topic(dds_topic, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
     if (topic == nullptr) throw DdsError("cannot create topic " + dds_topic + " of type " + type.get_type_name());
     topics[dds_topic] = {topic, 1};
@@ -207,6 +211,17 @@ struct NodeImpl : public fdds::DomainParticipantListener {
 
 namespace {
 
+bool IsRaw(const fdds::TypeSupport& type) { return dynamic_cast<const RawPubSubType*>(type.get()) != nullptr; }
+
+/// One participant holds one type support per type name. When a raw (bytes) endpoint meets a
+/// typed one of the same type name — the recorder recording its own heartbeat, say — the
+/// typed support is the one registered and the raw side converts through it.
+std::string MixedTypesError(const std::string& topic, const fdds::TypeSupport& type) {
+  return "topic " + topic + ": type " + type.get_type_name() +
+         " is already read or written as raw bytes in this process; create typed endpoints of a type "
+         "before raw ones";
+}
+
 fdds::TypeSupport MakeTypeSupport(std::type_index cpp_type, const std::string& dds_type_name) {
   if (cpp_type == std::type_index(typeid(RawMessage))) {
     if (dds_type_name.empty()) throw std::invalid_argument("a raw endpoint needs a DDS type name");
@@ -225,7 +240,16 @@ class FastDdsWriter final : public WriterEndpoint, public fdds::DataWriterListen
   FastDdsWriter(std::shared_ptr<NodeImpl> node, fdds::TypeSupport type, const std::string& ros_topic,
                 const TopicQos& qos)
       : node_(std::move(node)), type_(std::move(type)), ros_topic_(ros_topic) {
-    topic_ = node_->AcquireTopic(ToDdsTopicName(ros_topic), type_);
+    fdds::TypeSupport registered;
+    topic_ = node_->AcquireTopic(ToDdsTopicName(ros_topic), type_, registered);
+    if (IsRaw(type_) != IsRaw(registered)) {
+      if (!IsRaw(type_)) {
+        node_->ReleaseTopic(topic_);
+        throw DdsError(MixedTypesError(ros_topic, type_));
+      }
+      adapter_ = registered;  // raw bytes in, typed samples out
+      adapter_sample_ = adapter_->createData();
+    }
     bool from_profile = false;
     const fdds::DataWriterQos writer_qos = detail::ToWriterQos(qos, *node_->publisher, &from_profile);
     writer_ = node_->publisher->create_datawriter(topic_, writer_qos, this, fdds::StatusMask::offered_deadline_missed());
@@ -243,9 +267,23 @@ class FastDdsWriter final : public WriterEndpoint, public fdds::DataWriterListen
   ~FastDdsWriter() override {
     node_->publisher->delete_datawriter(writer_);
     node_->ReleaseTopic(topic_);
+    if (adapter_sample_ != nullptr) adapter_->deleteData(adapter_sample_);
   }
 
   bool Write(const void* sample) override {
+    if (adapter_) {
+      std::lock_guard<std::mutex> lock(adapter_mutex_);
+      const auto& bytes = static_cast<const RawMessage*>(sample)->bytes;
+      rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(bytes.size()));
+      std::copy(bytes.begin(), bytes.end(), payload.data);
+      payload.length = static_cast<std::uint32_t>(bytes.size());
+      if (!adapter_->deserialize(&payload, adapter_sample_) || !writer_->write(adapter_sample_)) {
+        failed_->fetch_add(1, std::memory_order_relaxed);
+        return false;
+      }
+      published_->fetch_add(1, std::memory_order_relaxed);
+      return true;
+    }
     if (writer_->write(const_cast<void*>(sample))) {
       published_->fetch_add(1, std::memory_order_relaxed);
       return true;
@@ -268,6 +306,9 @@ class FastDdsWriter final : public WriterEndpoint, public fdds::DataWriterListen
  private:
   std::shared_ptr<NodeImpl> node_;
   fdds::TypeSupport type_;
+  fdds::TypeSupport adapter_;  // set when raw bytes are written through a typed support
+  void* adapter_sample_ = nullptr;
+  std::mutex adapter_mutex_;
   std::string ros_topic_;
   fdds::Topic* topic_ = nullptr;
   fdds::DataWriter* writer_ = nullptr;
@@ -281,12 +322,20 @@ class FastDdsReader final : public ReaderEndpoint, public fdds::DataReaderListen
   FastDdsReader(std::shared_ptr<NodeImpl> node, fdds::TypeSupport type, const std::string& ros_topic,
                 const TopicQos& qos, std::function<void(const void*, const MessageInfo&)> callback)
       : node_(std::move(node)), type_(std::move(type)), ros_topic_(ros_topic), callback_(std::move(callback)) {
-    sample_ = type_->createData();
     received_ = &node_->GetCounter(ros_topic + " received");
     dropped_ = &node_->GetCounter(ros_topic + " dropped_invalid");
     lost_ = &node_->GetCounter(ros_topic + " lost");
     deadline_missed_ = &node_->GetCounter(ros_topic + " deadline_missed");
-    topic_ = node_->AcquireTopic(ToDdsTopicName(ros_topic), type_);
+    fdds::TypeSupport registered;
+    topic_ = node_->AcquireTopic(ToDdsTopicName(ros_topic), type_, registered);
+    if (IsRaw(type_) != IsRaw(registered)) {
+      if (!IsRaw(type_)) {
+        node_->ReleaseTopic(topic_);
+        throw DdsError(MixedTypesError(ros_topic, type_));
+      }
+      adapter_ = registered;  // typed samples in, raw bytes out
+    }
+    sample_ = SampleType()->createData();
     bool from_profile = false;
     const fdds::DataReaderQos reader_qos = detail::ToReaderQos(qos, *node_->subscriber, &from_profile);
     const fdds::StatusMask mask = fdds::StatusMask::data_available() << fdds::StatusMask::sample_lost()
@@ -294,7 +343,7 @@ class FastDdsReader final : public ReaderEndpoint, public fdds::DataReaderListen
     reader_ = node_->subscriber->create_datareader(topic_, reader_qos, this, mask);
     if (reader_ == nullptr) {
       node_->ReleaseTopic(topic_);
-      type_->deleteData(sample_);
+      SampleType()->deleteData(sample_);
       throw DdsError("cannot create a reader on " + ros_topic + " (" + qos.Describe() + ")");
     }
     spdlog::debug("reader {} [{}] qos {}{}", ros_topic, type_.get_type_name(), qos.Describe(),
@@ -306,7 +355,7 @@ class FastDdsReader final : public ReaderEndpoint, public fdds::DataReaderListen
     reader_->set_listener(nullptr);
     node_->subscriber->delete_datareader(reader_);
     node_->ReleaseTopic(topic_);
-    type_->deleteData(sample_);
+    SampleType()->deleteData(sample_);
   }
 
   void on_data_available(fdds::DataReader* reader) override {
@@ -319,7 +368,14 @@ class FastDdsReader final : public ReaderEndpoint, public fdds::DataReaderListen
       message_info.source_timestamp_ns = info.source_timestamp.to_ns();
       message_info.reception_timestamp_ns = info.reception_timestamp.to_ns();
       try {
-        callback_(sample_, message_info);
+        if (adapter_) {
+          rtps::SerializedPayload_t payload(adapter_->getSerializedSizeProvider(sample_)());
+          if (!adapter_->serialize(sample_, &payload)) throw std::runtime_error("cannot re-serialize the sample");
+          raw_.bytes.assign(payload.data, payload.data + payload.length);
+          callback_(&raw_, message_info);
+        } else {
+          callback_(sample_, message_info);
+        }
       } catch (const std::exception& error) {
         const std::uint64_t total = dropped_->fetch_add(1, std::memory_order_relaxed) + 1;
         drop_log_.Warn(ros_topic_, total, error.what());
@@ -347,8 +403,12 @@ class FastDdsReader final : public ReaderEndpoint, public fdds::DataReaderListen
   }
 
  private:
+  fdds::TypeSupport& SampleType() { return adapter_ ? adapter_ : type_; }
+
   std::shared_ptr<NodeImpl> node_;
   fdds::TypeSupport type_;
+  fdds::TypeSupport adapter_;  // set when a raw reader receives through a typed support
+  RawMessage raw_;             // the re-serialized sample handed to a raw callback
   std::string ros_topic_;
   std::function<void(const void*, const MessageInfo&)> callback_;
   void* sample_ = nullptr;
