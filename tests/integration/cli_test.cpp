@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "test_domain.h"
+#include "test_process.h"
 
 namespace {
 
@@ -26,66 +27,9 @@ const std::string kSvr = std::string(SVR_BINARY_DIR) + "/tools/svr/svr";
 const std::string kDemo = std::string(SVR_BINARY_DIR) + "/tools/demo_sensors/svr_demo_sensors";
 const std::string kDemoConfig = std::string(SVR_SOURCE_DIR) + "/deploy/config/demo_sensors.yaml";
 
-struct Result {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
-
-Result RunCommand(const std::string& command) {
-  Result result;
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return result;
-  std::array<char, 4096> buffer{};
-  std::size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), n);
-  const int status = ::pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
-}
-
-/// A child process started with fork/exec, killed at the end of the test if still running.
-class Process {
- public:
-  explicit Process(std::vector<std::string> args) {
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      std::vector<char*> argv;
-      for (auto& arg : args) argv.push_back(arg.data());
-      argv.push_back(nullptr);
-      ::execv(argv[0], argv.data());
-      ::_exit(127);
-    }
-  }
-  ~Process() {
-    // SIGTERM first: a killed DDS process would leave its shared memory behind and disturb
-    // the leak check of a test running in parallel.
-    if (pid_ > 0 && !exited_ && StopWith(SIGTERM) == -1 && !exited_) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-  }
-  /// Sends @p signal and returns the exit code, or -1 if it died of a signal or hung.
-  int StopWith(int signal) {
-    ::kill(pid_, signal);
-    return Wait(10s);
-  }
-  int Wait(std::chrono::seconds timeout) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    int status = 0;
-    while (std::chrono::steady_clock::now() < deadline) {
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        exited_ = true;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      }
-      std::this_thread::sleep_for(20ms);
-    }
-    return -1;
-  }
-
- private:
-  pid_t pid_ = -1;
-  bool exited_ = false;
-};
+using Result = svr::testing::CommandResult;
+using svr::testing::RunCommand;
+using Process = svr::testing::ChildProcess;
 
 /// True if some live process has the segment /dev/shm/@p name mapped (in use, not a leak).
 /// A segment's "<name>_el" lock file counts as in use when its segment is.

@@ -24,6 +24,7 @@
 
 #include "svr/dds/domain.h"
 #include "test_domain.h"
+#include "test_process.h"
 
 namespace {
 
@@ -70,15 +71,7 @@ int RunForeignWriter() {
   return 0;
 }
 
-std::string RunCommand(const std::string& command) {
-  std::string output;
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  std::array<char, 4096> buffer{};
-  std::size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) output.append(buffer.data(), n);
-  ::pclose(pipe);
-  return output;
-}
+std::string RunCommand(const std::string& command) { return svr::testing::RunCommand(command).output; }
 
 TEST(DiscoveredTypes, EchoDecodesATypeKnownOnlyFromTheWritersTypeObject) {
   svr::testing::UsePrivateDomain();

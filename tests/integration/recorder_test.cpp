@@ -16,6 +16,7 @@
 #include "sensor_msgs/msg/ImuPubSubTypes.h"
 #include "svr/recorder/bag_reader.h"
 #include "test_domain.h"
+#include "test_process.h"
 
 namespace {
 
@@ -27,42 +28,15 @@ const std::string kRecorder = kBin + "/services/recorder/node/svr_recorder";
 const std::string kDemo = kBin + "/tools/demo_sensors/svr_demo_sensors";
 const std::string kSvr = kBin + "/tools/svr/svr";
 
-pid_t Start(std::vector<std::string> args) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    std::vector<char*> argv;
-    for (auto& arg : args) argv.push_back(arg.data());
-    argv.push_back(nullptr);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-
-int StopAndWait(pid_t pid) {
-  ::kill(pid, SIGTERM);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string RunCommand(const std::string& command) {
-  std::string output;
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  std::array<char, 4096> buffer{};
-  std::size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) output.append(buffer.data(), n);
-  ::pclose(pipe);
-  return output;
-}
+std::string RunCommand(const std::string& command) { return svr::testing::RunCommand(command).output; }
 
 TEST(Recorder, RecordsLateTopicsOfAnotherProcessAndClosesCleanly) {
   svr::testing::UsePrivateDomain();
   const std::string bag = ::testing::TempDir() + "/svr_recorder_test_bag";
   std::filesystem::remove_all(bag);
-  const pid_t recorder = Start({kRecorder, "--all", "-o", bag});
+  svr::testing::ChildProcess recorder({kRecorder, "--all", "-o", bag});
   std::this_thread::sleep_for(500ms);  // the demo's topics appear after the recorder started
-  const pid_t demo = Start({kDemo, "--duration", "60"});
+  svr::testing::ChildProcess demo({kDemo, "--duration", "60"});
   // Wait (event, not time) until the recorder has subscribed to the late topics, then let
   // 2 s of data flow: 400 Imu at 200 Hz.
   bool subscribed = false;
@@ -73,9 +47,9 @@ TEST(Recorder, RecordsLateTopicsOfAnotherProcessAndClosesCleanly) {
   }
   EXPECT_TRUE(subscribed) << "the recorder never subscribed to the demo's topics";
   std::this_thread::sleep_for(2000ms);
-  const int demo_exit = StopAndWait(demo);
+  const int demo_exit = demo.StopWith(SIGTERM);
   std::this_thread::sleep_for(300ms);
-  ASSERT_EQ(StopAndWait(recorder), 0);
+  ASSERT_EQ(recorder.StopWith(SIGTERM), 0);
   EXPECT_EQ(demo_exit, 0);
   ASSERT_TRUE(std::filesystem::exists(bag + "/metadata.yaml"));
 

@@ -10,6 +10,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "test_process.h"
+
 namespace {
 
 using ::testing::HasSubstr;
@@ -18,13 +20,8 @@ const std::string kSvr = std::string(SVR_BINARY_DIR) + "/tools/svr/svr";
 const std::string kWorlds = std::string(SVR_SOURCE_DIR) + "/deploy/worlds/";
 
 std::pair<int, std::string> RunCommand(const std::string& command) {
-  std::string output;
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  std::array<char, 4096> buffer{};
-  std::size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) output.append(buffer.data(), n);
-  const int status = ::pclose(pipe);
-  return {WEXITSTATUS(status), output};
+  const svr::testing::CommandResult result = svr::testing::RunCommand(command);
+  return {result.exit_code, result.output};
 }
 
 TEST(WorldRenderCommand, WritesBothWorldsViewsAndAMap) {
