@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job. Until the services of the closed-loop issue exist it runs what exists:
-# synthetic sensor streams on DDS inspected with the svr CLI, then the world engine's views of
-# the twin and physical MoCAM worlds and the cut-in scenario (pictures in out/main).
+# synthetic sensor streams on DDS recorded by svr_recorder and inspected with the svr CLI,
+# then the world engine's views of the twin and physical MoCAM worlds and the cut-in scenario
+# (bag and pictures in out/main).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${SVR_BUILD_DIR:-$root/build}"
@@ -12,10 +13,16 @@ export SVR_DOMAIN_ID="${SVR_DOMAIN_ID:-42}"
 svr="$build/tools/svr/svr"
 demo="$build/tools/demo_sensors/svr_demo_sensors"
 
-echo "== main: starting svr_demo_sensors on domain $SVR_DOMAIN_ID"
+out="${SVR_MAIN_OUT:-$root/out/main}"
+bag="$out/bag"
+rm -rf "$bag"
+mkdir -p "$out"
+echo "== main: starting svr_recorder (every topic, to $bag) and svr_demo_sensors on domain $SVR_DOMAIN_ID"
+"$build/services/recorder/node/svr_recorder" --all -o "$bag" &
+recorder_pid=$!
 "$demo" --config "$root/deploy/config/demo_sensors.yaml" &
 demo_pid=$!
-trap 'kill -TERM $demo_pid 2>/dev/null || true' EXIT
+trap 'kill -TERM $demo_pid $recorder_pid 2>/dev/null || true' EXIT
 
 echo "== main: svr topic list"
 "$svr" topic list --wait 2
@@ -34,9 +41,16 @@ set +e
 wait "$demo_pid"
 demo_exit=$?
 set -e
+echo "== main: stopping svr_recorder (SIGTERM)"
+kill -TERM "$recorder_pid"
+set +e
+wait "$recorder_pid"
+recorder_exit=$?
+set -e
 trap - EXIT
+echo "== main: svr bag info $bag"
+"$svr" bag info "$bag"
 
-out="${SVR_MAIN_OUT:-$root/out/main}"
 echo "== main: world engine pictures in $out"
 "$svr" world render "$root/deploy/worlds/mocam_city.yaml" --physical "$root/deploy/worlds/mocam_city.physical.yaml" \
     --x -5.0 --y -0.675 --out "$out/world" | tail -n 2
@@ -50,5 +64,7 @@ echo "|---|---|"
 echo "| IMU rate seen by svr topic hz | ${rate:-none} Hz |"
 echo "| IMU messages received | ${received:-0} |"
 echo "| svr_demo_sensors exit code after SIGTERM | $demo_exit |"
+echo "| svr_recorder exit code after SIGTERM | $recorder_exit |"
+echo "| messages in the bag | $("$svr" bag info "$bag" | awk '/^Messages:/ {print $2}') |"
 echo "| world engine pictures | $out |"
-[[ "$demo_exit" -eq 0 && -n "$rate" ]]
+[[ "$demo_exit" -eq 0 && "$recorder_exit" -eq 0 && -n "$rate" ]]

@@ -30,8 +30,9 @@ void PrintInfo(const recorder::BagInfo& info) {
   std::printf("Bag size:          %s\n", Bytes(static_cast<double>(info.size_bytes)).c_str());
   std::printf("Storage id:        %s\n", info.storage_identifier.c_str());
   std::printf("Duration:          %.3f s\n", duration_s);
-  std::printf("Start:             %.9f (ns since epoch %lld)\n", static_cast<double>(info.starting_time_ns) * 1e-9,
-              static_cast<long long>(info.starting_time_ns));
+  std::printf("Start:             %lld.%09lld s since the epoch\n",
+              static_cast<long long>(info.starting_time_ns / 1'000'000'000LL),
+              static_cast<long long>(info.starting_time_ns % 1'000'000'000LL));
   std::printf("Messages:          %llu\n", static_cast<unsigned long long>(info.message_count));
   std::printf("Topics:\n");
   std::size_t width = 5;
