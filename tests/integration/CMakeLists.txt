@@ -11,3 +11,8 @@ if(TARGET svr_recorder)
   svr_add_test(integration_recorder_test SOURCES recorder_test.cpp LIBS svr_recorder_core svr_idl)
   add_dependencies(integration_recorder_test svr_recorder svr_demo_sensors svr)
 endif()
+if(TARGET svr_recorder)
+  svr_add_test(integration_bag_round_trip_test SOURCES bag_round_trip_test.cpp
+               LIBS svr_recorder_core svr_dds svr_msgs opencv_core)
+  add_dependencies(integration_bag_round_trip_test svr_recorder svr)
+endif()

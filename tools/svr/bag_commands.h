@@ -2,6 +2,11 @@
 #pragma once
 
 #include <string>
+#include <vector>
+
+namespace svr {
+class ShutdownSignal;
+}
 
 namespace svr::cli {
 
@@ -10,5 +15,19 @@ int BagInfo(const std::string& path);
 
 /// Rebuilds metadata.yaml of a bag folder from its .db3 files (e.g. after a crash).
 int BagReindex(const std::string& path);
+
+struct BagPlayCommand {
+  std::string path;
+  double rate = 1.0;
+  double start_offset_s = 0;
+  bool loop = false;
+  std::vector<std::string> topics;
+  std::vector<std::string> remaps;  ///< "from:=to"
+  bool clock = false;               ///< publish /clock with the bag's time
+  double wait_for_subscribers_s = 0;  ///< wait until every topic has a reader (at most this long)
+};
+
+/// Republishes a bag's messages with their recorded timing. Returns the exit code.
+int BagPlay(const BagPlayCommand& command, ShutdownSignal& shutdown);
 
 }  // namespace svr::cli

@@ -92,6 +92,18 @@ int main(int argc, char** argv) {
   CLI::App* bag_reindex = bag->add_subcommand("reindex", "rebuild metadata.yaml from the .db3 files");
   bag_reindex->add_option("bag", bag_path, "bag folder")->required()->check(CLI::ExistingDirectory);
 
+  svr::cli::BagPlayCommand play;
+  CLI::App* bag_play = bag->add_subcommand("play", "republish with the recorded timing");
+  bag_play->add_option("bag", play.path, "bag folder or .db3 file")->required()->check(CLI::ExistingPath);
+  bag_play->add_option("-r,--rate", play.rate, "speed factor (default 1)")->check(CLI::PositiveNumber);
+  bag_play->add_option("--start-offset", play.start_offset_s, "skip this many seconds of the bag")->check(CLI::NonNegativeNumber);
+  bag_play->add_flag("-l,--loop", play.loop, "start over at the end");
+  bag_play->add_option("--topics", play.topics, "only these topics");
+  bag_play->add_option("--remap", play.remaps, "FROM:=TO topic renames");
+  bag_play->add_flag("--clock", play.clock, "publish /clock with the bag's time");
+  bag_play->add_option("--wait-for-subscribers", play.wait_for_subscribers_s,
+                       "wait up to this many seconds for a reader on every topic");
+
   CLI::App* docs = app.add_subcommand("docs", "print generated documentation");
   docs->require_subcommand(1);
   CLI::App* docs_topics = docs->add_subcommand("topics", "the topic table of docs/topics.md");
@@ -110,6 +122,7 @@ int main(int argc, char** argv) {
     }
     if (*bag_info) return svr::cli::BagInfo(bag_path);
     if (*bag_reindex) return svr::cli::BagReindex(bag_path);
+    if (*bag_play) return svr::cli::BagPlay(play, shutdown);
     if (*world_render) return svr::cli::WorldRender(render);
     if (*world_scenario) return svr::cli::WorldScenario(scenario);
     if (*list) return svr::cli::TopicList(graph);

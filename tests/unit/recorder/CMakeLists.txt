@@ -5,3 +5,4 @@ set(svr_recorder_test_libs svr_recorder_core SQLite::SQLite3 yaml-cpp GTest::gmo
 svr_add_test(recorder_bag_writer_test SOURCES bag_writer_test.cpp LIBS ${svr_recorder_test_libs})
 svr_add_test(recorder_bag_reader_test SOURCES bag_reader_test.cpp LIBS ${svr_recorder_test_libs})
 svr_add_test(recorder_bag_crash_test SOURCES bag_crash_test.cpp LIBS ${svr_recorder_test_libs})
+svr_add_test(recorder_bag_player_test SOURCES bag_player_test.cpp LIBS ${svr_recorder_test_libs})
