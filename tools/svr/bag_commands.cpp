@@ -11,6 +11,7 @@
 #include "svr/dds/node.h"
 #include "svr/dds/topic_names.h"
 #include "svr/dds/topics.h"
+#include "svr/recorder/bag_filter.h"
 #include "svr/recorder/bag_player.h"
 #include "svr/recorder/bag_reader.h"
 
@@ -64,6 +65,18 @@ int BagInfo(const std::string& path) {
 int BagReindex(const std::string& path) {
   const recorder::BagInfo info = recorder::Reindex(path);
   std::printf("rebuilt %s/metadata.yaml\n", path.c_str());
+  PrintInfo(info);
+  return 0;
+}
+
+int BagFilter(const std::string& input, const std::string& output, std::optional<double> start_s,
+              std::optional<double> end_s, const std::vector<std::string>& topics) {
+  recorder::FilterOptions options;
+  options.start_s = start_s;
+  options.end_s = end_s;
+  options.topics = topics;
+  const recorder::BagInfo info = recorder::FilterBag(input, output, options);
+  std::printf("wrote %s\n", output.c_str());
   PrintInfo(info);
   return 0;
 }

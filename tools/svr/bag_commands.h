@@ -1,6 +1,7 @@
 // `svr bag info` and `svr bag reindex`.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,10 @@ struct BagPlayCommand {
   bool clock = false;               ///< publish /clock with the bag's time
   double wait_for_subscribers_s = 0;  ///< wait until every topic has a reader (at most this long)
 };
+
+/// Copies a time range and/or some topics of a bag into a new bag. Returns the exit code.
+int BagFilter(const std::string& input, const std::string& output, std::optional<double> start_s,
+              std::optional<double> end_s, const std::vector<std::string>& topics);
 
 /// Republishes a bag's messages with their recorded timing. Returns the exit code.
 int BagPlay(const BagPlayCommand& command, ShutdownSignal& shutdown);

@@ -92,6 +92,16 @@ int main(int argc, char** argv) {
   CLI::App* bag_reindex = bag->add_subcommand("reindex", "rebuild metadata.yaml from the .db3 files");
   bag_reindex->add_option("bag", bag_path, "bag folder")->required()->check(CLI::ExistingDirectory);
 
+  std::string filter_output;
+  std::optional<double> filter_start, filter_end;
+  std::vector<std::string> filter_topics;
+  CLI::App* bag_filter = bag->add_subcommand("filter", "copy a time range and/or topics into a new bag");
+  bag_filter->add_option("bag", bag_path, "bag folder or .db3 file")->required()->check(CLI::ExistingPath);
+  bag_filter->add_option("output", filter_output, "new bag folder")->required();
+  bag_filter->add_option("--start", filter_start, "seconds from the bag's start (inclusive)");
+  bag_filter->add_option("--end", filter_end, "seconds from the bag's start (exclusive)");
+  bag_filter->add_option("--topics", filter_topics, "only these topics");
+
   svr::cli::BagPlayCommand play;
   CLI::App* bag_play = bag->add_subcommand("play", "republish with the recorded timing");
   bag_play->add_option("bag", play.path, "bag folder or .db3 file")->required()->check(CLI::ExistingPath);
@@ -123,6 +133,7 @@ int main(int argc, char** argv) {
     if (*bag_info) return svr::cli::BagInfo(bag_path);
     if (*bag_reindex) return svr::cli::BagReindex(bag_path);
     if (*bag_play) return svr::cli::BagPlay(play, shutdown);
+    if (*bag_filter) return svr::cli::BagFilter(bag_path, filter_output, filter_start, filter_end, filter_topics);
     if (*world_render) return svr::cli::WorldRender(render);
     if (*world_scenario) return svr::cli::WorldScenario(scenario);
     if (*list) return svr::cli::TopicList(graph);

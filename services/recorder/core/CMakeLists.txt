@@ -3,6 +3,7 @@
 find_package(SQLite3 REQUIRED)
 
 add_library(svr_recorder_core STATIC
+  src/bag_filter.cpp
   src/bag_player.cpp
   src/bag_reader.cpp
   src/bag_writer.cpp

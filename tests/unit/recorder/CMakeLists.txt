@@ -6,3 +6,4 @@ svr_add_test(recorder_bag_writer_test SOURCES bag_writer_test.cpp LIBS ${svr_rec
 svr_add_test(recorder_bag_reader_test SOURCES bag_reader_test.cpp LIBS ${svr_recorder_test_libs})
 svr_add_test(recorder_bag_crash_test SOURCES bag_crash_test.cpp LIBS ${svr_recorder_test_libs})
 svr_add_test(recorder_bag_player_test SOURCES bag_player_test.cpp LIBS ${svr_recorder_test_libs})
+svr_add_test(recorder_bag_filter_test SOURCES bag_filter_test.cpp LIBS ${svr_recorder_test_libs})
