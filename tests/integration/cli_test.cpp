@@ -71,8 +71,12 @@ class CliTest : public ::testing::Test {
 };
 
 TEST_F(CliTest, TopicListShowsRos2TypeNamesAndCounts) {
-  Process demo({kDemo, "--config", kDemoConfig, "--duration", "20"});
-  const Result list = RunCommand(kSvr + " topic list --wait 2");
+  Process demo({kDemo, "--config", kDemoConfig, "--duration", "30"});
+  // A loaded machine may take a while to start the demo: list until it shows up (bounded).
+  Result list;
+  for (int attempt = 0; attempt < 10 && list.output.find("/svr/demo/lidar/points") == std::string::npos; ++attempt) {
+    list = RunCommand(kSvr + " topic list --wait 2");
+  }
   EXPECT_EQ(list.exit_code, 0) << list.output;
   EXPECT_THAT(list.output, MatchesRegex("(.|\n)*/svr/demo/imu +sensor_msgs/msg/Imu +1 +0\n(.|\n)*"));
   EXPECT_THAT(list.output, MatchesRegex("(.|\n)*/svr/demo/lidar/points +sensor_msgs/msg/PointCloud2 +1 +0\n(.|\n)*"));
@@ -84,13 +88,13 @@ TEST_F(CliTest, TopicListShowsRos2TypeNamesAndCounts) {
 
 TEST_F(CliTest, TopicEchoDecodesImuAndPointCloud2) {
   Process demo({kDemo, "--config", kDemoConfig, "--duration", "20"});
-  const Result imu = RunCommand(kSvr + " topic echo /svr/demo/imu --count 2");
+  const Result imu = RunCommand(kSvr + " topic echo /svr/demo/imu --count 2 --timeout 20");
   EXPECT_EQ(imu.exit_code, 0) << imu.output;
   EXPECT_THAT(imu.output, HasSubstr("  frame_id: imu_link\n"));
   EXPECT_THAT(imu.output, HasSubstr("angular_velocity:\n  x: 0.0\n  y: 0.0\n  z: 0.3\n"));
   EXPECT_THAT(imu.output, HasSubstr("linear_acceleration_covariance: [0.0001, 0.0, 0.0, 0.0, 0.0001,"));
 
-  const Result cloud = RunCommand(kSvr + " topic echo /svr/demo/lidar/points --count 1");
+  const Result cloud = RunCommand(kSvr + " topic echo /svr/demo/lidar/points --count 1 --timeout 20");
   EXPECT_EQ(cloud.exit_code, 0) << cloud.output;
   EXPECT_THAT(cloud.output, HasSubstr("width: 28800\n"));
   EXPECT_THAT(cloud.output, HasSubstr("- name: ring\n  offset: 16\n  datatype: 4\n"));
@@ -99,7 +103,7 @@ TEST_F(CliTest, TopicEchoDecodesImuAndPointCloud2) {
 
 TEST_F(CliTest, TopicHzAndBwMeasureTheStream) {
   Process demo({kDemo, "--config", kDemoConfig, "--duration", "20"});
-  const Result hz = RunCommand(kSvr + " topic hz /svr/demo/imu --duration 3");
+  const Result hz = RunCommand(kSvr + " topic hz /svr/demo/imu --duration 3 --timeout 20");
   EXPECT_EQ(hz.exit_code, 0) << hz.output;
   // Configured at 200 Hz; a shared 2-core machine may jitter, not halve it.
   double rate = 0;
@@ -109,7 +113,7 @@ TEST_F(CliTest, TopicHzAndBwMeasureTheStream) {
   EXPECT_GT(rate, 150.0);
   EXPECT_LT(rate, 250.0);
 
-  const Result bw = RunCommand(kSvr + " topic bw /svr/demo/lidar/points --duration 3");
+  const Result bw = RunCommand(kSvr + " topic bw /svr/demo/lidar/points --duration 3 --timeout 20");
   EXPECT_EQ(bw.exit_code, 0) << bw.output;
   // 28800 points x 22 B = 633600 B of data plus ~190 B of header and field descriptions.
   EXPECT_THAT(bw.output, HasSubstr("Message size mean: 633.79 KB"));
@@ -139,7 +143,7 @@ TEST_F(CliTest, BadConfigExitsNonZeroNamingFileKeyAndExpectedType) {
 TEST_F(CliTest, SigtermStopsCleanlyWithoutLeakingSharedMemory) {
   const std::set<std::string> before = SharedMemoryFiles();
   Process demo({kDemo, "--config", kDemoConfig});
-  const Result hz = RunCommand(kSvr + " topic hz /svr/demo/imu --duration 1");  // it is really running
+  const Result hz = RunCommand(kSvr + " topic hz /svr/demo/imu --duration 1 --timeout 20");  // it is really running
   EXPECT_EQ(hz.exit_code, 0) << hz.output;
   EXPECT_EQ(demo.StopWith(SIGTERM), 0);
   // New segment files that no process maps are leaks; ones mapped by other tests running in

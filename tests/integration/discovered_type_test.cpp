@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <csignal>
 #include <cstdio>
 #include <thread>
 
@@ -35,8 +36,12 @@ namespace types = eprosima::fastrtps::types;
 
 constexpr const char* kTypeName = "test_msgs::msg::dds_::Custom_";
 
-/// Publishes test_msgs/Custom {int32 count; string label; double gain} at 10 Hz for 20 s.
+volatile std::sig_atomic_t g_stop_writer = 0;
+
+/// Publishes test_msgs/Custom {int32 count; string label; double gain} at 10 Hz for up to
+/// 60 s, until SIGTERM; it then deletes its participant, so no shared memory is left behind.
 int RunForeignWriter() {
+  std::signal(SIGTERM, [](int) { g_stop_writer = 1; });
   auto* builders = types::DynamicTypeBuilderFactory::get_instance();
   types::DynamicTypeBuilder_ptr builder = builders->create_struct_builder();
   builder->add_member(0, "count", builders->create_int32_type());
@@ -62,7 +67,7 @@ int RunForeignWriter() {
   data->set_int32_value(7, 0);
   data->set_string_value("hello", 1);
   data->set_float64_value(2.5, 2);
-  for (int i = 0; i < 200; ++i) {
+  for (int i = 0; i < 600 && g_stop_writer == 0; ++i) {
     writer->write(data.get());
     std::this_thread::sleep_for(100ms);
   }
@@ -80,8 +85,12 @@ TEST(DiscoveredTypes, EchoDecodesATypeKnownOnlyFromTheWritersTypeObject) {
   if (child == 0) ::_exit(RunForeignWriter());
 
   const std::string svr = std::string(SVR_BINARY_DIR) + "/tools/svr/svr";
-  const std::string list = RunCommand(svr + " topic list --wait 2");
-  const std::string echo = RunCommand(svr + " topic echo /test/custom --count 1 --timeout 10");
+  // A loaded machine may take a while to start the writer: list until it shows up (bounded).
+  std::string list;
+  for (int attempt = 0; attempt < 10 && list.find("/test/custom") == std::string::npos; ++attempt) {
+    list = RunCommand(svr + " topic list --wait 2");
+  }
+  const std::string echo = RunCommand(svr + " topic echo /test/custom --count 1 --timeout 20");
   ::kill(child, SIGTERM);
   ::waitpid(child, nullptr, 0);
 
