@@ -15,6 +15,7 @@ namespace svr::sim {
 namespace {
 
 using testing::GroundWorld;
+using testing::InvalidArgumentOf;
 using ::testing::HasSubstr;
 using testing::kGroundId;
 using testing::MakeBox;
@@ -52,17 +53,6 @@ cv::Point PixelOf(const CameraModel& camera, const Eigen::Isometry3d& X_world_ca
 
 int Byte(double linear) {
   return static_cast<int>(std::lround(std::clamp(linear, 0.0, 1.0) * 255));
-}
-
-template <class F>
-std::string InvalidArgumentOf(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected std::invalid_argument";
-  return "";
 }
 
 TEST(CameraModel, PixelOfAKnownBoxShowsItsIdAndTheClosedFormDepth) {

@@ -15,6 +15,7 @@ namespace svr::sim {
 namespace {
 
 using testing::GroundWorld;
+using testing::InvalidArgumentOf;
 using ::testing::HasSubstr;
 using testing::MakeBox;
 using testing::RoomWorld;
@@ -62,17 +63,6 @@ std::vector<WallReturn> WallReturns(const LidarScanResult& scan, const LidarMode
     out.push_back({column, scan.points[i]});
   }
   return out;
-}
-
-template <class F>
-std::string InvalidArgumentOf(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected std::invalid_argument";
-  return "";
 }
 
 TEST(LidarModel, BeamAtAWallReturnsItsDistanceExactlyWithoutNoise) {

@@ -20,6 +20,7 @@ namespace svr::sim {
 namespace {
 
 using testing::GroundWorld;
+using testing::InvalidArgumentOf;
 using ::testing::HasSubstr;
 using testing::kGroundId;
 using testing::MakeBox;
@@ -33,17 +34,6 @@ Eigen::Isometry3d Pose(double x, double y, double z, double yaw = 0) {
   X.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   X.translation() = Eigen::Vector3d(x, y, z);
   return X;
-}
-
-template <class F>
-std::string InvalidArgumentOf(F&& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected std::invalid_argument";
-  return "";
 }
 
 TEST(Scene, RayAtABoxFaceReturnsTheClosedFormDistanceNormalAndInstance) {

@@ -1,5 +1,10 @@
 #pragma once
 
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+#include <string>
+
 // Worlds built in code for the svr_sim tests (no loader): a few materials, a ground and
 // whatever a test adds. Instance ids are set by hand, as the loader would.
 
@@ -11,6 +16,18 @@
 #include "svr/world/world.h"
 
 namespace svr::sim::testing {
+
+/// The message of the std::invalid_argument @p f throws; a test failure if it throws none.
+template <class F>
+std::string InvalidArgumentOf(F&& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected std::invalid_argument";
+  return "";
+}
 
 inline constexpr world::InstanceId kGroundId = 1;
 
