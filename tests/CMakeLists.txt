@@ -12,7 +12,8 @@ function(svr_add_test name)
   gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 endfunction()
 
-foreach(dir unit/base unit/msgs unit/dds unit/world unit/sim unit/vehicle unit/scenario unit/recorder integration interop)
+foreach(dir unit/base unit/msgs unit/dds unit/world unit/sim unit/vehicle unit/scenario unit/recorder
+            unit/sensor_gateway unit/virtual_world unit/policy integration interop)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

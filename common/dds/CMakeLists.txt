@@ -4,6 +4,7 @@ add_library(svr_dds STATIC
   src/node.cpp
   src/qos.cpp
   src/raw_type.cpp
+  src/timer.cpp
   src/topic_names.cpp
   src/topics.cpp
   src/type_registry.cpp)

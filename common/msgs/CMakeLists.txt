@@ -2,6 +2,7 @@
 add_library(svr_msgs STATIC
   src/geometry.cpp
   src/image.cpp
+  src/laser_scan.cpp
   src/pointcloud2.cpp
   src/time.cpp)
 target_include_directories(svr_msgs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,5 +1,6 @@
 #include "svr/dds/node.h"
 
+#include <algorithm>
 #include <condition_variable>
 #include <deque>
 #include <map>
@@ -459,6 +460,9 @@ struct NodeExtras {
   std::unique_ptr<Subscription> clock_reader;
   std::atomic<std::int64_t> sim_time_ns{0};
   bool use_sim_time = false;
+  // Wakes SleepUntil on every /clock sample.
+  mutable std::mutex clock_mutex;
+  mutable std::condition_variable clock_advanced;
 
   std::mutex mutex;
   std::condition_variable wake;
@@ -503,7 +507,11 @@ Node::Node(NodeOptions options) : impl_(std::make_shared<detail::NodeImpl>()) {
         topics::kClock, TopicQos::Sensor(1), [x](const rosgraph_msgs::msg::Clock& clock, const MessageInfo&) {
           const std::int64_t ns = static_cast<std::int64_t>(clock.clock().sec()) * 1'000'000'000LL +
                                   static_cast<std::int64_t>(clock.clock().nanosec());
-          x->sim_time_ns.store(ns, std::memory_order_relaxed);
+          {
+            std::lock_guard<std::mutex> lock(x->clock_mutex);
+            x->sim_time_ns.store(ns, std::memory_order_relaxed);
+          }
+          x->clock_advanced.notify_all();
         });
   }
   if (options.heartbeat_period.count() > 0) {
@@ -586,6 +594,18 @@ void Node::SetHealth(Health health, const std::string& message) {
 
 std::int64_t Node::Now() const {
   return extras_->use_sim_time ? extras_->sim_time_ns.load(std::memory_order_relaxed) : svr::SystemNowNs();
+}
+
+bool Node::SleepUntil(std::int64_t time_ns, std::chrono::milliseconds max_wall_wait) const {
+  if (!extras_->use_sim_time) {
+    const std::int64_t wait_ns = std::min<std::int64_t>(time_ns - svr::SystemNowNs(),
+                                                        std::chrono::nanoseconds(max_wall_wait).count());
+    if (wait_ns > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait_ns));
+    return svr::SystemNowNs() >= time_ns;
+  }
+  std::unique_lock<std::mutex> lock(extras_->clock_mutex);
+  return extras_->clock_advanced.wait_for(
+      lock, max_wall_wait, [&] { return extras_->sim_time_ns.load(std::memory_order_relaxed) >= time_ns; });
 }
 
 const std::string& Node::name() const { return impl_->name; }

@@ -293,6 +293,8 @@ void ScenarioRunner::Step(double dt, const vehicle::VehicleState& ego) {
     states_[i].pose = agents_[i].pose;
     states_[i].speed_mps = agents_[i].speed;
     states_[i].footprint = agents_[i].footprint;
+    states_[i].ego_distance_m = agents_[i].previous_ego_distance;
+    states_[i].time_to_collision_s = agents_[i].ttc;
   }
   CheckCollisions(ego);
 }

@@ -143,6 +143,11 @@ class Node {
   /// clock sample), the system clock otherwise.
   std::int64_t Now() const;
 
+  /// Blocks until Now() >= @p time_ns (true), or until @p max_wall_wait of wall time passed
+  /// (false), so a caller can check for shutdown while a simulation is paused. With sim time
+  /// each /clock sample wakes it; otherwise it sleeps on the system clock.
+  bool SleepUntil(std::int64_t time_ns, std::chrono::milliseconds max_wall_wait) const;
+
   const std::string& name() const;
   int domain_id() const;
   /// What this participant has discovered on the domain so far.

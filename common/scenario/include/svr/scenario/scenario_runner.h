@@ -1,5 +1,6 @@
 #pragma once
 
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -22,6 +23,11 @@ struct AgentState {
   world::Pose2 pose;  ///< X_world_agent of the agent's centre on the ground
   double speed_mps = 0;
   vehicle::Footprint footprint;
+  /// Gap between this agent's footprint and the ego's at the last step, m (0 when touching).
+  double ego_distance_m = std::numeric_limits<double>::infinity();
+  /// Time to contact with the ego at the current closing speed of their gap, s; +inf when the
+  /// gap is not shrinking (or before the first step).
+  double time_to_collision_s = std::numeric_limits<double>::infinity();
 };
 
 /// Two footprints that overlapped at `time_s`; `other` is an agent id or a static object id.
