@@ -12,8 +12,15 @@ function(svr_add_test name)
   gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 endfunction()
 
-foreach(dir unit/base unit/msgs unit/dds unit/world unit/sim unit/vehicle unit/scenario unit/recorder
-            unit/sensor_gateway unit/virtual_world unit/policy integration interop)
+# Service tests only for the services this build has (SVR_SERVICES).
+set(svr_test_dirs unit/base unit/msgs unit/dds unit/world unit/sim unit/vehicle unit/scenario)
+foreach(service recorder sensor_gateway virtual_world policy)
+  if(service IN_LIST SVR_SERVICES)
+    list(APPEND svr_test_dirs unit/${service})
+  endif()
+endforeach()
+list(APPEND svr_test_dirs integration interop)
+foreach(dir ${svr_test_dirs})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -4,6 +4,7 @@ add_library(svr_msgs STATIC
   src/image.cpp
   src/laser_scan.cpp
   src/pointcloud2.cpp
+  src/sensor_info.cpp
   src/time.cpp)
 target_include_directories(svr_msgs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(svr_msgs PUBLIC svr_idl svr_geometry Eigen3::Eigen opencv_core opencv_imgproc)

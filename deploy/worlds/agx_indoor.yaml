@@ -104,3 +104,20 @@ cylinders:
   - {id: pole_south, x: -0.8, y: -1.95, radius_m: 0.03, height_m: 1.0, material: pole}
   - {id: pole_infield, x: 0.95, y: 0.45, radius_m: 0.04, height_m: 0.6, material: pole}
   - {id: plant, x: -2.75, y: 1.8, radius_m: 0.15, height_m: 0.5, material: foliage}
+
+traffic_lights:
+  # Governs stop_east (the outer lane, counter-clockwise traffic) for the red-light and
+  # car-following scenarios. Listed last so every older object keeps its instance id. On the
+  # right of the approach, 0.05 m before the line and 0.1 m outside the road edge (y = -1.65),
+  # head facing the oncoming (eastbound) traffic. Cycle 18 s from t = 0: red 0..8 s (a car
+  # arriving in the first seconds of a scenario waits), green 8..16 s, yellow 16..18 s.
+  - id: light_east
+    x: 1.15
+    y: -1.75
+    yaw_deg: 180
+    stop_line: stop_east
+    offset_s: 0
+    phases:
+      - {state: red, duration_s: 8}
+      - {state: green, duration_s: 8}
+      - {state: yellow, duration_s: 2}

@@ -16,3 +16,7 @@ if(TARGET svr_recorder)
                LIBS svr_recorder_core svr_dds svr_msgs opencv_core)
   add_dependencies(integration_bag_round_trip_test svr_recorder svr)
 endif()
+if(TARGET svr_gateway_node AND TARGET svr_virtual_world_node AND TARGET svr_policy_node)
+  svr_add_test(integration_closed_loop_test SOURCES closed_loop_test.cpp
+               LIBS svr_gateway_node svr_virtual_world_node svr_policy_node svr_msgs)
+endif()

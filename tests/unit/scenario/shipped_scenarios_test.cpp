@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
@@ -219,6 +220,27 @@ TEST(ShippedScenarios, NameMocamCityAndLoadAgainstTwinAndPhysicalWorld) {
           }
         }
       }
+    }
+  }
+}
+
+TEST(ShippedScenarios, EveryFileLoadsAgainstItsTwinAndPhysicalWorldWithARoute) {
+  // The paper's three scenarios exist on both worlds (agx_*.yaml on agx_indoor), plus turns.yaml.
+  std::vector<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(SVR_SOURCE_DIR) + "/deploy/scenarios")) {
+    if (entry.path().extension() == ".yaml") names.push_back(entry.path().filename().string());
+  }
+  std::sort(names.begin(), names.end());
+  EXPECT_THAT(names, ::testing::IsSupersetOf({"agx_car_following.yaml", "agx_cut_in.yaml", "agx_red_light.yaml",
+                                              "car_following.yaml", "cut_in.yaml", "red_light.yaml", "turns.yaml"}));
+  for (const std::string& name : names) {
+    const std::string path = ShippedScenario(name);
+    const Worlds& worlds = WorldsOf(path);
+    for (const WorldCase& c : kWorldCases) {
+      const Scenario scenario = LoadScenario(path, c.pick(worlds));
+      EXPECT_EQ(scenario.name + ".yaml", name) << c.name;
+      EXPECT_FALSE(scenario.ego.route.empty()) << name;
+      EXPECT_NEAR(scenario.ego.target_speed_mps, 0.5, 0.1) << name;
     }
   }
 }

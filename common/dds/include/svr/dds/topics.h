@@ -65,6 +65,17 @@ inline constexpr const char* kVirtualStaticMap = "/svr/virtual/static_map";
 inline constexpr const char* kArCameraImage = "/svr/ar/camera/image";
 }  // namespace topics
 
+/// Frame ids in headers (REP 105 names where ROS has one).
+namespace frames {
+inline constexpr const char* kBase = "base_link";
+inline constexpr const char* kOdom = "odom";  ///< wheel odometry's dead-reckoning frame
+inline constexpr const char* kImu = "imu_link";
+inline constexpr const char* kLidar = "lidar_link";
+inline constexpr const char* kCamera = "camera_optical_frame";  ///< z forward, x right, y down
+inline constexpr const char* kPhysicalWorld = "physical_world";  ///< the sim's ground-truth frame
+inline constexpr const char* kVirtualWorld = "virtual_world";    ///< the twin's world frame
+}  // namespace frames
+
 /// Every topic SVR defines, implemented or planned, in documentation order.
 const std::vector<TopicSpec>& KnownTopics();
 

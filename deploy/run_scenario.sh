@@ -1,0 +1,86 @@
+#!/usr/bin/env bash
+# Runs one scenario in closed loop, each part its own process on a private DDS domain:
+#   svr_sensor_gateway (sim source: the physical world, /clock), svr_virtual_world (the twin,
+#   passthrough colocation), svr_policy (the expert), and optionally svr_recorder.
+# Waits for the scenario's end, stops everything with SIGTERM, prints the virtual world's
+# summary and exits 0 if the scenario passed, 3 if it failed, 1 on any other error.
+#
+#   deploy/run_scenario.sh [--scenario NAME|PATH] [--driver expert|cruise] [--rtf F]
+#                          [--record BAG_DIR] [--out DIR] [--timeout S]
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${SVR_BUILD_DIR:-$root/build}"
+scenario="cut_in"
+driver="expert"
+rtf="1.0"
+record=""
+out="$root/out/scenario"
+timeout_s=""
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --scenario) scenario="$2"; shift 2 ;;
+    --driver) driver="$2"; shift 2 ;;
+    --rtf) rtf="$2"; shift 2 ;;
+    --record) record="$2"; shift 2 ;;
+    --out) out="$2"; shift 2 ;;
+    --timeout) timeout_s="$2"; shift 2 ;;
+    -h|--help) sed -n 2,10p "$0"; exit 0 ;;
+    *) echo "run_scenario.sh: unknown argument '$1' (see --help)" >&2; exit 1 ;;
+  esac
+done
+if [[ "$scenario" != */* && "$scenario" != *.yaml ]]; then scenario="$root/deploy/scenarios/$scenario.yaml"; fi
+[[ -f "$scenario" ]] || { echo "run_scenario.sh: no scenario file $scenario" >&2; exit 1; }
+scenario="$(cd "$(dirname "$scenario")" && pwd)/$(basename "$scenario")"
+for binary in services/sensor_gateway/node/svr_sensor_gateway services/virtual_world/node/svr_virtual_world \
+              services/policy/node/svr_policy; do
+  [[ -x "$build/$binary" ]] || { echo "run_scenario.sh: $build/$binary is missing: run deploy/build.sh" >&2; exit 1; }
+done
+# A private domain per run unless the caller chose one: two runs must not see each other.
+export SVR_DOMAIN_ID="${SVR_DOMAIN_ID:-$(( 100 + RANDOM % 100 ))}"
+mkdir -p "$out"
+name="$(basename "$scenario" .yaml)"
+duration="$(awk '/^duration_s:/ {print $2}' "$scenario")"
+if [[ -z "$timeout_s" ]]; then
+  # Wall time allowed: the scenario at the real-time factor (or 1 if as fast as possible), plus start-up.
+  timeout_s="$(awk -v d="${duration:-60}" -v r="$rtf" 'BEGIN { f = (r > 0 && r < 1) ? 1 / r : 1; printf "%d", d * f + 60 }')"
+fi
+
+pids=()
+stop_all() {
+  for pid in "${pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
+  for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
+}
+trap stop_all EXIT
+
+echo "== scenario $name (driver $driver, real-time factor $rtf, domain $SVR_DOMAIN_ID); logs in $out"
+if [[ -n "$record" ]]; then
+  rm -rf "$record"
+  "$build/services/recorder/node/svr_recorder" --all -o "$record" > "$out/recorder.log" 2>&1 &
+  pids+=($!)
+fi
+"$build/services/sensor_gateway/node/svr_sensor_gateway" -c "$root/deploy/config/sensor_gateway.yaml" \
+    --scenario "$scenario" --rtf "$rtf" > "$out/sensor_gateway.log" 2>&1 &
+pids+=($!)
+"$build/services/policy/node/svr_policy" -c "$root/deploy/config/policy.yaml" --scenario "$scenario" \
+    --driver "$driver" > "$out/policy.log" 2>&1 &
+pids+=($!)
+set +e
+# The virtual world decides when the scenario is over; its log is the progress shown here.
+timeout --signal=TERM "$timeout_s" "$build/services/virtual_world/node/svr_virtual_world" \
+    -c "$root/deploy/config/virtual_world.yaml" --scenario "$scenario" --exit-when-finished \
+    --summary "$out/summary.yaml" 2>&1 | tee "$out/virtual_world.log" | grep --line-buffered -v "^|"
+status=${PIPESTATUS[0]}
+set -e
+stop_all
+trap - EXIT
+echo
+grep "^|" "$out/virtual_world.log" || true
+if [[ -f "$out/sensor_gateway.log" ]]; then
+  grep -h "achieved real-time factor\|drive commands received" "$out/sensor_gateway.log" | sed 's/^.*\] //' || true
+fi
+case "$status" in
+  0) echo "== $name: passed"; exit 0 ;;
+  3) echo "== $name: FAILED (see the summary above)"; exit 3 ;;
+  124) echo "== $name: timed out after $timeout_s s" >&2; exit 1 ;;
+  *) echo "== $name: svr_virtual_world exited with $status (see $out/virtual_world.log)" >&2; exit 1 ;;
+esac

@@ -1,0 +1,9 @@
+# The policy's DDS side: the driver at its control rate and the route planner's command.
+add_library(svr_policy_node STATIC policy_node.cpp)
+target_include_directories(svr_policy_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(svr_policy_node PUBLIC svr_policy_core svr_dds svr_msgs svr_base)
+target_compile_options(svr_policy_node PRIVATE ${SVR_WARNING_FLAGS})
+
+add_executable(svr_policy main.cpp)
+target_link_libraries(svr_policy PRIVATE svr_policy_node CLI11::CLI11)
+target_compile_options(svr_policy PRIVATE ${SVR_WARNING_FLAGS})

@@ -1,0 +1,5 @@
+# Sensor gateway: core (no DDS) and, when present, the node that wires it to DDS topics.
+add_subdirectory(core)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/node/CMakeLists.txt)
+  add_subdirectory(node)
+endif()

@@ -1,0 +1,15 @@
+# svr_gateway_core: drive-command arbitration, the `sim` source's physical simulator and its
+# real-time pacer, the sim source's configuration and the DDS-free part of the `ros2` source.
+# No DDS and no IDL types on the link line: the node converts messages.
+add_library(svr_gateway_core STATIC
+  src/command_arbiter.cpp
+  src/physical_sim.cpp
+  src/real_time_pacer.cpp
+  src/ros2_topic_map.cpp
+  src/sim_source_config.cpp
+)
+add_library(svr::gateway_core ALIAS svr_gateway_core)
+
+target_include_directories(svr_gateway_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_options(svr_gateway_core PRIVATE ${SVR_WARNING_FLAGS})
+target_link_libraries(svr_gateway_core PUBLIC svr_sim svr_vehicle svr_world svr_scenario svr_base Eigen3::Eigen)

@@ -1,0 +1,76 @@
+// svr_sensor_gateway: the robot's sensors on DDS (simulated, or a real robot's ROS 2 drivers)
+// and the one place drive commands reach the vehicle.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <exception>
+#include <thread>
+
+#include "gateway_node.h"
+#include "svr/base/cli.h"
+#include "svr/base/logging.h"
+#include "svr/base/shutdown.h"
+
+int main(int argc, char** argv) {
+  svr::ShutdownSignal shutdown;
+  CLI::App app{"svr_sensor_gateway: robot sensors on DDS and drive-command arbitration"};
+  svr::CommonOptions common;
+  svr::AddCommonOptions(app, common);
+  std::string scenario;
+  double real_time_factor = -1;
+  std::string mode;
+  app.add_option("--scenario", scenario, "sim source: drive this scenario's physical world (overrides the config)");
+  app.add_option("--rtf", real_time_factor, "sim source: real-time factor (0 = as fast as possible)");
+  app.add_option("--mode", mode, "initial drive mode: manual, auto_expert, auto_policy");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    svr::InitLogging("svr_sensor_gateway", common.log_level);
+    if (common.config_path.empty()) throw std::invalid_argument("--config is required (e.g. deploy/config/sensor_gateway.yaml)");
+    svr::gateway::GatewayConfig config = svr::gateway::GatewayConfig::LoadFile(common.config_path);
+    if (!scenario.empty() && config.sim) {
+      config.sim->scenario_path = scenario;
+      config.sim->world_path.clear();
+      config.sim->physical_path.clear();
+    }
+    if (real_time_factor >= 0 && config.sim) {
+      config.sim->pacer.real_time_factor = real_time_factor;
+      config.sim->pacer.Validate();
+    }
+    if (!mode.empty()) config.arbitration.initial_mode = svr::gateway::ParseDriveMode(mode);
+
+    svr::dds::NodeOptions options;
+    options.name = "svr_sensor_gateway";
+    // The sim source is the clock; a ros2 gateway stamps with the robot's system clock.
+    svr::dds::Node node(options);
+    svr::gateway::GatewayNode gateway(node, config);
+    std::atomic<bool> stop{false};
+    std::exception_ptr failure;
+    std::thread runner([&] {
+      try {
+        gateway.Run(stop);
+      } catch (...) {
+        failure = std::current_exception();
+      }
+      shutdown.Request();
+    });
+    shutdown.Wait();
+    stop = true;
+    runner.join();
+    if (failure) std::rethrow_exception(failure);
+    const auto stats = gateway.Stats();
+    spdlog::info("stopped: {} drive commands received, {} rejected, {} watchdog stops", stats.commands_received,
+                 stats.commands_rejected, stats.watchdog_trips);
+  } catch (const svr::ConfigError& error) {
+    spdlog::error("{}", error.what());
+    return 2;
+  } catch (const std::invalid_argument& error) {
+    spdlog::error("{}", error.what());
+    return 2;
+  } catch (const std::exception& error) {
+    spdlog::error("{}", error.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,17 @@
+# svr_virtual_world_core: the digital twin (scenario world + scripted agents in an Embree
+# scene), its noise-free lidar and camera, the ego pose buffer, the static map sampler and a
+# ground-truth passthrough stand-in for colocation. No DDS: the node converts and publishes.
+add_library(svr_virtual_world_core STATIC
+  src/passthrough_colocation.cpp
+  src/pose_buffer.cpp
+  src/static_map_sampler.cpp
+  src/virtual_world.cpp
+  src/virtual_world_config.cpp
+)
+add_library(svr::virtual_world_core ALIAS svr_virtual_world_core)
+
+target_include_directories(svr_virtual_world_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_options(svr_virtual_world_core PRIVATE ${SVR_WARNING_FLAGS})
+target_link_libraries(svr_virtual_world_core
+  PUBLIC svr_scenario svr_sim svr_world svr_vehicle svr_base Eigen3::Eigen opencv_core
+)

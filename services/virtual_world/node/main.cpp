@@ -1,0 +1,76 @@
+// svr_virtual_world: the digital twin with the scenario's agents, its virtual sensors, and the
+// scenario's outcome.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <exception>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include "svr/base/cli.h"
+#include "svr/base/logging.h"
+#include "svr/base/shutdown.h"
+#include "virtual_world_node.h"
+
+int main(int argc, char** argv) {
+  svr::ShutdownSignal shutdown;
+  CLI::App app{"svr_virtual_world: the digital twin, its virtual sensors and the scenario"};
+  svr::CommonOptions common;
+  svr::AddCommonOptions(app, common);
+  std::string scenario;
+  std::string summary_path;
+  bool exit_when_finished = false;
+  app.add_option("--scenario", scenario, "scenario file (overrides the config)");
+  app.add_flag("--exit-when-finished", exit_when_finished, "exit once the scenario is over; exit code 3 if it failed");
+  app.add_option("--summary", summary_path, "write the outcome as YAML to this file");
+  CLI11_PARSE(app, argc, argv);
+  bool passed = true;
+  bool finished = false;
+  try {
+    svr::InitLogging("svr_virtual_world", common.log_level);
+    if (common.config_path.empty()) {
+      throw std::invalid_argument("--config is required (e.g. deploy/config/virtual_world.yaml)");
+    }
+    svr::virtual_world::VirtualWorldNodeConfig config =
+        svr::virtual_world::VirtualWorldNodeConfig::LoadFile(common.config_path);
+    if (!scenario.empty()) config.world.scenario_path = scenario;
+    config.exit_when_finished = config.exit_when_finished || exit_when_finished;
+    svr::dds::NodeOptions options;
+    options.name = "svr_virtual_world";
+    options.use_sim_time = true;
+    svr::dds::Node node(options);
+    svr::virtual_world::VirtualWorldNode world(node, config);
+    std::atomic<bool> stop{false};
+    std::exception_ptr failure;
+    std::thread runner([&] {
+      try {
+        world.Run(stop);
+      } catch (...) {
+        failure = std::current_exception();
+      }
+      shutdown.Request();
+    });
+    shutdown.Wait();
+    stop = true;
+    runner.join();
+    if (failure) std::rethrow_exception(failure);
+    const svr::virtual_world::ScenarioSummary summary = world.Summary();
+    std::cout << summary.ToTable() << std::flush;
+    if (!summary_path.empty()) std::ofstream(summary_path) << summary.ToYaml();
+    passed = summary.passed;
+    finished = summary.finished;
+  } catch (const svr::ConfigError& error) {
+    spdlog::error("{}", error.what());
+    return 2;
+  } catch (const std::invalid_argument& error) {
+    spdlog::error("{}", error.what());
+    return 2;
+  } catch (const std::exception& error) {
+    spdlog::error("{}", error.what());
+    return 1;
+  }
+  if (exit_when_finished && (!finished || !passed)) return 3;
+  return 0;
+}

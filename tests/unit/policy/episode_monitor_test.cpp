@@ -1,0 +1,142 @@
+// EpisodeMonitor: paved area, road exits per excursion, collisions with the TTC before them,
+// distance, missed turns and the outcome's verdict.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "svr/scenario/episode_monitor.h"
+#include "svr/world/world_loader.h"
+
+namespace svr::scenario {
+namespace {
+
+using ::testing::HasSubstr;
+
+const world::World& Mocam() {
+  static const world::World world = world::LoadWorld(std::string(SVR_SOURCE_DIR) + "/deploy/worlds/mocam_city.yaml");
+  return world;
+}
+
+Route Avenue() { return Route(Mocam(), {{"main_ew", 0}}, {{"main_ew", 0}, 1.4}); }
+
+vehicle::VehicleState At(double x, double y, double yaw = 0, double speed = 0.5) {
+  vehicle::VehicleState state;
+  state.x = x;
+  state.y = y;
+  state.yaw = yaw;
+  state.speed = speed;
+  return state;
+}
+
+TEST(PavedArea, RoadsAndSquaresArePavedBlocksAreNot) {
+  const PavedArea paved(Mocam());
+  EXPECT_EQ(paved.OutsideDistance({-5.0, -0.675}), 0);  // main_ew lane 0
+  EXPECT_EQ(paved.OutsideDistance({-2.5, 0.85}), 0);    // inside x_west's square
+  EXPECT_EQ(paved.OutsideDistance({6.9, 3.9}), 0);      // the ring's north-east corner
+  // The middle of the south block: 1.1 m from the avenue's edge (y = -0.9), farther from the rest.
+  EXPECT_NEAR(paved.OutsideDistance({0.0, -2.0}), 1.1, 1e-9);
+  // Just past the avenue's south edge.
+  EXPECT_NEAR(paved.OutsideDistance({0.0, -0.93}), 0.03, 1e-9);
+}
+
+TEST(EpisodeMonitor, CountsEachExcursionOffTheRoadOnce) {
+  EpisodeMonitor monitor(Mocam(), Avenue(), vehicle::VehicleParams{});
+  double t = 0;
+  // Lane 0 centre (y = -0.675), then drift south until the right side (0.11 m from the rear
+  // axle line) is 5 cm past the edge (y = -0.9), back, and out again.
+  const std::vector<double> ys{-0.675, -0.70, -0.80, -0.85, -0.80, -0.675, -0.85, -0.86, -0.675};
+  double x = -5.6;
+  for (const double y : ys) {
+    monitor.Update(t, At(x, y), {}, {});
+    t += 0.1;
+    x += 0.05;
+  }
+  ASSERT_EQ(monitor.road_exits().size(), 2U);
+  EXPECT_NEAR(monitor.road_exits()[0].start_s, 0.3, 1e-9);  // y = -0.85: corner 0.06 m off
+  EXPECT_NEAR(monitor.road_exits()[0].max_outside_m, 0.06, 1e-9);
+  EXPECT_NEAR(monitor.road_exits()[0].end_s, 0.4, 1e-9);    // y = -0.80: 0.01 m off, within 2 cm
+  EXPECT_NEAR(monitor.road_exits()[1].max_outside_m, 0.07, 1e-9);
+  const EpisodeOutcome outcome = monitor.Outcome(0.0);
+  EXPECT_FALSE(outcome.passed);
+  EXPECT_EQ(outcome.road_exits, 2);
+  EXPECT_THAT(outcome.reason, HasSubstr("left the road at 0.3 s"));
+  EXPECT_NEAR(outcome.distance_m, 0.9, 0.05);
+}
+
+TEST(EpisodeMonitor, RecordsCollisionsWithTheTimeToCollisionSeenBefore) {
+  EpisodeMonitor monitor(Mocam(), Avenue(), vehicle::VehicleParams{});
+  AgentState agent;
+  agent.id = "cutter";
+  std::vector<Collision> collisions;
+  const double ttcs[] = {3.0, 1.2, 0.4, 0.1};
+  double t = 0;
+  double x = -5.6;
+  for (const double ttc : ttcs) {
+    agent.time_to_collision_s = ttc;
+    agent.ego_distance_m = ttc * 0.5;
+    monitor.Update(t, At(x, -0.675), {agent}, collisions);
+    t += 0.1;
+    x += 0.05;
+  }
+  collisions.push_back({t, "ego", "cutter"});
+  collisions.push_back({t, "cutter", "lead"});  // agent-agent: not the ego's
+  collisions.push_back({t, "ego", "tree_8"});
+  agent.ego_distance_m = 0;
+  monitor.Update(t, At(x, -0.675), {agent}, collisions);
+  ASSERT_EQ(monitor.collisions().size(), 2U);
+  EXPECT_EQ(monitor.collisions()[0].other, "cutter");
+  EXPECT_TRUE(monitor.collisions()[0].with_agent);
+  EXPECT_DOUBLE_EQ(monitor.collisions()[0].min_ttc_before_s, 0.1);
+  EXPECT_EQ(monitor.collisions()[1].other, "tree_8");
+  EXPECT_FALSE(monitor.collisions()[1].with_agent);
+  EXPECT_DOUBLE_EQ(monitor.min_ttc_s(), 0.1);
+  EXPECT_DOUBLE_EQ(monitor.min_gap_m(), 0);
+  const EpisodeOutcome outcome = monitor.Outcome(0.0);
+  EXPECT_EQ(outcome.collisions, 2);
+  EXPECT_THAT(outcome.reason, HasSubstr("collision with cutter at 0.4 s"));
+}
+
+TEST(EpisodeMonitor, PassesAClearDriveThatProgressedEnoughAndFailsOneThatDidNot) {
+  EpisodeMonitor monitor(Mocam(), Avenue(), vehicle::VehicleParams{});
+  double t = 0;
+  for (double x = -5.6; x <= -3.6; x += 0.01) {
+    monitor.Update(t, At(x, -0.675), {}, {});
+    t += 0.02;
+  }
+  EXPECT_TRUE(monitor.Outcome(1.9).passed) << monitor.Outcome(1.9).reason;
+  const EpisodeOutcome short_of = monitor.Outcome(2.5);
+  EXPECT_FALSE(short_of.passed);
+  EXPECT_THAT(short_of.reason, HasSubstr("less than 2.5 m"));
+}
+
+TEST(EpisodeMonitor, ReportsAMissedTurn) {
+  const Route turns(Mocam(), {{"main_ew", 1}, {"west_ns", 1}}, {{"main_ew", 1}, 1.4});
+  EpisodeMonitor monitor(Mocam(), turns, vehicle::VehicleParams{});
+  double t = 0;
+  for (double x = -5.6; x <= 0; x += 0.01) {
+    monitor.Update(t, At(x, -0.225), {}, {});
+    t += 0.02;
+  }
+  const EpisodeOutcome outcome = monitor.Outcome(0.0);
+  EXPECT_EQ(outcome.missed_turns, 1);
+  EXPECT_EQ(outcome.road_exits, 0);
+  EXPECT_THAT(outcome.reason, HasSubstr("missed the turn at x_west"));
+}
+
+TEST(EpisodeMonitorConfig, RejectsABadTolerance) {
+  EpisodeMonitorConfig config;
+  config.road_exit_tolerance_m = -1;
+  try {
+    EpisodeMonitor(Mocam(), Avenue(), vehicle::VehicleParams{}, config);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("road_exit_tolerance_m must be in [0, 0.5], got -1"));
+  }
+}
+
+}  // namespace
+}  // namespace svr::scenario

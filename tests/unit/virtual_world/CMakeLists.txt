@@ -1,0 +1,6 @@
+svr_add_test(virtual_world_pose_buffer_test SOURCES pose_buffer_test.cpp LIBS svr_virtual_world_core)
+svr_add_test(virtual_world_passthrough_test SOURCES passthrough_colocation_test.cpp LIBS svr_virtual_world_core)
+svr_add_test(virtual_world_twin_test SOURCES virtual_world_test.cpp LIBS svr_virtual_world_core)
+svr_add_test(virtual_world_static_map_test SOURCES static_map_sampler_test.cpp LIBS svr_virtual_world_core)
+svr_add_test(virtual_world_config_test SOURCES virtual_world_config_test.cpp LIBS svr_virtual_world_core)
+svr_add_test(virtual_world_render_cost_test SOURCES render_cost_test.cpp LIBS svr_virtual_world_core)
