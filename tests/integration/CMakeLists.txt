@@ -20,3 +20,11 @@ if(TARGET svr_gateway_node AND TARGET svr_virtual_world_node AND TARGET svr_poli
   svr_add_test(integration_closed_loop_test SOURCES closed_loop_test.cpp
                LIBS svr_gateway_node svr_virtual_world_node svr_policy_node svr_msgs)
 endif()
+if(TARGET svr_sensor_gateway AND TARGET svr_virtual_world AND TARGET svr_policy)
+  svr_add_test(integration_closed_loop_process_test SOURCES closed_loop_process_test.cpp
+               LIBS svr_dds svr_msgs svr_vehicle)
+  add_dependencies(integration_closed_loop_process_test svr_sensor_gateway svr_virtual_world svr_policy svr)
+endif()
+if(TARGET svr_gateway_node)
+  svr_add_test(integration_gateway_ros2_source_test SOURCES gateway_ros2_source_test.cpp LIBS svr_gateway_node svr_msgs)
+endif()

@@ -22,6 +22,8 @@ struct Case {
   unsigned min_junctions;      // route junctions it must drive through
 };
 
+void PrintTo(const Case& c, std::ostream* out) { *out << c.file; }
+
 /// Distance the robot really drove, from the sim's ground truth (not from the virtual world).
 class GroundTruthOdometer {
  public:

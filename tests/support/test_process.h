@@ -61,6 +61,8 @@ class ChildProcess {
     return Wait(timeout);
   }
   /// Waits for the exit; the exit code, or -1 on a signal or a timeout.
+  pid_t pid() const { return pid_; }
+
   int Wait(std::chrono::seconds timeout) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     int status = 0;

@@ -4,6 +4,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "svr/sim/robot_sensors.h"
+
 #include "svr/virtual_world/virtual_world_config.h"
 
 namespace svr::virtual_world {
@@ -35,9 +37,12 @@ TEST(VirtualWorldConfig, DefaultsNeedOnlyTheScenario) {
   EXPECT_TRUE(c.camera_enabled);
   EXPECT_EQ(c.lidar.beams, 16);  // Spinning16
   EXPECT_EQ(c.lidar.horizontal_samples, 1800);
-  const sim::CameraConfig real;  // the real camera's intrinsics
+  const sim::CameraConfig real = sim::RobotCamera();  // the real camera's intrinsics and mount
   EXPECT_EQ(c.camera.width, real.width);
   EXPECT_DOUBLE_EQ(c.camera.fx, real.fx);
+  EXPECT_TRUE(c.camera.X_base_camera.isApprox(real.X_base_camera));
+  EXPECT_DOUBLE_EQ(c.lidar.rate_hz, sim::RobotLidar().rate_hz);
+  EXPECT_TRUE(c.lidar.X_base_lidar.isApprox(sim::RobotLidar().X_base_lidar));
   EXPECT_DOUBLE_EQ(c.static_map.density_m, 0.02);
   EXPECT_EQ(c.pose_buffer.extrapolation_horizon_ns, 100'000'000);
 }

@@ -235,7 +235,8 @@ TEST_F(CutInStanding, TheEgoNeverAppearsInItsOwnLidar) {
 }
 
 TEST_F(CutInStanding, APoseAtTimeSweepIsCastFromEachColumnsPose) {
-  // A base moving at 1 m/s forward: the sweep starts at t_ns and takes 100 ms.
+  // A base moving at 1 m/s forward: the sweep starts at t_ns and takes one period (the
+  // robot's lidar: 20 Hz, 50 ms).
   const std::int64_t start = kT0Ns + 123;
   std::vector<std::int64_t> asked;
   const Eigen::Isometry3d X0 = vehicle::Pose3(Ego(), 0);
@@ -247,11 +248,12 @@ TEST_F(CutInStanding, APoseAtTimeSweepIsCastFromEachColumnsPose) {
   });
   ASSERT_EQ(asked.size(), static_cast<std::size_t>(world_->config().lidar.horizontal_samples));
   EXPECT_EQ(asked.front(), start);
-  // Column j fires at j / (1800 * 10 Hz) s after the start, to the nanosecond.
-  EXPECT_EQ(asked[900], start + 50'000'000);
+  ASSERT_DOUBLE_EQ(world_->config().lidar.rate_hz, 20.0);
+  // Column j fires at j / (1800 * 20 Hz) s after the start, to the nanosecond.
+  EXPECT_EQ(asked[900], start + 25'000'000);
   EXPECT_EQ(scan.stamp_ns, start);
   EXPECT_TRUE(scan.X_virtual_base.isApprox(X0, 1e-12));
-  EXPECT_GT(scan.points.back().time_offset_s, 0.09F);
+  EXPECT_GT(scan.points.back().time_offset_s, 0.045F);
 }
 
 TEST(VirtualWorld, DisabledSensorsSaySo) {

@@ -1,0 +1,182 @@
+// The closed loop as separate processes, as deploy/run_scenario.sh starts it: every topic of
+// docs/topics.md marked "in a sim run" shows in `svr topic list`, and when the commanding
+// process dies the gateway's watchdog stops the robot within the timeout plus the braking
+// distance.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <mutex>
+#include <optional>
+#include <set>
+
+#include "nav_msgs/msg/Odometry.h"
+#include "svr/dds/node.h"
+#include "svr/dds/topics.h"
+#include "svr/msgs/time.h"
+#include "svr/vehicle/bicycle.h"
+#include "svr_msgs/msg/DriveCommand.h"
+#include "svr_msgs/msg/DriveStatus.h"
+#include "test_domain.h"
+#include "test_process.h"
+
+namespace svr::testing {
+namespace {
+
+const std::string kBin = SVR_BINARY_DIR;
+const std::string kSrc = SVR_SOURCE_DIR;
+
+struct TruthSample {
+  std::int64_t t_ns = 0;
+  Eigen::Vector2d p = Eigen::Vector2d::Zero();
+  double speed = 0;
+};
+
+/// What the test watches: the true robot, the commands and the gateway's status.
+class Observer {
+ public:
+  Observer() {
+    dds::NodeOptions options;
+    options.name = "closed_loop_observer";
+    options.heartbeat_period = std::chrono::milliseconds(0);
+    node_ = std::make_unique<dds::Node>(options);
+    subscriptions_.push_back(node_->CreateSubscription<nav_msgs::msg::Odometry>(
+        dds::topics::kSimGroundTruthOdom, dds::TopicQos::Sensor(200),
+        [this](const nav_msgs::msg::Odometry& odom, const dds::MessageInfo&) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          truth_.push_back({msgs::ToNanoseconds(odom.header().stamp()),
+                            {odom.pose().pose().position().x(), odom.pose().pose().position().y()},
+                            odom.twist().twist().linear().x()});
+        }));
+    subscriptions_.push_back(node_->CreateSubscription<svr_msgs::msg::DriveCommand>(
+        dds::topics::kDriveCommand, dds::QosOf(dds::topics::kDriveCommand),
+        [this](const svr_msgs::msg::DriveCommand& command, const dds::MessageInfo&) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          last_command_ns_ = msgs::ToNanoseconds(command.header().stamp());
+        }));
+    subscriptions_.push_back(node_->CreateSubscription<svr_msgs::msg::DriveStatus>(
+        dds::topics::kDriveStatus, dds::QosOf(dds::topics::kDriveStatus),
+        [this](const svr_msgs::msg::DriveStatus& status, const dds::MessageInfo&) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          if (status.state() == svr_msgs::msg::DriveStatus_Constants::STATE_WATCHDOG_STOP) watchdog_seen_ = true;
+        }));
+  }
+  std::vector<TruthSample> truth() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return truth_;
+  }
+  std::optional<std::int64_t> last_command_ns() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return last_command_ns_;
+  }
+  bool watchdog_seen() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return watchdog_seen_;
+  }
+  double SimTimeS() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return truth_.empty() ? 0 : static_cast<double>(truth_.back().t_ns) * 1e-9;
+  }
+
+ private:
+  std::unique_ptr<dds::Node> node_;
+  std::vector<std::unique_ptr<dds::Subscription>> subscriptions_;
+  mutable std::mutex mutex_;
+  std::vector<TruthSample> truth_;
+  std::optional<std::int64_t> last_command_ns_;
+  bool watchdog_seen_ = false;
+};
+
+TEST(ClosedLoopProcesses, TopicListShowsTheSimRunTopicsAndTheWatchdogStopsTheRobotWhenThePolicyDies) {
+  UsePrivateDomain();
+  const std::string scenario = kSrc + "/deploy/scenarios/cut_in.yaml";
+  Observer observer;
+  ChildProcess gateway({kBin + "/services/sensor_gateway/node/svr_sensor_gateway", "-c",
+                        kSrc + "/deploy/config/sensor_gateway.yaml", "--scenario", scenario, "--log-level", "warn"});
+  ChildProcess world({kBin + "/services/virtual_world/node/svr_virtual_world", "-c",
+                      kSrc + "/deploy/config/virtual_world.yaml", "--scenario", scenario, "--log-level", "warn"});
+  // The policy talks UDP only (as from another host): killing it leaves no shared memory behind.
+  const std::string profile = ::testing::TempDir() + "/svr_udp_only.xml";
+  std::ofstream(profile) << R"(<?xml version="1.0" encoding="UTF-8" ?>
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"><profiles>
+  <transport_descriptors><transport_descriptor><transport_id>udp</transport_id><type>UDPv4</type>
+  </transport_descriptor></transport_descriptors>
+  <participant profile_name="svr_participant"><rtps><userTransports><transport_id>udp</transport_id>
+  </userTransports><useBuiltinTransports>false</useBuiltinTransports></rtps></participant>
+</profiles></dds>)";
+  ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", profile.c_str(), 1);
+  ChildProcess policy({kBin + "/services/policy/node/svr_policy", "-c", kSrc + "/deploy/config/policy.yaml",
+                       "--scenario", scenario, "--log-level", "warn"});
+  ::unsetenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+
+  // Started: the robot drives under the expert (sim time starts at 1 s).
+  ASSERT_TRUE(WaitUntil([&] { return observer.SimTimeS() > 2.0; }, std::chrono::seconds(60)))
+      << "the closed loop did not start";
+
+  // Every topic of a sim run is on the domain.
+  const CommandResult list = RunCommand(kBin + "/tools/svr/svr topic list --wait 3");
+  ASSERT_EQ(list.exit_code, 0) << list.output;
+  for (const dds::TopicSpec& topic : dds::KnownTopics()) {
+    if (!topic.in_sim_run) continue;
+    EXPECT_NE(list.output.find(std::string(topic.name) + " "), std::string::npos)
+        << topic.name << " (docs/topics.md: in a sim run) is not in `svr topic list`:\n" << list.output;
+  }
+  // ... and every /svr topic on it is in the table.
+  std::istringstream lines(list.output);
+  std::set<std::string> known;
+  for (const dds::TopicSpec& topic : dds::KnownTopics()) known.insert(topic.name);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("/svr/", 0) != 0) continue;
+    const std::string name = line.substr(0, line.find(' '));
+    EXPECT_EQ(known.count(name), 1U) << name << " is on the domain but not in svr::dds::KnownTopics()";
+  }
+
+  // Kill the driver mid-run; the gateway must brake the robot to a stop by itself.
+  ASSERT_TRUE(WaitUntil([&] { return observer.SimTimeS() > 4.0; }, std::chrono::seconds(30)));
+  ASSERT_EQ(::kill(policy.pid(), SIGKILL), 0);
+  policy.Wait(std::chrono::seconds(5));
+  const double killed_at_s = observer.SimTimeS();
+  ASSERT_TRUE(WaitUntil([&] { return observer.SimTimeS() > killed_at_s + 2.0; }, std::chrono::seconds(30)));
+  EXPECT_TRUE(observer.watchdog_seen());
+
+  const std::optional<std::int64_t> last_command = observer.last_command_ns();
+  ASSERT_TRUE(last_command.has_value());
+  const std::vector<TruthSample> truth = observer.truth();
+  // The robot at the last command, and where and when it came to rest.
+  const TruthSample* at_command = nullptr;
+  const TruthSample* at_rest = nullptr;
+  for (const TruthSample& sample : truth) {
+    if (sample.t_ns <= *last_command) at_command = &sample;
+    if (sample.t_ns > *last_command && at_rest == nullptr && sample.speed == 0.0) at_rest = &sample;
+  }
+  ASSERT_NE(at_command, nullptr);
+  ASSERT_NE(at_rest, nullptr) << "the robot never stopped after the policy died";
+  const vehicle::VehicleParams params;
+  const double timeout_s = 0.2;  // deploy/config/sensor_gateway.yaml
+  const double v = at_command->speed;
+  const double decel = params.max_brake_decel_m_s2 + params.rolling_resistance_m_s2;
+  // The last command still drives for the timeout (it may speed the robot up), then the
+  // watchdog brakes at full brake; one physics step (5 ms) and one ground-truth period
+  // (10 ms) of slack.
+  const double v_trip = std::min(params.max_speed_m_s, v + params.max_accel_m_s2 * timeout_s);
+  const double max_time_s = timeout_s + v_trip / decel + 0.015;
+  const double max_distance_m = (timeout_s + 0.015) * v_trip + v_trip * v_trip / (2 * decel) + 0.005;
+  const double stop_time_s = static_cast<double>(at_rest->t_ns - *last_command) * 1e-9;
+  const double stop_distance_m = (at_rest->p - at_command->p).norm();
+  std::cout << "watchdog: last command at " << static_cast<double>(*last_command) * 1e-9 << " s at " << v
+            << " m/s; at rest " << stop_time_s << " s (bound " << max_time_s << " s) and " << stop_distance_m
+            << " m (bound " << max_distance_m << " m) later\n";
+  EXPECT_GT(v, 0.3) << "the robot should have been driving when its driver died";
+  EXPECT_LE(stop_time_s, max_time_s);
+  EXPECT_LE(stop_distance_m, max_distance_m);
+  // And it stays stopped.
+  EXPECT_EQ(truth.back().speed, 0.0);
+  EXPECT_EQ(gateway.StopWith(SIGTERM), 0);
+  EXPECT_EQ(world.StopWith(SIGTERM), 0);
+}
+
+}  // namespace
+}  // namespace svr::testing
