@@ -19,3 +19,6 @@ target_compile_options(svr_bench_dds PRIVATE ${SVR_WARNING_FLAGS})
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/world/CMakeLists.txt)
   add_subdirectory(world)
 endif()
+
+# Closed loop (issue 4): gateway, virtual world and policy processes at real-time factor 1.
+add_subdirectory(closed_loop)

@@ -1,0 +1,281 @@
+// Closed-loop benchmark: the sensor gateway (sim source, every sensor on), the virtual world
+// (passthrough colocation, virtual lidar and camera) and the expert policy as separate
+// processes on a private domain, at real-time factor 1, in both worlds. It measures from
+// outside, as any DDS participant could: achieved real-time factor (sim time from /clock
+// against wall time), achieved rate of every stream, and per-stage latency from the
+// writers' source timestamps (one machine, one clock).
+//
+//   svr_bench_closed_loop [--seconds 15] [--write-docs docs/benchmarks.md]
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cstring>
+#include <chrono>
+#include <cstdio>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "docs_section.h"
+#include "svr/base/time.h"
+#include "svr/dds/node.h"
+#include "svr/dds/topic_names.h"
+#include "svr/dds/topics.h"
+
+namespace {
+
+namespace topics = svr::dds::topics;
+
+/// The header stamp of a serialized message whose first field is a std_msgs/Header (every
+/// stamped ROS 2 message): after the 4-byte encapsulation, int32 sec and uint32 nanosec.
+/// Reading it from the bytes keeps the observer cheap at camera and lidar rates.
+std::int64_t HeaderStampNs(const svr::dds::RawMessage& message) {
+  if (message.bytes.size() < 12) return -1;
+  std::int32_t sec = 0;
+  std::uint32_t nanosec = 0;
+  std::memcpy(&sec, message.bytes.data() + 4, 4);
+  std::memcpy(&nanosec, message.bytes.data() + 8, 4);
+  return static_cast<std::int64_t>(sec) * 1'000'000'000LL + nanosec;
+}
+
+struct Stream {
+  std::string topic;
+  std::string ros_type;
+  std::uint64_t count = 0;
+  std::int64_t first_stamp = -1;
+  std::int64_t last_stamp = -1;
+  std::map<std::int64_t, std::int64_t> sent_by_stamp;  // header stamp -> writer wall time
+};
+
+double Percentile(std::vector<double> values, double p) {
+  if (values.empty()) return 0;
+  std::sort(values.begin(), values.end());
+  const std::size_t index = std::min(values.size() - 1, static_cast<std::size_t>(p * (values.size() - 1) + 0.5));
+  return values[index];
+}
+
+pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::FILE* out = std::freopen(log.c_str(), "w", stdout);
+    (void)out;
+    ::dup2(::fileno(stdout), STDERR_FILENO);
+    std::vector<char*> argv;
+    for (const std::string& arg : args) argv.push_back(const_cast<char*>(arg.c_str()));
+    argv.push_back(nullptr);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+struct RunResult {
+  std::string scenario;
+  double wall_s = 0;
+  double sim_s = 0;
+  std::vector<Stream> streams;
+  std::map<std::string, std::vector<double>> latencies_ms;  // stage -> samples
+};
+
+RunResult RunOnce(const std::string& source_dir, const std::string& binary_dir, const std::string& scenario,
+                  double seconds) {
+  RunResult result;
+  result.scenario = scenario;
+  const std::string scenario_path = source_dir + "/deploy/scenarios/" + scenario + ".yaml";
+  svr::dds::NodeOptions options;
+  options.name = "svr_bench_closed_loop";
+  options.heartbeat_period = std::chrono::milliseconds(0);
+  svr::dds::Node node(options);
+
+  std::mutex mutex;
+  const std::vector<std::pair<std::string, std::string>> watched = {
+      {topics::kRealImu, "sensor_msgs/msg/Imu"},
+      {topics::kRealLidar, "sensor_msgs/msg/PointCloud2"},
+      {topics::kRealCameraImage, "sensor_msgs/msg/Image"},
+      {topics::kRealWheelOdom, "nav_msgs/msg/Odometry"},
+      {topics::kSimGroundTruthOdom, "nav_msgs/msg/Odometry"},
+      {topics::kVirtualOdom, "nav_msgs/msg/Odometry"},
+      {topics::kVirtualLidar, "sensor_msgs/msg/PointCloud2"},
+      {topics::kVirtualCameraImage, "sensor_msgs/msg/Image"},
+      {topics::kVirtualObstacles, "svr_msgs/msg/ObstacleArray"},
+      {topics::kDriveCommand, "svr_msgs/msg/DriveCommand"},
+  };
+  std::vector<Stream> streams(watched.size());
+  std::vector<std::unique_ptr<svr::dds::Subscription>> subscriptions;
+  for (std::size_t i = 0; i < watched.size(); ++i) {
+    streams[i].topic = watched[i].first;
+    streams[i].ros_type = watched[i].second;
+    const std::string dds_type = *svr::dds::DdsTypeNameFromRos(watched[i].second);
+    subscriptions.push_back(node.CreateRawSubscription(
+        watched[i].first, dds_type, svr::dds::TopicQos::Sensor(100),
+        [&, i](const svr::dds::RawMessage& message, const svr::dds::MessageInfo& info) {
+          const std::int64_t stamp = HeaderStampNs(message);
+          std::lock_guard<std::mutex> lock(mutex);
+          Stream& stream = streams[i];
+          ++stream.count;
+          if (stream.first_stamp < 0) stream.first_stamp = stamp;
+          stream.last_stamp = stamp;
+          stream.sent_by_stamp.emplace(stamp, info.source_timestamp_ns);
+        }));
+  }
+  std::int64_t held_ns = -1;
+  std::int64_t clock_first_ns = -1;
+  std::int64_t clock_last_ns = -1;
+  std::int64_t wall_first_ns = 0;
+  std::int64_t wall_last_ns = 0;
+  subscriptions.push_back(node.CreateRawSubscription(
+      topics::kClock, *svr::dds::DdsTypeNameFromRos("rosgraph_msgs/msg/Clock"), svr::dds::TopicQos::Sensor(10),
+      [&](const svr::dds::RawMessage& message, const svr::dds::MessageInfo&) {
+        const std::int64_t now = HeaderStampNs(message);  // Clock's first field is the time itself
+        std::lock_guard<std::mutex> lock(mutex);
+        // The gateway repeats its start time until the policy's first command: measure from
+        // the first tick after it.
+        if (held_ns < 0) held_ns = now;
+        if (now <= held_ns) return;
+        if (clock_first_ns < 0) {
+          clock_first_ns = now;
+          wall_first_ns = svr::SteadyNowNs();
+        }
+        clock_last_ns = now;
+        wall_last_ns = svr::SteadyNowNs();
+      }));
+
+  const std::string logs = "/tmp/svr_bench_closed_loop_" + scenario;
+  std::vector<pid_t> children;
+  children.push_back(Spawn({binary_dir + "/services/sensor_gateway/node/svr_sensor_gateway", "-c",
+                            source_dir + "/deploy/config/sensor_gateway.yaml", "--scenario", scenario_path, "--rtf",
+                            "1"},
+                           logs + "_gateway.log"));
+  children.push_back(Spawn({binary_dir + "/services/virtual_world/node/svr_virtual_world", "-c",
+                            source_dir + "/deploy/config/virtual_world.yaml", "--scenario", scenario_path},
+                           logs + "_virtual_world.log"));
+  children.push_back(Spawn({binary_dir + "/services/policy/node/svr_policy", "-c",
+                            source_dir + "/deploy/config/policy.yaml", "--scenario", scenario_path},
+                           logs + "_policy.log"));
+  std::cerr << "closed loop " << scenario << ": running " << seconds << " s of sim time (logs " << logs << "_*.log)\n";
+  // Measure from the first commands on (the gateway holds its start until then).
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(static_cast<int>(seconds * 3 + 60));
+  while (std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    std::lock_guard<std::mutex> lock(mutex);
+    if (clock_first_ns >= 0 && clock_last_ns - clock_first_ns >= static_cast<std::int64_t>(seconds * 1e9)) break;
+  }
+  for (pid_t pid : children) ::kill(pid, SIGTERM);
+  for (pid_t pid : children) ::waitpid(pid, nullptr, 0);
+  subscriptions.clear();
+
+  std::lock_guard<std::mutex> lock(mutex);
+  result.sim_s = static_cast<double>(clock_last_ns - clock_first_ns) * 1e-9;
+  result.wall_s = static_cast<double>(wall_last_ns - wall_first_ns) * 1e-9;
+  result.streams = streams;
+  auto stage = [&](const std::string& name, std::size_t from, std::size_t to) {
+    for (const auto& [stamp, sent] : streams[to].sent_by_stamp) {
+      const auto source = streams[from].sent_by_stamp.find(stamp);
+      if (source != streams[from].sent_by_stamp.end()) {
+        result.latencies_ms[name].push_back(static_cast<double>(sent - source->second) * 1e-6);
+      }
+    }
+  };
+  stage("ground truth -> virtual pose (passthrough)", 4, 5);
+  stage("real scan -> virtual scan rendered", 1, 6);
+  stage("real frame -> virtual frame rendered", 2, 7);
+  // A drive command is stamped at the policy's tick; its pose is the newest before it.
+  for (const auto& [stamp, sent] : streams[9].sent_by_stamp) {
+    auto pose = streams[5].sent_by_stamp.upper_bound(stamp);
+    if (pose == streams[5].sent_by_stamp.begin()) continue;
+    --pose;
+    result.latencies_ms["virtual pose -> drive command"].push_back(static_cast<double>(sent - pose->second) * 1e-6);
+  }
+  return result;
+}
+
+std::string Render(const std::vector<RunResult>& runs, const std::string& command) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(2);
+  out << "## Closed loop\n\n";
+  out << "The sensor gateway (sim source: lidar Spinning16 at 20 Hz, IMU 200 Hz, camera 320x240 at 15 Hz, "
+         "wheel odometry 50 Hz, ground truth 100 Hz), the virtual world (passthrough colocation, virtual lidar "
+         "and camera rendered at every real stamp) and the expert policy as three processes on one machine, "
+         "at real-time factor 1, observed by a fourth participant. Rates are messages per simulated second; "
+         "latencies are wall-clock differences of the writers' source timestamps for the same header stamp.\n\n";
+  out << "Command: `" << command << "`\n\n";
+  out << "| scenario | sim time | wall time | achieved real-time factor |\n|---|---|---|---|\n";
+  for (const RunResult& run : runs) {
+    out << "| " << run.scenario << " | " << run.sim_s << " s | " << run.wall_s << " s | "
+        << (run.wall_s > 0 ? run.sim_s / run.wall_s : 0) << " |\n";
+  }
+  out << "\n| stream |";
+  for (const RunResult& run : runs) out << " " << run.scenario << " (Hz) |";
+  out << "\n|---|";
+  for (std::size_t i = 0; i < runs.size(); ++i) out << "---|";
+  out << "\n";
+  for (std::size_t s = 0; s < runs.front().streams.size(); ++s) {
+    out << "| `" << runs.front().streams[s].topic << "` |";
+    for (const RunResult& run : runs) {
+      const Stream& stream = run.streams[s];
+      const double span = static_cast<double>(stream.last_stamp - stream.first_stamp) * 1e-9;
+      // Distinct stamps: the held start repeats its ground truth.
+      const double distinct = static_cast<double>(stream.sent_by_stamp.size());
+      out << " " << (span > 0 ? (distinct - 1) / span : 0) << " |";
+    }
+    out << "\n";
+  }
+  out << "\n| stage |";
+  for (const RunResult& run : runs) out << " " << run.scenario << " p50 / p99 (ms) |";
+  out << "\n|---|";
+  for (std::size_t i = 0; i < runs.size(); ++i) out << "---|";
+  out << "\n";
+  for (const auto& [stage, ignored] : runs.front().latencies_ms) {
+    (void)ignored;
+    out << "| " << stage << " |";
+    for (const RunResult& run : runs) {
+      const auto found = run.latencies_ms.find(stage);
+      if (found == run.latencies_ms.end()) {
+        out << " - |";
+      } else {
+        out << " " << Percentile(found->second, 0.5) << " / " << Percentile(found->second, 0.99) << " |";
+      }
+    }
+    out << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"svr_bench_closed_loop: rates, real-time factor and latency of the closed loop"};
+  double seconds = 15;
+  std::string docs;
+  std::vector<std::string> scenarios = {"cut_in", "agx_cut_in"};
+  app.add_option("--seconds", seconds, "simulated seconds per run")->check(CLI::Range(2.0, 600.0));
+  app.add_option("--scenarios", scenarios, "scenario names under deploy/scenarios");
+  app.add_option("--write-docs", docs, "rewrite the '## Closed loop' section of this markdown file");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (!docs.empty()) svr::bench::CheckDocsWritable(docs);
+    std::mt19937 random(static_cast<unsigned>(::getpid()));
+    ::setenv("SVR_DOMAIN_ID", std::to_string(100 + random() % 100).c_str(), 1);
+    std::vector<RunResult> runs;
+    for (const std::string& scenario : scenarios) {
+      runs.push_back(RunOnce(SVR_SOURCE_DIR, SVR_BINARY_DIR, scenario, seconds));
+    }
+    const std::string table = Render(runs, svr::bench::CommandLine(argc, argv));
+    std::cout << table;
+    if (!docs.empty()) svr::bench::WriteDocsSection(docs, table);
+  } catch (const std::exception& error) {
+    std::cerr << "svr_bench_closed_loop: " << error.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
