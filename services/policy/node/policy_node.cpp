@@ -16,10 +16,13 @@
 #include "svr/msgs/geometry.h"
 #include "svr/msgs/time.h"
 #include "svr/policy/policy.h"
+#include "svr/policy/teleop.h"
 #include "svr/scenario/route.h"
 #include "svr/scenario/scenario.h"
 #include "svr/world/world_loader.h"
 #include "svr_msgs/msg/DriveCommand.h"
+#include "svr_msgs/msg/DriveMode.h"
+#include "svr_msgs/msg/EmergencyStop.h"
 #include "svr_msgs/msg/ObstacleArray.h"
 #include "svr_msgs/msg/RouteCommand.h"
 #include "svr_msgs/msg/TrafficLightArray.h"
@@ -70,6 +73,23 @@ PolicyNodeConfig PolicyNodeConfig::FromConfig(const ConfigNode& root) {
   config.announce_distance_m = root.GetInRange<double>("announce_distance_m", 0.0, 100.0, config.announce_distance_m);
   if (auto teleop = root.OptionalChild("teleop")) {
     config.joystick_device = teleop->Get<std::string>("device", config.joystick_device);
+    TeleopConfig& t = config.teleop;
+    t.steer_axis = teleop->GetInRange<int>("steer_axis", 0, JoystickState::kMaxInputs - 1, t.steer_axis);
+    t.invert_steer = teleop->Get<bool>("invert_steer", t.invert_steer);
+    t.steer_gain = teleop->GetInRange<double>("steer_gain", 0.01, 100.0, t.steer_gain);
+    t.throttle_axis = teleop->GetInRange<int>("throttle_axis", 0, JoystickState::kMaxInputs - 1, t.throttle_axis);
+    t.brake_axis = teleop->GetInRange<int>("brake_axis", 0, JoystickState::kMaxInputs - 1, t.brake_axis);
+    t.throttle.released = teleop->GetInRange<int>("throttle_released", -32767, 32767, t.throttle.released);
+    t.throttle.pressed = teleop->GetInRange<int>("throttle_pressed", -32767, 32767, t.throttle.pressed);
+    t.brake.released = teleop->GetInRange<int>("brake_released", -32767, 32767, t.brake.released);
+    t.brake.pressed = teleop->GetInRange<int>("brake_pressed", -32767, 32767, t.brake.pressed);
+    t.estop_button = teleop->GetInRange<int>("estop_button", -1, JoystickState::kMaxInputs - 1, t.estop_button);
+    t.mode_button = teleop->GetInRange<int>("mode_button", -1, JoystickState::kMaxInputs - 1, t.mode_button);
+    try {
+      t.Validate();
+    } catch (const std::invalid_argument& error) {
+      throw teleop->Error("device", std::string("teleop mapping: ") + error.what());
+    }
   }
   root.RejectUnknownKeys();
   return config;
@@ -83,7 +103,11 @@ struct PolicyNode::Impl {
   world::World twin;
   scenario::Scenario scenario;
   std::optional<scenario::Route> route;
-  std::unique_ptr<Policy> driver;
+  std::unique_ptr<Policy> driver;  // null for teleop
+  std::optional<JoystickReader> joystick;
+  std::optional<TeleopMapping> teleop;
+  bool estop_sent = false;
+  bool manual_mode = false;
 
   std::mutex mutex;
   std::optional<std::int64_t> pose_stamp_ns;
@@ -105,6 +129,8 @@ struct PolicyNode::Impl {
 
   std::unique_ptr<dds::Publisher<svr_msgs::msg::DriveCommand>> drive;
   std::unique_ptr<dds::Publisher<svr_msgs::msg::RouteCommand>> route_command;
+  std::unique_ptr<dds::Publisher<svr_msgs::msg::EmergencyStop>> estop;
+  std::unique_ptr<dds::Publisher<svr_msgs::msg::DriveMode>> mode;
   std::vector<std::unique_ptr<dds::Subscription>> subscriptions;
 
   Impl(dds::Node& n, const PolicyNodeConfig& c) : node(n), config(c) {
@@ -119,16 +145,21 @@ struct PolicyNode::Impl {
       context.target_speed_mps = scenario.ego.target_speed_mps;
       driver = MakePolicy(config.driver, context);
     } else {
-      throw std::invalid_argument("driver 'teleop' needs a joystick; its node wiring is not implemented yet");
+      joystick.emplace(JoystickReader::Open(config.joystick_device));
+      teleop.emplace(config.teleop);
     }
   }
 
+  bool privileged() const { return driver && driver->privileged(); }
+  std::string DriverName() const { return driver ? driver->name() : "teleop"; }
+
   void CreateEndpoints();
   void Control(std::int64_t now_ns);
+  void Teleop(std::int64_t now_ns);
   /// Until the first command, every input tries to drive: a sim holding its clock until a
   /// first command arrives ticks the control timer only once.
   void BootstrapControl() {
-    if (commands_sent.load() == 0 && node.Now() > 0) Control(node.Now());
+    if (driver && commands_sent.load() == 0 && node.Now() > 0) Control(node.Now());
   }
   void PublishRouteCommand(std::int64_t now_ns);
 };
@@ -151,7 +182,11 @@ void PolicyNode::Impl::CreateEndpoints() {
         }
         BootstrapControl();
       }));
-  if (driver->privileged()) {
+  if (teleop) {
+    estop = node.CreatePublisher<svr_msgs::msg::EmergencyStop>(topics::kEmergencyStop, dds::QosOf(topics::kEmergencyStop));
+    mode = node.CreatePublisher<svr_msgs::msg::DriveMode>(topics::kDriveMode, dds::QosOf(topics::kDriveMode));
+  }
+  if (privileged()) {
     subscriptions.push_back(node.CreateSubscription<svr_msgs::msg::ObstacleArray>(
         topics::kVirtualObstacles, dds::QosOf(topics::kVirtualObstacles),
         [this](const svr_msgs::msg::ObstacleArray& message, const dds::MessageInfo&) {
@@ -190,7 +225,7 @@ void PolicyNode::Impl::Control(std::int64_t now_ns) {
   {
     std::lock_guard<std::mutex> lock(mutex);
     const bool fresh = pose_stamp_ns && now_ns - *pose_stamp_ns <= kMaxPoseAgeNs;
-    if (!fresh || (driver->privileged() && !have_obstacles)) {
+    if (!fresh || (privileged() && !have_obstacles)) {
       ticks_without_pose.fetch_add(1);
       return;  // no command: the gateway holds or brakes the robot
     }
@@ -221,9 +256,54 @@ void PolicyNode::Impl::Control(std::int64_t now_ns) {
   if (drive->Publish(message)) commands_sent.fetch_add(1);
   std::lock_guard<std::mutex> lock(mutex);
   if (decision.reason != last_reason) {
-    spdlog::info("{}: {}", driver->name(), decision.reason);
+    spdlog::info("{}: {}", DriverName(), decision.reason);
     last_reason = decision.reason;
   }
+}
+
+void PolicyNode::Impl::Teleop(std::int64_t now_ns) {
+  std::lock_guard<std::mutex> control_lock(control_mutex);
+  if (last_command_ns && now_ns <= *last_command_ns) return;
+  joystick->Poll();
+  node.GetCounter("joystick malformed_events").store(joystick->malformed_events());
+  if (joystick->disconnected()) {
+    // No commands from a lost wheel: the gateway's watchdog brakes the robot.
+    if (ticks_without_pose.fetch_add(1) == 0) spdlog::error("teleop: {} disconnected", config.joystick_device);
+    return;
+  }
+  const TeleopOutput output = teleop->Map(joystick->state());
+  if (output.estop && !estop_sent) {
+    svr_msgs::msg::EmergencyStop message;
+    message.header().stamp(msgs::ToTimeMsg(now_ns));
+    message.engaged(true);
+    message.reason("e-stop button on the joystick");
+    message.source(node.name());
+    estop->Publish(message);
+    estop_sent = true;
+    spdlog::warn("teleop: emergency stop sent");
+  }
+  if (output.mode_toggled) {
+    manual_mode = !manual_mode;
+    svr_msgs::msg::DriveMode message;
+    message.header().stamp(msgs::ToTimeMsg(now_ns));
+    message.mode(manual_mode ? svr_msgs::msg::DriveMode_Constants::MODE_MANUAL
+                             : svr_msgs::msg::DriveMode_Constants::MODE_AUTO_EXPERT);
+    message.requested_by(node.name() + " (joystick mode button)");
+    mode->Publish(message);
+  }
+  svr_msgs::msg::DriveCommand message;
+  message.header().stamp(msgs::ToTimeMsg(now_ns));
+  message.header().frame_id(dds::frames::kBase);
+  message.steer(static_cast<float>(output.command.steer));
+  message.throttle(static_cast<float>(output.command.throttle));
+  message.brake(static_cast<float>(output.command.brake));
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    message.command(static_cast<std::uint8_t>(command));
+  }
+  message.source(svr_msgs::msg::DriveCommand_Constants::SOURCE_HUMAN);
+  last_command_ns = now_ns;
+  if (drive->Publish(message)) commands_sent.fetch_add(1);
 }
 
 void PolicyNode::Impl::PublishRouteCommand(std::int64_t now_ns) {
@@ -245,7 +325,7 @@ void PolicyNode::Impl::PublishRouteCommand(std::int64_t now_ns) {
 
 PolicyNode::PolicyNode(dds::Node& node, const PolicyNodeConfig& config) : impl_(std::make_unique<Impl>(node, config)) {
   impl_->CreateEndpoints();
-  spdlog::info("policy: driver '{}' on scenario '{}' ({} junctions on the route, {:.1f} m)", impl_->driver->name(),
+  spdlog::info("policy: driver '{}' on scenario '{}' ({} junctions on the route, {:.1f} m)", impl_->DriverName(),
                impl_->scenario.name, impl_->route->junctions().size(), impl_->route->Length());
 }
 
@@ -253,8 +333,13 @@ PolicyNode::~PolicyNode() = default;
 
 void PolicyNode::Run(const std::atomic<bool>& stop) {
   const auto period = [](double hz) { return std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / hz)); };
-  dds::PeriodicTimer control(impl_->node, "control", period(impl_->config.rate_hz),
-                             [this](std::int64_t now_ns) { impl_->Control(now_ns); });
+  dds::PeriodicTimer control(impl_->node, "control", period(impl_->config.rate_hz), [this](std::int64_t now_ns) {
+    if (impl_->teleop) {
+      impl_->Teleop(now_ns);
+    } else {
+      impl_->Control(now_ns);
+    }
+  });
   dds::PeriodicTimer planner(impl_->node, "route", period(impl_->config.route_command_rate_hz),
                              [this](std::int64_t now_ns) { impl_->PublishRouteCommand(now_ns); });
   impl_->node.SetHealth(dds::Health::kOk, "");

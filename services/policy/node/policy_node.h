@@ -10,7 +10,11 @@
 //   rate_hz: 20                          # drive commands per second
 //   route_command_rate_hz: 10
 //   announce_distance_m: 1.5             # a turn is announced this far before its junction
-//   teleop: {...}                        # joystick mapping (svr/policy/teleop.h), driver teleop only
+//   teleop:                              # driver teleop only (svr/policy/teleop.h)
+//     device: /dev/input/js0             # Linux joystick API
+//     steer_axis: 0                      # and invert_steer, steer_gain, throttle_axis,
+//     estop_button: 0                    # brake_axis, throttle/brake_released/_pressed,
+//     mode_button: 1                     # mode_button (-1 = none)
 
 #include <atomic>
 #include <memory>
@@ -18,6 +22,7 @@
 
 #include "svr/base/config.h"
 #include "svr/dds/node.h"
+#include "svr/policy/teleop.h"
 
 namespace svr::policy {
 
@@ -28,6 +33,7 @@ struct PolicyNodeConfig {
   double route_command_rate_hz = 10;
   double announce_distance_m = 1.5;
   std::string joystick_device = "/dev/input/js0";
+  TeleopConfig teleop;  ///< axis and button mapping (defaults: a Logitech G29 with pedals)
 
   /// @throws svr::ConfigError naming file, key and line.
   static PolicyNodeConfig FromConfig(const ConfigNode& root);

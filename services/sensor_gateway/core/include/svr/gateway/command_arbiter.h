@@ -40,6 +40,7 @@
 
 #include "svr/base/config.h"
 #include "svr/base/time.h"
+#include "svr/scenario/route.h"
 #include "svr/vehicle/bicycle.h"
 
 namespace svr::gateway {
@@ -53,13 +54,8 @@ enum class DriveSource : std::uint8_t {
   kSafety = 4,  ///< the arbiter itself (watchdog, estop, no command); never accepted as input
 };
 
-/// The high-level route command (CIL branch). Values match DriveCommand COMMAND_* constants.
-enum class HighLevelCommand : std::uint8_t {
-  kFollowLane = 0,
-  kLeft = 1,
-  kRight = 2,
-  kStraight = 3,
-};
+/// The high-level route command (CIL branch): the route planner's, values as DriveCommand's.
+using HighLevelCommand = scenario::HighLevelCommand;
 
 /// Which automatic source may drive (the human may always drive).
 enum class DriveMode : std::uint8_t {
