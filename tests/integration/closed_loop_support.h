@@ -25,11 +25,11 @@ struct ClosedLoopOptions {
 inline std::string ShippedPath(const std::string& relative) { return std::string(SVR_SOURCE_DIR) + "/" + relative; }
 
 /// Starts gateway (sim), virtual world (passthrough) and policy; Run() blocks until the
-/// virtual world says the scenario is over and returns its summary.
+/// virtual world says the scenario is over and returns its summary. Call UsePrivateDomain()
+/// first (observers of the run join the same domain).
 class ClosedLoop {
  public:
   explicit ClosedLoop(const ClosedLoopOptions& options) {
-    UsePrivateDomain();
     gateway::GatewayConfig gateway_config =
         gateway::GatewayConfig::LoadFile(ShippedPath("deploy/config/sensor_gateway.yaml"));
     gateway_config.sim->scenario_path = options.scenario;
@@ -61,13 +61,19 @@ class ClosedLoop {
 
   ~ClosedLoop() { Stop(); }
 
+  /// Runs until the scenario is over; gateway and policy keep running until Stop().
   virtual_world::ScenarioSummary Run() {
     gateway_thread_ = std::thread([this] { gateway_->Run(stop_); });
     policy_thread_ = std::thread([this] { policy_->Run(stop_); });
     std::atomic<bool> never{false};
     world_->Run(never);  // returns when the scenario is over (exit_when_finished)
-    Stop();
     return world_->Summary();
+  }
+
+  void Stop() {
+    stop_ = true;
+    if (gateway_thread_.joinable()) gateway_thread_.join();
+    if (policy_thread_.joinable()) policy_thread_.join();
   }
 
   const gateway::GatewayNode& gateway() const { return *gateway_; }
@@ -79,12 +85,6 @@ class ClosedLoop {
     options.name = name;
     options.use_sim_time = sim_time;
     return std::make_unique<dds::Node>(options);
-  }
-
-  void Stop() {
-    stop_ = true;
-    if (gateway_thread_.joinable()) gateway_thread_.join();
-    if (policy_thread_.joinable()) policy_thread_.join();
   }
 
   std::unique_ptr<dds::Node> gateway_node_;

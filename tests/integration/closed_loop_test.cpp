@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <mutex>
 
 #include "closed_loop_support.h"
@@ -37,23 +38,28 @@ class GroundTruthOdometer {
         [this](const nav_msgs::msg::Odometry& odom, const dds::MessageInfo&) {
           const Eigen::Vector2d p(odom.pose().pose().position().x(), odom.pose().pose().position().y());
           std::lock_guard<std::mutex> lock(mutex_);
-          if (has_last_) distance_m_ += (p - last_).norm();
-          last_ = p;
-          has_last_ = true;
+          samples_.emplace_back(msgs::ToNanoseconds(odom.header().stamp()), p);
         });
   }
-  double distance_m() const {
+  /// Driven within [from_ns, to_ns] of sim time: the robot drives on between the scenario's
+  /// end and the gateway's stop.
+  bool Matched() const { return subscription_->MatchedWriters() > 0; }
+  double distance_m(std::int64_t from_ns, std::int64_t to_ns) const {
     std::lock_guard<std::mutex> lock(mutex_);
-    return distance_m_;
+    double distance = 0;
+    for (std::size_t i = 1; i < samples_.size(); ++i) {
+      if (samples_[i - 1].first >= from_ns && samples_[i].first <= to_ns) {
+        distance += (samples_[i].second - samples_[i - 1].second).norm();
+      }
+    }
+    return distance;
   }
 
  private:
   std::unique_ptr<dds::Node> node_;
   std::unique_ptr<dds::Subscription> subscription_;
   mutable std::mutex mutex_;
-  Eigen::Vector2d last_ = Eigen::Vector2d::Zero();
-  bool has_last_ = false;
-  double distance_m_ = 0;
+  std::vector<std::pair<std::int64_t, Eigen::Vector2d>> samples_;  // stamp, position
 };
 
 class ExpertDrivesScenario : public ::testing::TestWithParam<Case> {};
@@ -64,9 +70,14 @@ TEST_P(ExpertDrivesScenario, WithoutCollisionRoadExitOrMissedTurn) {
   ASSERT_TRUE(std::filesystem::exists(path)) << path;
   ClosedLoopOptions options;
   options.scenario = path;
-  ClosedLoop loop(options);
+  UsePrivateDomain();
   GroundTruthOdometer odometer;
+  ClosedLoop loop(options);
+  ASSERT_TRUE(WaitUntil([&] { return odometer.Matched(); })) << "no ground truth writer";
   const virtual_world::ScenarioSummary summary = loop.Run();
+  loop.Stop();
+  const double truth_m = odometer.distance_m(summary.start_stamp_ns, summary.end_stamp_ns);
+  std::cout << "ground truth distance " << truth_m << " m, twin " << summary.distance_m << " m\n";
   SCOPED_TRACE(summary.ToTable());
   EXPECT_TRUE(summary.finished);
   EXPECT_EQ(summary.collisions, 0U);
@@ -75,8 +86,8 @@ TEST_P(ExpertDrivesScenario, WithoutCollisionRoadExitOrMissedTurn) {
   EXPECT_GE(summary.junctions_passed, c.min_junctions);
   EXPECT_TRUE(summary.passed) << summary.message;
   // Ground truth: the robot in the physical world drove what the twin saw it drive.
-  EXPECT_GE(odometer.distance_m(), c.min_distance_m);
-  EXPECT_NEAR(odometer.distance_m(), summary.distance_m, 0.05 * summary.distance_m + 0.1);
+  EXPECT_GE(truth_m, c.min_distance_m);
+  EXPECT_NEAR(truth_m, summary.distance_m, 0.01 * summary.distance_m + 0.02);
   // Nothing the policy sent was refused by the gateway.
   EXPECT_EQ(loop.gateway().Stats().commands_rejected, 0U);
 }
@@ -98,6 +109,7 @@ TEST_P(BlindDriverInCutIn, CollidesWithTheCutter) {
   ClosedLoopOptions options;
   options.scenario = ShippedPath(std::string("deploy/scenarios/") + GetParam());
   options.driver = "cruise";
+  UsePrivateDomain();
   ClosedLoop loop(options);
   const virtual_world::ScenarioSummary summary = loop.Run();
   SCOPED_TRACE(summary.ToTable());

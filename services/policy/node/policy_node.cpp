@@ -221,6 +221,9 @@ void PolicyNode::Impl::Control(std::int64_t now_ns) {
   std::lock_guard<std::mutex> control_lock(control_mutex);
   // One command per instant: a repeated stamp would be rejected by the gateway anyway.
   if (last_command_ns && now_ns <= *last_command_ns) return;
+  // Not into the void: a reliable command written before the gateway's reader matched is
+  // lost, and while the sim holds its clock for the first command there is no second chance.
+  if (drive->MatchedReaders() == 0) return;
   PolicyInput input;
   {
     std::lock_guard<std::mutex> lock(mutex);
@@ -343,7 +346,10 @@ void PolicyNode::Run(const std::atomic<bool>& stop) {
   dds::PeriodicTimer planner(impl_->node, "route", period(impl_->config.route_command_rate_hz),
                              [this](std::int64_t now_ns) { impl_->PublishRouteCommand(now_ns); });
   impl_->node.SetHealth(dds::Health::kOk, "");
-  while (!stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  while (!stop) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    impl_->BootstrapControl();  // until the first command: the clock may be held
+  }
 }
 
 PolicyRunStats PolicyNode::Stats() const {

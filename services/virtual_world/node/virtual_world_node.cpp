@@ -213,6 +213,8 @@ struct VirtualWorldNode::Impl {
   void OnEgoPose(const PoseSample& sample);
   void Tick(std::int64_t t_ns);
   void PublishTick(std::int64_t t_ns, const StepResult& step);
+  void RepublishState();
+  std::optional<std::int64_t> last_tick_ns;
   void RenderLoop();
   std::optional<Eigen::Isometry3d> EgoPoseAt(std::int64_t t_ns);
   ScenarioSummary Summary() const;
@@ -368,7 +370,14 @@ void VirtualWorldNode::Impl::Tick(std::int64_t t_ns) {
     monitor.Update(world.status().time_s, ego_state, world.runner());
   }
   if (step.phase == ScenarioPhase::kFinished && !outcome) outcome = monitor.Outcome(min_progress_m);
+  if (step.phase != ScenarioPhase::kWaitingForEgo) last_tick_ns = t_ns;
   PublishTick(t_ns, step);
+}
+
+void VirtualWorldNode::Impl::RepublishState() {
+  std::lock_guard<std::mutex> lock(world_mutex);
+  if (!last_tick_ns || world.status().phase != ScenarioPhase::kRunning) return;
+  PublishTick(*last_tick_ns, StepResult{});
 }
 
 void VirtualWorldNode::Impl::PublishTick(std::int64_t t_ns, const StepResult& step) {
@@ -526,6 +535,8 @@ ScenarioSummary VirtualWorldNode::Impl::Summary() const {
   summary.finished = outcome.has_value();
   summary.passed = summary.finished && result.passed;
   summary.scenario_time_s = world.status().time_s;
+  summary.start_stamp_ns = world.status().start_t_ns;
+  summary.end_stamp_ns = world.status().start_t_ns + static_cast<std::int64_t>(std::llround(world.status().time_s * 1e9));
   summary.distance_m = result.distance_m;
   summary.route_progress_m = result.progress_m;
   summary.collisions = static_cast<std::uint32_t>(result.collisions);
@@ -557,8 +568,19 @@ void VirtualWorldNode::Run(const std::atomic<bool>& stop) {
     const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / impl_->config.world.tick_rate_hz));
     dds::PeriodicTimer ticker(impl_->node, "tick", period, [this](std::int64_t due_ns) { impl_->Tick(due_ns); });
     impl_->node.SetHealth(dds::Health::kOk, "");
+    std::uint64_t ticks_seen = ticker.ticks();
+    auto last_tick_wall = std::chrono::steady_clock::now();
     while (!stop && !(impl_->config.exit_when_finished && impl_->finished)) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      // While the sim holds its clock (waiting for the driver's first command) no tick comes:
+      // repeat the latest state so that readers that matched late still get obstacles.
+      if (ticker.ticks() != ticks_seen) {
+        ticks_seen = ticker.ticks();
+        last_tick_wall = std::chrono::steady_clock::now();
+      } else if (std::chrono::steady_clock::now() - last_tick_wall > std::chrono::milliseconds(100)) {
+        impl_->RepublishState();
+        last_tick_wall = std::chrono::steady_clock::now();
+      }
     }
   }
   // Let the last reliable scenario state reach its readers before the writer goes away.

@@ -53,6 +53,8 @@ struct ScenarioSummary {
   bool finished = false;
   bool passed = false;
   double scenario_time_s = 0;
+  std::int64_t start_stamp_ns = 0;  ///< node time of scenario time 0
+  std::int64_t end_stamp_ns = 0;    ///< node time of the last tick stepped
   double distance_m = 0;
   double route_progress_m = 0;
   std::uint32_t collisions = 0;
