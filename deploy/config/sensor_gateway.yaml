@@ -1,5 +1,5 @@
 # svr_sensor_gateway (services/sensor_gateway). Paths are relative to this file.
-source: sim                 # sim | ros2 | replay (replay: not yet, see services/sensor_gateway/README.md)
+source: sim                 # sim | ros2 | replay
 status_rate_hz: 50          # /svr/drive/status; the ros2 source's command rate
 arbitration:
   command_timeout_s: 0.2    # watchdog: brake to a stop when no valid command arrives this long
@@ -18,6 +18,12 @@ sim:
   wheel_odometry: {enabled: true, rate_hz: 50}
   ground_truth:   {enabled: true, rate_hz: 100}
   clock:          {enabled: true, rate_hz: 100}
+replay:                     # a bag recorded from a robot (svr_recorder, or ros2 bag record of its drivers)
+  bag: ""                   # e.g. ../../out/main/bag; robot topic names are mapped as in ros2:
+  rate: 1.0
+  start_offset_s: 0
+  loop: false
+  ground_truth: true        # also replay /svr/sim/... of a bag recorded in the sim
 ros2:                       # a real robot's driver topics (AgileX LIMO defaults)
   lidar_points: /points
   scan: ""                  # e.g. /scan: a LaserScan converted to /svr/real/lidar/points

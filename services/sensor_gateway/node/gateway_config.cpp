@@ -1,5 +1,7 @@
 #include "gateway_config.h"
 
+#include <filesystem>
+
 namespace svr::gateway {
 
 GatewayConfig GatewayConfig::FromConfig(const ConfigNode& root) {
@@ -23,6 +25,20 @@ GatewayConfig GatewayConfig::FromConfig(const ConfigNode& root) {
     if (config.source == SourceKind::kSim) config.sim = SimSourceConfig::FromConfig(*sim);
   } else if (config.source == SourceKind::kSim) {
     throw root.Error("sim", "source is sim but there is no sim section (at least `scenario` or `world`)");
+  }
+  if (auto replay = root.OptionalChild("replay")) {
+    std::string bag = replay->Get<std::string>("bag", "");
+    if (!bag.empty() && std::filesystem::path(bag).is_relative() && !root.Origin().empty()) {
+      bag = (std::filesystem::path(root.Origin()).parent_path() / bag).lexically_normal().string();
+    }
+    config.replay.bag = bag;
+    config.replay.rate = replay->GetInRange<double>("rate", 1e-3, 1e3, config.replay.rate);
+    config.replay.start_offset_s = replay->GetInRange<double>("start_offset_s", 0.0, 1e9, 0.0);
+    config.replay.loop = replay->Get<bool>("loop", false);
+    config.replay.ground_truth = replay->Get<bool>("ground_truth", true);
+  }
+  if (config.source == SourceKind::kReplay && config.replay.bag.empty()) {
+    throw root.Error("replay", "source is replay but replay.bag names no bag");
   }
   if (auto ros2 = root.OptionalChild("ros2")) {
     config.ros2.scan = ros2->Get<std::string>("scan", "");

@@ -7,6 +7,12 @@
 //   arbitration: {command_timeout_s: 0.2, max_future_stamp_s: 0.05, mode: auto_expert}
 //   sim:                         # SimSourceConfig (svr/gateway/sim_source_config.h), plus
 //     wait_for_command_s: 30     # hold the start until a first valid command (0 = do not wait)
+//   replay:                      # a bag recorded from a robot (svr_recorder or ros2 bag record)
+//     bag: /path/to/bag          # relative to this file
+//     rate: 1.0
+//     start_offset_s: 0
+//     loop: false
+//     ground_truth: true         # also the /svr/sim/... topics of a bag recorded in the sim
 //   ros2:                        # Ros2TopicMap (svr/gateway/ros2_topic_map.h), plus
 //     scan: ""                   # a sensor_msgs/LaserScan topic converted to the lidar cloud
 //     command_output: twist      # twist (/cmd_vel) | ackermann (AckermannDriveStamped)
@@ -31,13 +37,22 @@ struct Ros2SourceConfig {
   CommandOutput command_output = CommandOutput::kTwist;
 };
 
+struct ReplaySourceConfig {
+  std::string bag;
+  double rate = 1.0;
+  double start_offset_s = 0;
+  bool loop = false;
+  bool ground_truth = true;
+};
+
 struct GatewayConfig {
   SourceKind source = SourceKind::kSim;
   double status_rate_hz = 50;
   CommandArbiterConfig arbitration;
   std::optional<SimSourceConfig> sim;  ///< set when source is sim
   double wait_for_command_s = 30;
-  Ros2SourceConfig ros2;
+  Ros2SourceConfig ros2;  ///< also the robot topic names a replayed bag may use
+  ReplaySourceConfig replay;
 
   /// @throws svr::ConfigError naming file, key and line.
   static GatewayConfig FromConfig(const ConfigNode& root);

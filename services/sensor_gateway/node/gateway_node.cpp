@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -31,6 +32,7 @@
 #include "svr/msgs/time.h"
 #include "svr/gateway/physical_sim.h"
 #include "svr/gateway/real_time_pacer.h"
+#include "svr/recorder/bag_player.h"
 #include "svr/vehicle/wheel_odometry.h"
 #include "svr_msgs/msg/DriveCommand.h"
 #include "svr_msgs/msg/DriveMode.h"
@@ -186,7 +188,7 @@ struct GatewayNode::Impl {
   Impl(dds::Node& n, const GatewayConfig& c) : node(n), config(c), arbiter(c.arbitration) {}
 
   Nanoseconds ControlNow() const {
-    return config.source == SourceKind::kSim ? sim_now_ns.load() : node.Now();
+    return config.source == SourceKind::kRos2 ? node.Now() : sim_now_ns.load();
   }
 
   void CreateCommandIntake();
@@ -194,6 +196,13 @@ struct GatewayNode::Impl {
   void RunSim(const std::atomic<bool>& stop);
   void CreateRos2Relays();
   void RunRos2(const std::atomic<bool>& stop);
+  void CreateReplay();
+  void RunReplay(const std::atomic<bool>& stop);
+
+  // replay source
+  std::unique_ptr<recorder::BagPlayer> player;
+  std::map<std::string, std::unique_ptr<dds::Publisher<dds::RawMessage>>> replay_publishers;  // by bag topic
+  std::unique_ptr<dds::Publisher<rosgraph_msgs::msg::Clock>> replay_clock;
 };
 
 void GatewayNode::Impl::CreateCommandIntake() {
@@ -418,6 +427,79 @@ void GatewayNode::Impl::RunRos2(const std::atomic<bool>& stop) {
   while (!stop) std::this_thread::sleep_for(std::chrono::milliseconds(50));
 }
 
+void GatewayNode::Impl::CreateReplay() {
+  recorder::PlayOptions options;
+  options.rate = config.replay.rate;
+  options.start_offset_s = config.replay.start_offset_s;
+  options.loop = config.replay.loop;
+  std::map<std::string, std::string> renames;  // robot driver name -> SVR name
+  for (const TopicRoute& route : config.ros2.topics.SensorRoutes()) renames[route.from] = route.to;
+  // Only the robot's sensors come out of a replay (and the sim's ground truth, for
+  // evaluation): the bag's commands, poses and virtual topics were another run's outputs.
+  player = std::make_unique<recorder::BagPlayer>(config.replay.bag, recorder::PlayOptions{});
+  std::vector<std::string> skipped;
+  for (const auto& [topic, count] : player->info().topics) {
+    std::string out;
+    if (renames.count(topic.name) != 0) {
+      out = renames[topic.name];
+    } else if (topic.name.rfind("/svr/real/", 0) == 0 ||
+               (config.replay.ground_truth && topic.name.rfind("/svr/sim/", 0) == 0)) {
+      out = topic.name;
+    } else {
+      skipped.push_back(topic.name);
+      continue;
+    }
+    const std::optional<std::string> dds_type = dds::DdsTypeNameFromRos(topic.type);
+    if (!dds_type) throw std::invalid_argument("replay: topic " + topic.name + " has type '" + topic.type + "'");
+    replay_publishers[topic.name] = node.CreateRawPublisher(out, *dds_type, dds::QosOf(out));
+    options.topics.push_back(topic.name);
+    spdlog::info("replay: {} ({} messages) -> {}", topic.name, count, out);
+  }
+  for (const std::string& topic : skipped) spdlog::info("replay: {} is not the robot's, not replayed", topic);
+  if (options.topics.empty()) {
+    throw std::invalid_argument("replay: bag " + config.replay.bag + " has no robot sensor topic (" +
+                                config.ros2.topics.imu + ", /svr/real/..., ...)");
+  }
+  player = std::make_unique<recorder::BagPlayer>(config.replay.bag, options);
+  replay_clock = node.CreatePublisher<rosgraph_msgs::msg::Clock>(topics::kClock, dds::QosOf(topics::kClock));
+  sim_now_ns = player->info().starting_time_ns;
+}
+
+void GatewayNode::Impl::RunReplay(const std::atomic<bool>& stop) {
+  node.SetHealth(dds::Health::kOk, "");
+  spdlog::warn("replay: drive commands are arbitrated and reported on {}, but a recording cannot be steered",
+               topics::kDriveStatus);
+  const Nanoseconds status_period =
+      static_cast<Nanoseconds>(std::llround(static_cast<double>(kNanosecondsPerSecond) / config.status_rate_hz));
+  Nanoseconds next_status = 0;
+  dds::Counter& failed = node.GetCounter("replay publish_failed");
+  const recorder::PlayStats stats = player->Play(
+      [&](const recorder::BagMessage& message) {
+        dds::RawMessage raw;
+        raw.bytes = message.serialized;
+        if (!replay_publishers.at(message.topic)->Publish(raw)) failed.fetch_add(1);
+        relayed.fetch_add(1);
+      },
+      [&] { return stop.load(); },
+      [&](std::int64_t bag_time_ns) {
+        sim_now_ns = bag_time_ns;
+        rosgraph_msgs::msg::Clock tick;
+        tick.clock(msgs::ToTimeMsg(bag_time_ns));
+        replay_clock->Publish(tick);
+        if (bag_time_ns >= next_status) {
+          ArbiterOutput output;
+          {
+            std::lock_guard<std::mutex> lock(arbiter_mutex);
+            output = arbiter.Output(bag_time_ns);
+          }
+          PublishStatus(bag_time_ns, output);
+          next_status = bag_time_ns + status_period;
+        }
+      });
+  spdlog::info("replay: {} messages played{}", stats.messages, stop ? " (stopped)" : ", end of the bag");
+  while (!stop) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+}
+
 GatewayNode::GatewayNode(dds::Node& node, const GatewayConfig& config) : impl_(std::make_unique<Impl>(node, config)) {
   switch (config.source) {
     case SourceKind::kSim: {
@@ -435,9 +517,8 @@ GatewayNode::GatewayNode(dds::Node& node, const GatewayConfig& config) : impl_(s
       impl_->CreateRos2Relays();
       break;
     case SourceKind::kReplay:
-      throw std::invalid_argument(
-          "source 'replay' is not implemented yet (issue 5); meanwhile `svr bag play --remap` can publish a robot's "
-          "bag onto the /svr/real/... topics");
+      impl_->CreateReplay();
+      break;
   }
   impl_->CreateCommandIntake();
 }
@@ -445,10 +526,16 @@ GatewayNode::GatewayNode(dds::Node& node, const GatewayConfig& config) : impl_(s
 GatewayNode::~GatewayNode() = default;
 
 void GatewayNode::Run(const std::atomic<bool>& stop) {
-  if (impl_->config.source == SourceKind::kSim) {
-    impl_->RunSim(stop);
-  } else {
-    impl_->RunRos2(stop);
+  switch (impl_->config.source) {
+    case SourceKind::kSim:
+      impl_->RunSim(stop);
+      break;
+    case SourceKind::kRos2:
+      impl_->RunRos2(stop);
+      break;
+    case SourceKind::kReplay:
+      impl_->RunReplay(stop);
+      break;
   }
 }
 
