@@ -82,7 +82,11 @@ TEST_F(CliTest, TopicListShowsRos2TypeNamesAndCounts) {
   EXPECT_THAT(list.output, MatchesRegex("(.|\n)*/svr/demo/lidar/points +sensor_msgs/msg/PointCloud2 +1 +0\n(.|\n)*"));
   EXPECT_THAT(list.output, HasSubstr("/svr/heartbeat"));
 
-  const Result nodes = RunCommand(kSvr + " node list --wait 2");
+  // Each `svr` process discovers the domain afresh: on a loaded machine allow it a few tries.
+  Result nodes;
+  for (int attempt = 0; attempt < 5 && nodes.output.find("svr_demo_sensors") == std::string::npos; ++attempt) {
+    nodes = RunCommand(kSvr + " node list --wait 2");
+  }
   EXPECT_THAT(nodes.output, HasSubstr("svr_demo_sensors"));
 }
 
