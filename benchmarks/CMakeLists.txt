@@ -2,7 +2,7 @@
 # of docs/benchmarks.md.
 
 # Shared by all benchmarks: each rewrites its own section of docs/benchmarks.md.
-add_library(svr_bench_support STATIC support/docs_section.cpp)
+add_library(svr_bench_support STATIC support/docs_section.cpp support/child_process.cpp)
 target_include_directories(svr_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_options(svr_bench_support PRIVATE ${SVR_WARNING_FLAGS})
 
@@ -22,3 +22,4 @@ endif()
 
 # Closed loop (issue 4): gateway, virtual world and policy processes at real-time factor 1.
 add_subdirectory(closed_loop)
+add_subdirectory(recorder)

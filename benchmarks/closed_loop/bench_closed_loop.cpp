@@ -26,6 +26,7 @@
 #include <thread>
 #include <vector>
 
+#include "child_process.h"
 #include "docs_section.h"
 #include "svr/base/time.h"
 #include "svr/dds/node.h"
@@ -62,21 +63,6 @@ double Percentile(std::vector<double> values, double p) {
   std::sort(values.begin(), values.end());
   const std::size_t index = std::min(values.size() - 1, static_cast<std::size_t>(p * (values.size() - 1) + 0.5));
   return values[index];
-}
-
-pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    std::FILE* out = std::freopen(log.c_str(), "w", stdout);
-    (void)out;
-    ::dup2(::fileno(stdout), STDERR_FILENO);
-    std::vector<char*> argv;
-    for (const std::string& arg : args) argv.push_back(const_cast<char*>(arg.c_str()));
-    argv.push_back(nullptr);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  return pid;
 }
 
 struct RunResult {
@@ -152,14 +138,14 @@ RunResult RunOnce(const std::string& source_dir, const std::string& binary_dir, 
 
   const std::string logs = "/tmp/svr_bench_closed_loop_" + scenario;
   std::vector<pid_t> children;
-  children.push_back(Spawn({binary_dir + "/services/sensor_gateway/node/svr_sensor_gateway", "-c",
+  children.push_back(svr::bench::SpawnLogged({binary_dir + "/services/sensor_gateway/node/svr_sensor_gateway", "-c",
                             source_dir + "/deploy/config/sensor_gateway.yaml", "--scenario", scenario_path, "--rtf",
                             "1"},
                            logs + "_gateway.log"));
-  children.push_back(Spawn({binary_dir + "/services/virtual_world/node/svr_virtual_world", "-c",
+  children.push_back(svr::bench::SpawnLogged({binary_dir + "/services/virtual_world/node/svr_virtual_world", "-c",
                             source_dir + "/deploy/config/virtual_world.yaml", "--scenario", scenario_path},
                            logs + "_virtual_world.log"));
-  children.push_back(Spawn({binary_dir + "/services/policy/node/svr_policy", "-c",
+  children.push_back(svr::bench::SpawnLogged({binary_dir + "/services/policy/node/svr_policy", "-c",
                             source_dir + "/deploy/config/policy.yaml", "--scenario", scenario_path},
                            logs + "_policy.log"));
   std::cerr << "closed loop " << scenario << ": running " << seconds << " s of sim time (logs " << logs << "_*.log)\n";
@@ -170,8 +156,7 @@ RunResult RunOnce(const std::string& source_dir, const std::string& binary_dir, 
     std::lock_guard<std::mutex> lock(mutex);
     if (clock_first_ns >= 0 && clock_last_ns - clock_first_ns >= static_cast<std::int64_t>(seconds * 1e9)) break;
   }
-  for (pid_t pid : children) ::kill(pid, SIGTERM);
-  for (pid_t pid : children) ::waitpid(pid, nullptr, 0);
+  for (pid_t pid : children) svr::bench::StopChild(pid);
   subscriptions.clear();
 
   std::lock_guard<std::mutex> lock(mutex);

@@ -39,3 +39,11 @@ if(TARGET svr_gateway_node AND TARGET svr_recorder_core)
   svr_add_test(integration_gateway_replay_source_test SOURCES gateway_replay_source_test.cpp
                LIBS svr_gateway_node svr_recorder_core svr_msgs)
 endif()
+if(TARGET svr_recorder)
+  svr_add_test(integration_recorder_crash_test SOURCES recorder_crash_test.cpp
+               LIBS svr_recorder_core svr_dds svr_msgs)
+  add_dependencies(integration_recorder_crash_test svr_recorder svr)
+endif()
+svr_add_test(integration_cli_bag_export_test SOURCES cli_bag_export_test.cpp
+             LIBS svr_recorder_core svr_msgs svr_idl opencv_core opencv_imgcodecs)
+add_dependencies(integration_cli_bag_export_test svr)

@@ -99,14 +99,7 @@ TEST(ClosedLoopProcesses, TopicListShowsTheSimRunTopicsAndTheWatchdogStopsTheRob
   ChildProcess world({kBin + "/services/virtual_world/node/svr_virtual_world", "-c",
                       kSrc + "/deploy/config/virtual_world.yaml", "--scenario", scenario, "--log-level", "warn"});
   // The policy talks UDP only (as from another host): killing it leaves no shared memory behind.
-  const std::string profile = ::testing::TempDir() + "/svr_udp_only.xml";
-  std::ofstream(profile) << R"(<?xml version="1.0" encoding="UTF-8" ?>
-<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"><profiles>
-  <transport_descriptors><transport_descriptor><transport_id>udp</transport_id><type>UDPv4</type>
-  </transport_descriptor></transport_descriptors>
-  <participant profile_name="svr_participant"><rtps><userTransports><transport_id>udp</transport_id>
-  </userTransports><useBuiltinTransports>false</useBuiltinTransports></rtps></participant>
-</profiles></dds>)";
+  const std::string profile = WriteUdpOnlyProfile(::testing::TempDir() + "/svr_udp_only.xml");
   ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", profile.c_str(), 1);
   ChildProcess policy({kBin + "/services/policy/node/svr_policy", "-c", kSrc + "/deploy/config/policy.yaml",
                        "--scenario", scenario, "--log-level", "warn"});

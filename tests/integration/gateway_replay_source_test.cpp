@@ -96,6 +96,9 @@ TEST(GatewayReplaySource, PlaysARobotBagAsTheRobotWithItsClock) {
   // /svr/real/imu is best effort (its QoS class); a deep reader on one host loses next to
   // nothing at 200 Hz. Start once matched.
   ASSERT_TRUE(WaitUntil([&] { return imu_sub->MatchedWriters() > 0; }));
+  // The writer learns of the reader a moment after the reader of the writer: best-effort
+  // samples written in between would go nowhere.
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
   std::atomic<bool> stop{false};
   std::thread runner([&] { gateway.Run(stop); });
   EXPECT_TRUE(WaitUntil([&] {
@@ -106,7 +109,17 @@ TEST(GatewayReplaySource, PlaysARobotBagAsTheRobotWithItsClock) {
   runner.join();
 
   std::lock_guard<std::mutex> lock(mutex);
-  ASSERT_GE(static_cast<int>(imus.size()), kImuCount - 2) << "best effort: at most a couple lost on one host";
+  std::string missing;
+  for (int i = 0, next = 0; i < kImuCount; ++i) {
+    if (next < static_cast<int>(imus.size()) &&
+        msgs::ToNanoseconds(imus[next].header().stamp()) == kStart + i * 5'000'000LL) {
+      ++next;
+    } else {
+      missing += " " + std::to_string(i);
+    }
+  }
+  ASSERT_GE(static_cast<int>(imus.size()), kImuCount - 2)
+      << "best effort: at most a couple lost on one host; missing:" << missing;
   for (std::size_t i = 1; i < imus.size(); ++i) {
     EXPECT_LT(msgs::ToNanoseconds(imus[i - 1].header().stamp()), msgs::ToNanoseconds(imus[i].header().stamp()));
   }

@@ -8,6 +8,7 @@
 #include <array>
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -80,5 +81,20 @@ class ChildProcess {
   pid_t pid_ = -1;
   bool exited_ = false;
 };
+
+/// Writes a Fast DDS participant profile "svr_participant" with UDPv4 only to @p path and
+/// returns the path. A child started with FASTRTPS_DEFAULT_PROFILES_FILE set to it and then
+/// SIGKILLed leaves no shared-memory segments behind (integration_cli_test counts those as
+/// leaks), and talks to the others as a process on another host would.
+inline std::string WriteUdpOnlyProfile(const std::string& path) {
+  std::ofstream(path) << R"(<?xml version="1.0" encoding="UTF-8" ?>
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"><profiles>
+  <transport_descriptors><transport_descriptor><transport_id>udp</transport_id><type>UDPv4</type>
+  </transport_descriptor></transport_descriptors>
+  <participant profile_name="svr_participant"><rtps><userTransports><transport_id>udp</transport_id>
+  </userTransports><useBuiltinTransports>false</useBuiltinTransports></rtps></participant>
+</profiles></dds>)";
+  return path;
+}
 
 }  // namespace svr::testing

@@ -1,10 +1,14 @@
 #include "bag_commands.h"
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <cstdio>
-
+#include <filesystem>
 #include <map>
+#include <stdexcept>
 #include <thread>
+#include <tuple>
 
 #include "rosgraph_msgs/msg/Clock.h"
 #include "svr/base/shutdown.h"
@@ -14,6 +18,7 @@
 #include "svr/recorder/bag_filter.h"
 #include "svr/recorder/bag_player.h"
 #include "svr/recorder/bag_reader.h"
+#include "svr/recorder/dataset_export.h"
 
 namespace svr::cli {
 namespace {
@@ -52,6 +57,20 @@ void PrintInfo(const recorder::BagInfo& info) {
     std::printf("  %-*s  %-32s  %8llu msgs  %8.2f Hz  %s\n", static_cast<int>(width), topic.name.c_str(),
                 topic.type.c_str(), static_cast<unsigned long long>(count), rate, topic.serialization_format.c_str());
   }
+}
+
+/// "200x88" -> {200, 88}.
+/// @throws std::invalid_argument naming the text.
+std::pair<int, int> ParseSize(const std::string& text) {
+  int width = 0;
+  int height = 0;
+  char x = 0;
+  char rest = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &width, &x, &height, &rest) != 3 || (x != 'x' && x != 'X') || width <= 0 ||
+      height <= 0) {
+    throw std::invalid_argument("--size '" + text + "': expected WIDTHxHEIGHT in pixels, e.g. 200x88");
+  }
+  return {width, height};
 }
 
 }  // namespace
@@ -166,6 +185,59 @@ int BagPlay(const BagPlayCommand& command, ShutdownSignal& shutdown) {
               static_cast<unsigned long long>(stats.messages), static_cast<unsigned long long>(failed), percentile(0.5),
               percentile(0.99), percentile(1.0));
   return failed == 0 ? 0 : 1;
+}
+
+int BagExport(const BagExportCommand& command) {
+  // Every camera frame passes through several ~1 MB buffers (bag row, CDR, pixels). With
+  // glibc's defaults each is mmapped or the heap top is trimmed and regrown per frame, and the
+  // page faults cost 4x the actual work (79 vs 353 frames/s at 200x88). Keep them on the
+  // heap: this process exits after the export, so the retained memory does not matter.
+  mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
+  mallopt(M_TRIM_THRESHOLD, 256 * 1024 * 1024);
+  recorder::ExportOptions options;
+  options.bag = command.bag;
+  options.output_dir = command.output;
+  options.image_topic = command.image_topic;
+  options.max_age_s = command.max_age_s;
+  options.start_s = command.start_s;
+  options.end_s = command.end_s;
+  recorder::ExportStats stats;
+  // Bad arguments, a missing bag and an output that holds files are the caller's to fix: exit 2,
+  // before anything is written. Failures while reading or writing are left to main (exit 1).
+  try {
+    if (!command.size.empty()) std::tie(options.resize_width, options.resize_height) = ParseSize(command.size);
+    if (!std::filesystem::exists(command.bag)) throw std::invalid_argument("bag '" + command.bag + "' does not exist");
+    stats = recorder::ExportDataset(options, [](const recorder::ExportStats& so_far, double fraction) {
+      std::fprintf(stderr, "svr bag export: %5.1f%%  %llu frames written, %llu skipped\n", 100.0 * fraction,
+                   static_cast<unsigned long long>(so_far.frames_written),
+                   static_cast<unsigned long long>(so_far.SkippedTotal()));
+    });
+  } catch (const std::invalid_argument& error) {
+    std::fprintf(stderr, "svr bag export: %s\n", error.what());
+    return 2;
+  }
+
+  std::printf("wrote %s: %llu frames from %s (%llu images in range) in %.1f s (%.0f frames/s)\n", command.output.c_str(),
+              static_cast<unsigned long long>(stats.frames_written), stats.image_topic.c_str(),
+              static_cast<unsigned long long>(stats.images_in_range), stats.elapsed_s,
+              stats.elapsed_s > 0 ? static_cast<double>(stats.frames_written) / stats.elapsed_s : 0.0);
+  for (std::size_t i = 0; i < recorder::kSkipReasonCount; ++i) {
+    if (stats.skipped[i] == 0) continue;
+    std::printf("  skipped %-22s %llu\n", recorder::SkipReasonName(static_cast<recorder::SkipReason>(i)),
+                static_cast<unsigned long long>(stats.skipped[i]));
+  }
+  for (const auto& [topic, counts] : stats.topics) {
+    std::printf("  %-32s %8llu messages", topic.c_str(), static_cast<unsigned long long>(counts.messages));
+    if (counts.decode_failures > 0) {
+      std::printf(", %llu did not decode", static_cast<unsigned long long>(counts.decode_failures));
+    }
+    std::printf("%s\n", counts.messages == 0 ? "  (not in the bag)" : "");
+  }
+  if (stats.frames_written == 0) {
+    std::fprintf(stderr, "svr bag export: no frame written (see the skip reasons above)\n");
+    return 1;
+  }
+  return 0;
 }
 
 }  // namespace svr::cli

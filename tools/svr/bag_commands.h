@@ -1,4 +1,4 @@
-// `svr bag info` and `svr bag reindex`.
+// `svr bag info`, `reindex`, `filter`, `play` and `export`.
 #pragma once
 
 #include <optional>
@@ -34,5 +34,21 @@ int BagFilter(const std::string& input, const std::string& output, std::optional
 
 /// Republishes a bag's messages with their recorded timing. Returns the exit code.
 int BagPlay(const BagPlayCommand& command, ShutdownSignal& shutdown);
+
+struct BagExportCommand {
+  std::string bag;
+  std::string output;
+  std::string image_topic;  ///< "" = the AR image if the bag has it, else the real camera
+  std::string size;         ///< "WxH" (e.g. "200x88" as CIL), "" = as recorded
+  double max_age_s = 0.2;
+  std::optional<double> start_s;
+  std::optional<double> end_s;
+};
+
+/// Writes a CIL training dataset (PNG + index.csv + dataset.yaml) from a bag; progress on
+/// stderr, a summary with the skip reasons on stdout.
+/// @return 0 when frames were written; 1 when none was (every frame skipped: the summary says
+///         why); 2 for bad arguments, a missing bag or an output folder that holds files.
+int BagExport(const BagExportCommand& command);
 
 }  // namespace svr::cli

@@ -114,11 +114,32 @@ int main(int argc, char** argv) {
   bag_play->add_option("--wait-for-subscribers", play.wait_for_subscribers_s,
                        "wait up to this many seconds for a reader on every topic");
 
+  svr::cli::BagExportCommand export_command;
+  CLI::App* bag_export = bag->add_subcommand("export", "training dataset for the CIL policy: PNG images + index.csv");
+  bag_export->add_option("bag", export_command.bag, "bag folder or .db3 file")->required();
+  bag_export->add_option("output", export_command.output, "dataset folder (new, or empty)")->required();
+  bag_export->add_option("--image-topic", export_command.image_topic,
+                         "image topic (default /svr/ar/camera/image if recorded, else /svr/real/camera/image)");
+  bag_export->add_option("--size", export_command.size, "resize images to WxH pixels, e.g. 200x88 as CIL");
+  bag_export->add_option("--max-age", export_command.max_age_s,
+                         "skip a frame whose drive command, speed or pose is older than this (s, default 0.2)")
+      ->check(CLI::PositiveNumber);
+  bag_export->add_option("--start", export_command.start_s, "seconds from the bag's start (inclusive)")
+      ->check(CLI::NonNegativeNumber);
+  bag_export->add_option("--end", export_command.end_s, "seconds from the bag's start (exclusive)");
+
   CLI::App* docs = app.add_subcommand("docs", "print generated documentation");
   docs->require_subcommand(1);
   CLI::App* docs_topics = docs->add_subcommand("topics", "the topic table of docs/topics.md");
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    const int code = app.exit(error);
+    // `bag export` promises exit 2 for bad arguments (dataset scripts test for it); the other
+    // commands keep CLI11's codes.
+    return code != 0 && bag_export->parsed() ? 2 : code;
+  }
   try {
     // A CLI is quiet by default; --log-level or SVR_LOG_LEVEL make it talk.
     if (log_level.empty() && std::getenv("SVR_LOG_LEVEL") == nullptr) log_level = "warn";
@@ -133,6 +154,7 @@ int main(int argc, char** argv) {
     if (*bag_info) return svr::cli::BagInfo(bag_path);
     if (*bag_reindex) return svr::cli::BagReindex(bag_path);
     if (*bag_play) return svr::cli::BagPlay(play, shutdown);
+    if (*bag_export) return svr::cli::BagExport(export_command);
     if (*bag_filter) return svr::cli::BagFilter(bag_path, filter_output, filter_start, filter_end, filter_topics);
     if (*world_render) return svr::cli::WorldRender(render);
     if (*world_scenario) return svr::cli::WorldScenario(scenario);

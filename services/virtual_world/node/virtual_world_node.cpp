@@ -363,6 +363,9 @@ void VirtualWorldNode::Impl::Tick(std::int64_t t_ns) {
   }
   std::lock_guard<std::mutex> lock(world_mutex);
   if (world.status().phase == ScenarioPhase::kFinished) return;
+  // The first pose starts the scenario from the pose callback (OnEgoPose) and the timer may
+  // tick at the same instant: one Step per instant.
+  if (last_tick_ns && t_ns <= *last_tick_ns) return;
   const StepResult step = world.Step(t_ns, ego);
   if (step.phase != ScenarioPhase::kWaitingForEgo && ego) {
     vehicle::VehicleState ego_state = PlanarStateOf(*ego);

@@ -1,0 +1,559 @@
+// Recorder benchmark: svr_recorder (the product, as a child process) records what this process
+// publishes, reliable with deep enough histories, for two loads — the closed-loop set and a
+// stress set of four VGA cameras plus the lidar — and the bag afterwards says how much arrived.
+// Then the recorded closed-loop bag is played with svr::recorder::BagPlayer (what `svr bag
+// play` runs) into a no-op sink and into DDS raw publishers recorded by a second svr_recorder,
+// and the play lateness is reported.
+//
+//   svr_bench_recorder [--seconds 10] [--write-docs docs/benchmarks.md]
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "child_process.h"
+#include "docs_section.h"
+#include "nav_msgs/msg/Odometry.h"
+#include "sensor_msgs/msg/Image.h"
+#include "sensor_msgs/msg/Imu.h"
+#include "sensor_msgs/msg/PointCloud2.h"
+#include "svr/base/time.h"
+#include "svr/dds/node.h"
+#include "svr/dds/topic_names.h"
+#include "svr/dds/topics.h"
+#include "svr/dds/type_registry.h"
+#include "svr/msgs/pointcloud2.h"
+#include "svr/recorder/bag_player.h"
+#include "svr/recorder/bag_reader.h"
+#include "svr_msgs/msg/DriveCommand.h"
+#include "svr_msgs/msg/DriveStatus.h"
+#include "svr_msgs/msg/Heartbeat.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace topics = svr::dds::topics;
+using Clock = std::chrono::steady_clock;
+
+/// The issue's target: at least this much recorded with zero loss.
+constexpr double kTargetMBps = 100.0;
+/// And `svr bag play` hands messages over at most this late at p99.
+constexpr double kTargetPlayP99Ms = 1.0;
+/// Lidar as the sim gateway publishes it: Spinning16-like, 28800 points of 22 bytes
+/// (svr::msgs::ToPointCloud2: x y z intensity ring time).
+constexpr std::size_t kLidarPoints = 28800;
+
+/// One stream: a serialized template whose header stamp is rewritten per message.
+struct Stream {
+  std::string topic;
+  std::string ros_type;
+  double rate_hz = 0;
+  svr::dds::RawMessage message;
+  std::uint64_t published = 0;
+  std::uint64_t failed = 0;
+  std::uint64_t recorded = 0;
+};
+
+template <class Msg>
+std::vector<std::uint8_t> Serialize(Msg& message) {
+  const auto& registry = svr::dds::TypeRegistry::Instance();
+  auto type = registry.MakeTypeSupport(*registry.FindByCppType(typeid(Msg)));
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(type->getSerializedSizeProvider(&message)());
+  if (!type->serialize(&message, &payload)) throw std::runtime_error("cannot serialize a template message");
+  return std::vector<std::uint8_t>(payload.data, payload.data + payload.length);
+}
+
+template <class Msg>
+Stream MakeStream(const std::string& topic, const std::string& ros_type, double rate_hz, Msg message) {
+  Stream stream;
+  stream.topic = topic;
+  stream.ros_type = ros_type;
+  stream.rate_hz = rate_hz;
+  message.header().frame_id("bench");
+  stream.message.bytes = Serialize(message);
+  return stream;
+}
+
+std::vector<std::uint8_t> RandomBytes(std::size_t n, std::mt19937& random) {
+  std::vector<std::uint8_t> bytes(n);
+  for (auto& b : bytes) b = static_cast<std::uint8_t>(random());
+  return bytes;
+}
+
+sensor_msgs::msg::Image Rgb8(std::uint32_t width, std::uint32_t height, std::mt19937& random) {
+  sensor_msgs::msg::Image image;
+  image.width(width);
+  image.height(height);
+  image.encoding("rgb8");
+  image.step(width * 3);
+  image.data(RandomBytes(static_cast<std::size_t>(width) * height * 3, random));
+  return image;
+}
+
+sensor_msgs::msg::PointCloud2 Lidar(std::mt19937& random) {
+  std::uniform_real_distribution<float> coordinate(-30, 30);
+  std::vector<svr::msgs::LidarPoint> points(kLidarPoints);
+  for (auto& p : points) p.position = Eigen::Vector3f(coordinate(random), coordinate(random), coordinate(random));
+  return svr::msgs::ToPointCloud2(points, std_msgs::msg::Header{});
+}
+
+/// The closed-loop set: what the sim gateway and the policy put on the wire.
+std::vector<Stream> ClosedLoopSet() {
+  std::mt19937 random(1);
+  std::vector<Stream> set;
+  sensor_msgs::msg::Imu imu;
+  imu.linear_acceleration().z(9.81);
+  set.push_back(MakeStream(topics::kRealImu, "sensor_msgs/msg/Imu", 200, imu));
+  set.push_back(MakeStream(topics::kRealLidar, "sensor_msgs/msg/PointCloud2", 20, Lidar(random)));
+  set.push_back(MakeStream(topics::kRealCameraImage, "sensor_msgs/msg/Image", 15, Rgb8(320, 240, random)));
+  set.push_back(MakeStream(topics::kRealWheelOdom, "nav_msgs/msg/Odometry", 50, nav_msgs::msg::Odometry{}));
+  set.push_back(MakeStream(topics::kDriveCommand, "svr_msgs/msg/DriveCommand", 50, svr_msgs::msg::DriveCommand{}));
+  set.push_back(MakeStream(topics::kDriveStatus, "svr_msgs/msg/DriveStatus", 50, svr_msgs::msg::DriveStatus{}));
+  return set;
+}
+
+/// The stress set: four VGA rgb8 cameras at 30 Hz and the lidar.
+std::vector<Stream> StressSet() {
+  std::mt19937 random(2);
+  std::vector<Stream> set;
+  for (int i = 0; i < 4; ++i) {
+    set.push_back(MakeStream("/svr/bench/camera_" + std::to_string(i) + "/image", "sensor_msgs/msg/Image", 30,
+                             Rgb8(640, 480, random)));
+  }
+  set.push_back(MakeStream(topics::kRealLidar, "sensor_msgs/msg/PointCloud2", 20, Lidar(random)));
+  return set;
+}
+
+/// Rewrites the header stamp (the first field of every message here: after the 4-byte
+/// encapsulation, int32 sec and uint32 nanosec), so each message is distinct.
+void Stamp(svr::dds::RawMessage& message, std::int64_t ns) {
+  const auto sec = static_cast<std::int32_t>(ns / 1'000'000'000LL);
+  const auto nanosec = static_cast<std::uint32_t>(ns % 1'000'000'000LL);
+  std::memcpy(message.bytes.data() + 4, &sec, 4);
+  std::memcpy(message.bytes.data() + 8, &nanosec, 4);
+}
+
+/// The recorder's heartbeat counters (services/recorder/node/recorder_node.cpp).
+class RecorderWatch {
+ public:
+  explicit RecorderWatch(svr::dds::Node& node)
+      : subscription_(node.CreateSubscription<svr_msgs::msg::Heartbeat>(
+            topics::kHeartbeat, svr::dds::QosOf(topics::kHeartbeat),
+            [this](const svr_msgs::msg::Heartbeat& beat, const svr::dds::MessageInfo&) {
+              if (beat.node() != "svr_recorder") return;
+              std::lock_guard<std::mutex> lock(mutex_);
+              for (const auto& counter : beat.counters()) {
+                counters_[counter.name()] = counter.value();
+                if (counter.name() == "recorder messages_written") ++beats_;
+                if (counter.name() == "recorder queue_depth") max_queue_ = std::max(max_queue_, counter.value());
+              }
+            })) {}
+  std::uint64_t Get(const std::string& name) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto found = counters_.find(name);
+    return found == counters_.end() ? 0 : found->second;
+  }
+  /// The sum of the counters "<topic> <what>" over @p topics (the node's per-reader counts:
+  /// "received", and "lost" = Fast DDS's sample-lost status).
+  std::uint64_t Sum(const std::vector<Stream>& topics, const std::string& what) const {
+    std::uint64_t sum = 0;
+    for (const Stream& stream : topics) sum += Get(stream.topic + " " + what);
+    return sum;
+  }
+  std::uint64_t beats() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return beats_;
+  }
+  std::uint64_t max_queue_depth() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return max_queue_;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<std::string, std::uint64_t> counters_;
+  std::uint64_t max_queue_ = 0;
+  std::uint64_t beats_ = 0;
+  std::unique_ptr<svr::dds::Subscription> subscription_;
+};
+
+struct LoadResult {
+  std::string name;
+  double target_mbps = 0;  ///< the rate this load must be recorded at without loss; 0 = only zero loss
+  std::vector<Stream> streams;
+  double seconds = 0;           ///< publishing wall time
+  double offered_bytes = 0;
+  std::uint64_t published = 0;
+  std::uint64_t recorded = 0;
+  std::uint64_t dropped_queue_full = 0;  ///< recorder heartbeat
+  std::uint64_t dds_received = 0;        ///< recorder heartbeat: its readers' "<topic> received"
+  std::uint64_t dds_lost = 0;            ///< recorder heartbeat: its readers' "<topic> lost" (sample lost)
+  std::uint64_t max_queue_depth = 0;     ///< recorder heartbeat, sampled once a second
+  double drain_s = -1;                   ///< after the last publish until the recorder had written all; -1 never
+  int recorder_exit = -1;
+  std::uint64_t bag_bytes = 0;
+  double bag_span_s = 0;  ///< first to last receive time
+  double recorded_bytes = 0;
+};
+
+/// Records @p streams for @p seconds into @p bag with svr_recorder.
+LoadResult RecordLoad(const std::string& name, double target_mbps, std::vector<Stream> streams,
+                      double seconds, const std::string& bag, svr::dds::Node& node) {
+  LoadResult result;
+  result.name = name;
+  result.target_mbps = target_mbps;
+  fs::remove_all(bag);
+  RecorderWatch watch(node);
+  std::vector<std::unique_ptr<svr::dds::Publisher<svr::dds::RawMessage>>> publishers;
+  std::vector<std::string> args = {std::string(SVR_BINARY_DIR) + "/services/recorder/node/svr_recorder", "-o", bag,
+                                   "--log-level", "warn"};
+  for (const Stream& stream : streams) {
+    // Reliable, keep-last one second of messages (at least 10): DDS itself drops nothing
+    // unless the recorder falls a whole second behind.
+    const int depth = std::max(10, static_cast<int>(stream.rate_hz));
+    publishers.push_back(node.CreateRawPublisher(stream.topic, *svr::dds::DdsTypeNameFromRos(stream.ros_type),
+                                                 svr::dds::TopicQos::Sensor().WithReliable().WithDepth(depth)));
+    args.push_back(stream.topic);
+  }
+  const std::string log = bag + ".log";
+  const pid_t recorder = svr::bench::SpawnLogged(args, log);
+  const auto give_up = Clock::now() + std::chrono::seconds(30);
+  auto all_matched = [&] {
+    return std::all_of(publishers.begin(), publishers.end(), [](const auto& p) { return p->MatchedReaders() > 0; });
+  };
+  while (!all_matched() && Clock::now() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  if (!all_matched()) {
+    svr::bench::StopChild(recorder);
+    throw std::runtime_error("svr_recorder did not subscribe to every topic within 30 s (log " + log + ")");
+  }
+  std::cerr << name << ": recording " << seconds << " s into " << bag << " (recorder log " << log << ")\n";
+
+  // One thread publishes every stream on its schedule; a late message goes out at once.
+  const Clock::time_point start = Clock::now();
+  const Clock::time_point end = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+  std::vector<Clock::time_point> due(streams.size(), start);
+  for (;;) {
+    const std::size_t s = static_cast<std::size_t>(std::min_element(due.begin(), due.end()) - due.begin());
+    if (due[s] >= end) break;
+    std::this_thread::sleep_until(due[s]);
+    Stream& stream = streams[s];
+    Stamp(stream.message, svr::SystemNowNs());
+    if (publishers[s]->Publish(stream.message)) {
+      ++stream.published;
+      result.offered_bytes += static_cast<double>(stream.message.bytes.size());
+    } else {
+      ++stream.failed;
+    }
+    due[s] += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / stream.rate_hz));
+  }
+  const Clock::time_point published_at = Clock::now();
+  result.seconds = std::chrono::duration<double>(published_at - start).count();
+  for (const Stream& stream : streams) result.published += stream.published;
+
+  // Until the recorder reports everything written (heartbeat once a second) or 5 s of no news.
+  std::uint64_t last_written = 0;
+  Clock::time_point last_progress = Clock::now();
+  while (Clock::now() - last_progress < std::chrono::seconds(5)) {
+    const std::uint64_t written = watch.Get("recorder messages_written");
+    if (written + watch.Get("recorder dropped_queue_full") >= result.published) {
+      result.drain_s = std::chrono::duration<double>(Clock::now() - published_at).count();
+      break;
+    }
+    if (written != last_written) last_progress = Clock::now();
+    last_written = written;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  // One more heartbeat, so the reader counters are current.
+  const std::uint64_t beats = watch.beats();
+  const auto beat_deadline = Clock::now() + std::chrono::seconds(3);
+  while (watch.beats() < beats + 2 && Clock::now() < beat_deadline) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  result.dropped_queue_full = watch.Get("recorder dropped_queue_full");
+  result.dds_received = watch.Sum(streams, "received");
+  result.dds_lost = watch.Sum(streams, "lost");
+  result.max_queue_depth = watch.max_queue_depth();
+  result.recorder_exit = svr::bench::StopChild(recorder);
+  publishers.clear();
+
+  svr::recorder::BagReader reader(bag);
+  const svr::recorder::BagInfo info = reader.Info();
+  result.bag_bytes = info.size_bytes;
+  result.bag_span_s = static_cast<double>(info.duration_ns) * 1e-9;
+  for (Stream& stream : streams) {
+    for (const auto& [topic, count] : info.topics) {
+      if (topic.name == stream.topic) stream.recorded = count;
+    }
+    result.recorded += stream.recorded;
+    // Recorded messages carry the RTPS padding to 4 bytes.
+    result.recorded_bytes += static_cast<double>(stream.recorded * ((stream.message.bytes.size() + 3) / 4 * 4));
+  }
+  result.streams = std::move(streams);
+  return result;
+}
+
+struct Lateness {
+  std::string sink;
+  std::uint64_t messages = 0;
+  std::uint64_t received = 0;  ///< by the second recorder (DDS sink only)
+  std::string sink_call;       ///< p50/p99/max of the sink's own duration (DDS sink only)
+  double p50_ms = 0;
+  double p99_ms = 0;
+  double max_ms = 0;
+};
+
+Lateness Summarize(const std::string& sink, std::vector<std::int64_t> lateness) {
+  Lateness out;
+  out.sink = sink;
+  out.messages = lateness.size();
+  std::sort(lateness.begin(), lateness.end());
+  auto at = [&](double q) {
+    return lateness.empty() ? 0.0
+                            : static_cast<double>(lateness[static_cast<std::size_t>(q * static_cast<double>(lateness.size() - 1))]) * 1e-6;
+  };
+  out.p50_ms = at(0.5);
+  out.p99_ms = at(0.99);
+  out.max_ms = at(1.0);
+  return out;
+}
+
+/// The machine's floor for any player: how late std::this_thread::sleep_until wakes up for
+/// @p n deadlines 5 ms apart (the IMU period), with no bag and no sink.
+Lateness TimerBaseline(int n) {
+  std::vector<std::int64_t> late;
+  Clock::time_point due = Clock::now();
+  for (int i = 0; i < n; ++i) {
+    due += std::chrono::milliseconds(5);
+    std::this_thread::sleep_until(due);
+    late.push_back(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - due).count());
+  }
+  return Summarize("timer baseline: `sleep_until` wake-up, no bag, no sink", late);
+}
+
+/// Plays @p bag into nothing, then into DDS raw publishers that a second svr_recorder records.
+std::string Milliseconds(std::vector<std::int64_t> ns) {
+  if (ns.empty()) return "-";
+  std::sort(ns.begin(), ns.end());
+  auto at = [&](double q) { return static_cast<double>(ns[static_cast<std::size_t>(q * static_cast<double>(ns.size() - 1))]) * 1e-6; };
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(3) << at(0.5) << " / " << at(0.99) << " / " << at(1.0);
+  return out.str();
+}
+
+std::vector<Lateness> PlayBag(const std::string& bag, const std::string& copy, svr::dds::Node& node) {
+  std::vector<Lateness> results;
+  results.push_back(TimerBaseline(1000));
+  {
+    svr::recorder::BagPlayer player(bag, {});
+    std::cerr << "play: " << bag << " into a no-op sink\n";
+    const auto stats = player.Play([](const svr::recorder::BagMessage&) {}, [] { return false; });
+    results.push_back(Summarize("no-op sink", stats.lateness_ns));
+  }
+  svr::recorder::BagPlayer player(bag, {});
+  fs::remove_all(copy);
+  std::vector<std::string> args = {std::string(SVR_BINARY_DIR) + "/services/recorder/node/svr_recorder", "-o", copy,
+                                   "--log-level", "warn"};
+  std::map<std::string, std::unique_ptr<svr::dds::Publisher<svr::dds::RawMessage>>> publishers;
+  for (const auto& [topic, count] : player.info().topics) {
+    // As `svr bag play` does for a bag recorded from reliable writers.
+    publishers[topic.name] = node.CreateRawPublisher(topic.name, *svr::dds::DdsTypeNameFromRos(topic.type),
+                                                     svr::dds::TopicQos::State().WithReliable().WithDepth(100));
+    args.push_back(topic.name);
+  }
+  const pid_t recorder = svr::bench::SpawnLogged(args, copy + ".log");
+  const auto give_up = Clock::now() + std::chrono::seconds(30);
+  auto all_matched = [&] {
+    return std::all_of(publishers.begin(), publishers.end(), [](const auto& p) { return p.second->MatchedReaders() > 0; });
+  };
+  while (!all_matched() && Clock::now() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  if (!all_matched()) {
+    svr::bench::StopChild(recorder);
+    throw std::runtime_error("the second svr_recorder did not subscribe within 30 s");
+  }
+  std::cerr << "play: " << bag << " into DDS raw publishers, recorded by svr_recorder into " << copy << "\n";
+  std::uint64_t failed = 0;
+  svr::dds::RawMessage raw;
+  std::vector<std::int64_t> sink_ns;
+  const auto stats = player.Play(
+      [&](const svr::recorder::BagMessage& message) {
+        const std::int64_t begin = svr::SteadyNowNs();
+        raw.bytes = message.serialized;
+        if (!publishers.at(message.topic)->Publish(raw)) ++failed;
+        sink_ns.push_back(svr::SteadyNowNs() - begin);
+      },
+      [] { return false; });
+  std::this_thread::sleep_for(std::chrono::seconds(2));  // reliable readers acknowledge the last samples
+  svr::bench::StopChild(recorder);
+  publishers.clear();
+  Lateness dds = Summarize("DDS raw publishers (`svr bag play`'s sink) -> svr_recorder", stats.lateness_ns);
+  dds.received = svr::recorder::BagReader(copy).Info().message_count;
+  dds.sink_call = Milliseconds(sink_ns);
+  if (failed > 0) std::cerr << "play: " << failed << " publishes failed\n";
+  results.push_back(dds);
+  return results;
+}
+
+std::string Mb(double bytes) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(1) << bytes / 1e6 << " MB";
+  return out.str();
+}
+
+std::string Render(const std::vector<LoadResult>& loads, const std::vector<Lateness>& play, double seconds,
+                   const std::string& command) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(2);
+  const std::time_t now = std::time(nullptr);
+  char date[32];
+  std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
+  out << "## Recorder\n\n";
+  out << "`svr_recorder` (the executable, default configuration: one transaction per 100 ms, WAL) as a child "
+         "process records what the benchmark publishes for " << seconds
+      << " s: raw CDR samples of the real types through `Node::CreateRawPublisher`, reliable, keep-last one second "
+         "of messages, one publishing thread, header stamp rewritten per message, shared-memory transport (one "
+         "machine). *Recorded* is counted in the bag afterwards (`BagReader::Info()`, from the database); *lost* is "
+         "published - recorded; *reader received / lost* are the recorder's per-topic reader counters `<topic> "
+         "received` and `<topic> lost` (Fast DDS's sample-lost status: the writer's history moved on before the "
+         "recorder got the sample), summed; *dropped* and *queue* are its heartbeat counters `recorder "
+         "dropped_queue_full` and the largest `recorder queue_depth` seen (sampled once a second); *drain* is how long "
+         "after the last publish the heartbeat showed every message written (heartbeat granularity, 1 s); *write MB/s* "
+         "is recorded payload bytes over the bag's span of receive times. The bag is on /tmp (ext4 on the VM's "
+         "virtual disk; SQLite `synchronous=NORMAL`, so the page cache absorbs the writes).\n\n";
+  double load[3] = {0, 0, 0};
+  if (::getloadavg(load, 3) < 1) load[0] = -1;
+  out << "Command: `" << command << "` (from the repository root) on " << date << ", `nproc` = "
+      << std::thread::hardware_concurrency() << ", shared machine (1-minute load average " << load[0]
+      << " when the run ended).\n\n";
+  out << "| load | offered MB/s | offered msgs/s | published | recorded | lost | reader received / lost (DDS) "
+         "| dropped (queue full) | max queue | drain | bag size | write MB/s | target |\n";
+  out << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const LoadResult& load : loads) {
+    const double offered = load.offered_bytes / load.seconds / 1e6;
+    const double write = load.bag_span_s > 0 ? load.recorded_bytes / load.bag_span_s / 1e6 : 0;
+    const std::uint64_t lost = load.published - std::min(load.published, load.recorded);
+    const bool met = lost == 0 && write >= load.target_mbps;
+    std::ostringstream target;
+    target << std::setprecision(0) << std::fixed;
+    if (load.target_mbps > 0) target << ">= " << load.target_mbps << " MB/s, ";
+    target << "zero loss: ";
+    out << "| " << load.name << " | " << offered << " | " << static_cast<double>(load.published) / load.seconds << " | "
+        << load.published << " | " << load.recorded << " | " << lost << " | " << load.dds_received << " / "
+        << load.dds_lost << " | " << load.dropped_queue_full << " | "
+        << load.max_queue_depth << " | " << (load.drain_s < 0 ? std::string("never") : [&] {
+             std::ostringstream d;
+             d << std::fixed << std::setprecision(1) << load.drain_s << " s";
+             return d.str();
+           }())
+        << " | " << Mb(static_cast<double>(load.bag_bytes)) << " | " << write << " | "
+        << target.str() << (met ? "met" : (lost == 0 ? "not met (rate)" : "not met (loss)"))
+        << (load.recorder_exit == 0 ? "" : ", recorder exit " + std::to_string(load.recorder_exit)) << " |\n";
+  }
+  out << "\nPer stream (recorded / published, each run):\n\n| load | topic | type | size | rate Hz | recorded / "
+         "published |\n|---|---|---|---|---|---|\n";
+  for (std::size_t first = 0; first < loads.size();) {
+    // The runs of one load are adjacent and carry the same streams.
+    const std::string base = loads[first].name.substr(0, loads[first].name.find(" #"));
+    std::size_t end = first;
+    while (end < loads.size() && loads[end].name.substr(0, loads[end].name.find(" #")) == base) ++end;
+    for (std::size_t s = 0; s < loads[first].streams.size(); ++s) {
+      const Stream& stream = loads[first].streams[s];
+      out << "| " << base << " | `" << stream.topic << "` | " << stream.ros_type << " | " << stream.message.bytes.size()
+          << " B | " << std::setprecision(0) << stream.rate_hz << std::setprecision(2) << " |";
+      for (std::size_t r = first; r < end; ++r) {
+        out << (r == first ? " " : ", ") << loads[r].streams[s].recorded << " / " << loads[r].streams[s].published;
+      }
+      out << " |\n";
+    }
+    first = end;
+  }
+  out << "\nPlay timing: the recorded closed-loop bag played at rate 1 by `svr::recorder::BagPlayer` (what `svr bag "
+         "play` runs); lateness is how long after its schedule each message was handed to the sink "
+         "(`PlayStats::lateness_ns`). With DDS the sink publishes every message (reliable, keep-last 100) to a "
+         "second `svr_recorder`, which records the copy; *sink call* is how long each publish took. The timer baseline "
+         "is the machine's floor for any player that sleeps until a deadline (1000 deadlines 5 ms apart): what a "
+         "play row shows above it is the player's and the sink's own cost.\n\n";
+  out << "| sink | messages | recorded copy | lateness p50 ms | p99 ms | max ms | sink call p50 / p99 / max ms | target p99 < "
+      << kTargetPlayP99Ms << " ms |\n|---|---|---|---|---|---|---|---|\n";
+  for (const Lateness& l : play) {
+    out << "| " << l.sink << " | " << l.messages << " | "
+        << (l.received > 0 ? std::to_string(l.received) + "/" + std::to_string(l.messages) : std::string("-")) << " | "
+        << std::setprecision(3) << l.p50_ms << " | " << l.p99_ms << " | " << l.max_ms << std::setprecision(2) << " | " << (l.sink_call.empty() ? "-" : l.sink_call) << " | "
+        << (l.p99_ms < kTargetPlayP99Ms ? "met" : "not met") << " |\n";
+  }
+  return out.str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"svr_bench_recorder: svr_recorder throughput and loss under load, and bag play timing"};
+  double seconds = 10;
+  std::string docs;
+  std::string scratch = "/tmp";
+  std::vector<std::string> which = {"closed-loop", "stress"};
+  int runs = 3;
+  app.add_option("--seconds", seconds, "publishing time per load")->check(CLI::Range(1.0, 600.0));
+  app.add_option("--runs", runs, "runs of each load (the machine is shared: runs differ)")->check(CLI::Range(1, 20));
+  app.add_option("--loads", which, "closed-loop and/or stress (play timing needs closed-loop)");
+  app.add_option("--scratch", scratch, "folder for the bags (deleted afterwards)");
+  app.add_option("--write-docs", docs, "rewrite the '## Recorder' section of this markdown file");
+  CLI11_PARSE(app, argc, argv);
+  const std::string stem = scratch + "/svr_bench_recorder_" + std::to_string(::getpid());
+  try {
+    if (!docs.empty()) svr::bench::CheckDocsWritable(docs);
+    std::mt19937 random(static_cast<unsigned>(::getpid()));
+    ::setenv("SVR_DOMAIN_ID", std::to_string(100 + random() % 100).c_str(), 1);
+    svr::dds::NodeOptions options;
+    options.name = "svr_bench_recorder";
+    options.heartbeat_period = std::chrono::milliseconds(0);
+    svr::dds::Node node(options);
+
+    std::vector<LoadResult> loads;
+    auto wanted = [&](const char* load) { return std::find(which.begin(), which.end(), load) != which.end(); };
+    auto name = [&](const char* load, int run) {
+      return std::string(load) + (runs > 1 ? " #" + std::to_string(run + 1) : "");
+    };
+    for (int run = 0; run < runs && wanted("closed-loop"); ++run) {
+      // The first run's bag is played below.
+      const std::string bag = stem + (run == 0 ? "_closed_loop" : "_closed_loop_again");
+      loads.push_back(RecordLoad(name("closed-loop set", run), 0, ClosedLoopSet(), seconds, bag, node));
+      if (run > 0) fs::remove_all(bag);
+    }
+    for (int run = 0; run < runs && wanted("stress"); ++run) {
+      loads.push_back(RecordLoad(name("stress set", run), kTargetMBps, StressSet(), seconds, stem + "_stress", node));
+      fs::remove_all(stem + "_stress");  // 1.2 GB for 10 s
+    }
+    std::vector<Lateness> play;
+    if (wanted("closed-loop")) play = PlayBag(stem + "_closed_loop", stem + "_replayed", node);
+    for (const char* suffix : {"_closed_loop", "_closed_loop_again", "_stress", "_replayed"}) {
+      fs::remove_all(stem + suffix);
+      fs::remove(stem + suffix + ".log");  // the recorders' logs; kept when something failed
+    }
+
+    const std::string table = Render(loads, play, seconds, svr::bench::CommandLine(argc, argv));
+    std::cout << table;
+    if (!docs.empty()) svr::bench::WriteDocsSection(docs, table);
+  } catch (const std::exception& error) {
+    for (const char* suffix : {"_closed_loop", "_closed_loop_again", "_stress", "_replayed"}) fs::remove_all(stem + suffix);
+    std::cerr << "svr_bench_recorder: " << error.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
