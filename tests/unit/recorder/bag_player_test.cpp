@@ -90,6 +90,20 @@ TEST(PlayOptions, RejectsNonPositiveRateAndNegativeOffset) {
   options.start_offset_s = -1;
   EXPECT_THAT([&] { options.Validate(); },
               ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("start offset must be >= 0")));
+  options.start_offset_s = 0;
+  options.spin_s = 0.5;
+  EXPECT_THAT([&] { options.Validate(); }, ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("spin must be")));
+}
+
+TEST(BagPlayer, SleepOnlyAndSpinningPlayTheSameScheduleNeverEarly) {
+  for (double spin : {0.0, 0.002}) {
+    PlayOptions options;
+    options.spin_s = spin;
+    BagPlayer player(MakeBag(spin == 0 ? "player_sleep" : "player_spin"), options);
+    const PlayStats stats = player.Play([](const BagMessage&) {}, [] { return false; });
+    ASSERT_EQ(stats.lateness_ns.size(), 10U);
+    for (std::int64_t late : stats.lateness_ns) EXPECT_GE(late, 0) << "spin " << spin;
+  }
 }
 
 }  // namespace

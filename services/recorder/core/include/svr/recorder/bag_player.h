@@ -16,6 +16,10 @@ struct PlayOptions {
   double start_offset_s = 0;    ///< >= 0; skip this much of the bag's beginning
   bool loop = false;            ///< start over at the end (until stopped)
   std::vector<std::string> topics;  ///< only these (empty = all)
+  /// The last this much before each message is waited out by yielding, not sleeping, s in
+  /// [0, 0.1]: a sleep wakes up to milliseconds late on a loaded machine. Costs up to this much
+  /// CPU per message; 0 = sleep only.
+  double spin_s = 0.002;
 
   /// @throws std::invalid_argument naming the field.
   void Validate() const;
