@@ -2,6 +2,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include <spdlog/spdlog.h>
+
+#include <stdexcept>
+
+#include "svr/base/config.h"
 #include "svr/base/logging.h"
 
 namespace svr {
@@ -13,6 +18,21 @@ void AddCommonOptions(CLI::App& app, CommonOptions& options) {
          "--log-level", options.log_level,
          std::string("Log level; default: $") + kLogLevelEnvVar + ", else " + kDefaultLogLevel)
       ->check(CLI::IsMember(AcceptedLogLevels()));
+}
+
+int ExitCodeOf(const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const ConfigError& error) {
+    spdlog::error("{}", error.what());
+    return 2;
+  } catch (const std::invalid_argument& error) {
+    spdlog::error("{}", error.what());
+    return 2;
+  } catch (const std::exception& error) {
+    spdlog::error("{}", error.what());
+    return 1;
+  }
 }
 
 }  // namespace svr

@@ -1,5 +1,7 @@
 #include "svr/base/shutdown.h"
 
+#include <exception>
+
 #include <pthread.h>
 
 #include <cerrno>
@@ -107,6 +109,23 @@ void ShutdownSignal::Watch() {
     }
     RequestWith(signal_number);
   }
+}
+
+void RunUntilShutdown(ShutdownSignal& shutdown, const std::function<void(const std::atomic<bool>& stop)>& run) {
+  std::atomic<bool> stop{false};
+  std::exception_ptr failure;
+  std::thread worker([&] {
+    try {
+      run(stop);
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    shutdown.Request();
+  });
+  shutdown.Wait();
+  stop = true;
+  worker.join();
+  if (failure) std::rethrow_exception(failure);
 }
 
 }  // namespace svr

@@ -4,8 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <atomic>
-#include <exception>
-#include <thread>
+#include <stdexcept>
 
 #include "policy_node.h"
 #include "svr/base/cli.h"
@@ -24,7 +23,7 @@ int main(int argc, char** argv) {
   app.add_option("--driver", driver, "expert, cruise or teleop (overrides the config)");
   app.add_flag("--wall-clock", wall_clock, "use the system clock instead of /clock (a real robot)");
   CLI11_PARSE(app, argc, argv);
-  try {
+  return svr::ExitCodeOf([&] {
     svr::InitLogging("svr_policy", common.log_level);
     if (common.config_path.empty()) throw std::invalid_argument("--config is required (e.g. deploy/config/policy.yaml)");
     svr::policy::PolicyNodeConfig config = svr::policy::PolicyNodeConfig::LoadFile(common.config_path);
@@ -35,32 +34,10 @@ int main(int argc, char** argv) {
     options.use_sim_time = !wall_clock;
     svr::dds::Node node(options);
     svr::policy::PolicyNode policy(node, config);
-    std::atomic<bool> stop{false};
-    std::exception_ptr failure;
-    std::thread runner([&] {
-      try {
-        policy.Run(stop);
-      } catch (...) {
-        failure = std::current_exception();
-      }
-      shutdown.Request();
-    });
-    shutdown.Wait();
-    stop = true;
-    runner.join();
-    if (failure) std::rethrow_exception(failure);
+    svr::RunUntilShutdown(shutdown, [&](const std::atomic<bool>& stop) { policy.Run(stop); });
     const auto stats = policy.Stats();
     spdlog::info("stopped: {} drive commands sent, {} control ticks without a current pose", stats.commands_sent,
                  stats.ticks_without_pose);
-  } catch (const svr::ConfigError& error) {
-    spdlog::error("{}", error.what());
-    return 2;
-  } catch (const std::invalid_argument& error) {
-    spdlog::error("{}", error.what());
-    return 2;
-  } catch (const std::exception& error) {
-    spdlog::error("{}", error.what());
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

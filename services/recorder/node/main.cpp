@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
   app.add_flag("-a,--all", all, "record every topic");
   CLI11_PARSE(app, argc, argv);
 
-  try {
+  return svr::ExitCodeOf([&] {
     svr::InitLogging("svr_recorder", common.log_level);
     svr::recorder::RecorderConfig config;
     if (!common.config_path.empty()) config = svr::recorder::RecorderConfig::FromYaml(svr::ConfigNode::LoadFile(common.config_path));
@@ -45,15 +45,6 @@ int main(int argc, char** argv) {
     }
     node.SetHealth(svr::dds::Health::kStopping, "closing the bag");
     recorder.Close();
-  } catch (const svr::ConfigError& error) {
-    spdlog::error("{}", error.what());
-    return 2;
-  } catch (const std::invalid_argument& error) {
-    spdlog::error("{}", error.what());
-    return 2;
-  } catch (const std::exception& error) {
-    spdlog::error("{}", error.what());
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

@@ -4,8 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <atomic>
-#include <exception>
-#include <thread>
+#include <stdexcept>
 
 #include "gateway_node.h"
 #include "svr/base/cli.h"
@@ -25,9 +24,11 @@ int main(int argc, char** argv) {
   app.add_option("--mode", mode, "initial drive mode: manual, auto_expert, auto_policy");
   CLI11_PARSE(app, argc, argv);
 
-  try {
+  return svr::ExitCodeOf([&] {
     svr::InitLogging("svr_sensor_gateway", common.log_level);
-    if (common.config_path.empty()) throw std::invalid_argument("--config is required (e.g. deploy/config/sensor_gateway.yaml)");
+    if (common.config_path.empty()) {
+      throw std::invalid_argument("--config is required (e.g. deploy/config/sensor_gateway.yaml)");
+    }
     svr::gateway::GatewayConfig config = svr::gateway::GatewayConfig::LoadFile(common.config_path);
     if (!scenario.empty() && config.sim) {
       config.sim->scenario_path = scenario;
@@ -42,35 +43,13 @@ int main(int argc, char** argv) {
 
     svr::dds::NodeOptions options;
     options.name = "svr_sensor_gateway";
-    // The sim source is the clock; a ros2 gateway stamps with the robot's system clock.
+    // The sim and replay sources are the clock; a ros2 gateway stamps with the system clock.
     svr::dds::Node node(options);
     svr::gateway::GatewayNode gateway(node, config);
-    std::atomic<bool> stop{false};
-    std::exception_ptr failure;
-    std::thread runner([&] {
-      try {
-        gateway.Run(stop);
-      } catch (...) {
-        failure = std::current_exception();
-      }
-      shutdown.Request();
-    });
-    shutdown.Wait();
-    stop = true;
-    runner.join();
-    if (failure) std::rethrow_exception(failure);
+    svr::RunUntilShutdown(shutdown, [&](const std::atomic<bool>& stop) { gateway.Run(stop); });
     const auto stats = gateway.Stats();
     spdlog::info("stopped: {} drive commands received, {} rejected, {} watchdog stops", stats.commands_received,
                  stats.commands_rejected, stats.watchdog_trips);
-  } catch (const svr::ConfigError& error) {
-    spdlog::error("{}", error.what());
-    return 2;
-  } catch (const std::invalid_argument& error) {
-    spdlog::error("{}", error.what());
-    return 2;
-  } catch (const std::exception& error) {
-    spdlog::error("{}", error.what());
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

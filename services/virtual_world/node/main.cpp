@@ -4,10 +4,9 @@
 #include <spdlog/spdlog.h>
 
 #include <atomic>
-#include <exception>
 #include <fstream>
 #include <iostream>
-#include <thread>
+#include <stdexcept>
 
 #include "svr/base/cli.h"
 #include "svr/base/logging.h"
@@ -26,9 +25,7 @@ int main(int argc, char** argv) {
   app.add_flag("--exit-when-finished", exit_when_finished, "exit once the scenario is over; exit code 3 if it failed");
   app.add_option("--summary", summary_path, "write the outcome as YAML to this file");
   CLI11_PARSE(app, argc, argv);
-  bool passed = true;
-  bool finished = false;
-  try {
+  return svr::ExitCodeOf([&] {
     svr::InitLogging("svr_virtual_world", common.log_level);
     if (common.config_path.empty()) {
       throw std::invalid_argument("--config is required (e.g. deploy/config/virtual_world.yaml)");
@@ -42,35 +39,11 @@ int main(int argc, char** argv) {
     options.use_sim_time = true;
     svr::dds::Node node(options);
     svr::virtual_world::VirtualWorldNode world(node, config);
-    std::atomic<bool> stop{false};
-    std::exception_ptr failure;
-    std::thread runner([&] {
-      try {
-        world.Run(stop);
-      } catch (...) {
-        failure = std::current_exception();
-      }
-      shutdown.Request();
-    });
-    shutdown.Wait();
-    stop = true;
-    runner.join();
-    if (failure) std::rethrow_exception(failure);
+    svr::RunUntilShutdown(shutdown, [&](const std::atomic<bool>& stop) { world.Run(stop); });
     const svr::virtual_world::ScenarioSummary summary = world.Summary();
     std::cout << summary.ToTable() << std::flush;
     if (!summary_path.empty()) std::ofstream(summary_path) << summary.ToYaml();
-    passed = summary.passed;
-    finished = summary.finished;
-  } catch (const svr::ConfigError& error) {
-    spdlog::error("{}", error.what());
-    return 2;
-  } catch (const std::invalid_argument& error) {
-    spdlog::error("{}", error.what());
-    return 2;
-  } catch (const std::exception& error) {
-    spdlog::error("{}", error.what());
-    return 1;
-  }
-  if (exit_when_finished && (!finished || !passed)) return 3;
-  return 0;
+    // 3: the scenario ran but did not pass (or did not reach its end).
+    return exit_when_finished && (!summary.finished || !summary.passed) ? 3 : 0;
+  });
 }

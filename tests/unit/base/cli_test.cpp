@@ -1,5 +1,7 @@
 #include "svr/base/cli.h"
 
+#include "svr/base/config.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -76,6 +78,14 @@ TEST_F(CommonOptionsTest, UnknownLogLevelIsRejected) {
     EXPECT_THAT(e.what(), HasSubstr("--log-level"));
     EXPECT_THAT(e.what(), HasSubstr("loud"));
   }
+}
+
+TEST(ExitCodeOf, BadInputIsTwoOtherErrorsOneOtherwiseTheBodysCode) {
+  EXPECT_EQ(ExitCodeOf([] { return 0; }), 0);
+  EXPECT_EQ(ExitCodeOf([] { return 3; }), 3);
+  EXPECT_EQ(ExitCodeOf([]() -> int { throw std::invalid_argument("bad option"); }), 2);
+  EXPECT_EQ(ExitCodeOf([]() -> int { throw ConfigError("file.yaml: bad key"); }), 2);
+  EXPECT_EQ(ExitCodeOf([]() -> int { throw std::runtime_error("disk full"); }), 1);
 }
 
 }  // namespace

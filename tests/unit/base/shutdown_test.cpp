@@ -6,6 +6,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <stdexcept>
 #include <thread>
@@ -109,6 +110,33 @@ TEST(ShutdownSignal, SignalPendingAtDestructionDoesNotKillTheProcess) {
     ::kill(::getpid(), SIGTERM);  // may still be pending when the destructor runs
   }
   SUCCEED();  // reaching this line is the test
+}
+
+TEST(RunUntilShutdown, ASignalStopsTheRunLoop) {
+  ShutdownSignal shutdown;
+  std::atomic<bool> saw_stop{false};
+  std::thread killer([] {
+    std::this_thread::sleep_for(50ms);
+    ::kill(::getpid(), SIGTERM);
+  });
+  RunUntilShutdown(shutdown, [&](const std::atomic<bool>& stop) {
+    while (!stop) std::this_thread::sleep_for(1ms);
+    saw_stop = true;
+  });
+  killer.join();
+  EXPECT_TRUE(saw_stop);
+  EXPECT_EQ(shutdown.SignalNumber(), SIGTERM);
+}
+
+TEST(RunUntilShutdown, ALoopThatEndsOrThrowsEndsTheProgramAndItsErrorIsRethrown) {
+  {
+    ShutdownSignal shutdown;
+    RunUntilShutdown(shutdown, [](const std::atomic<bool>&) {});  // returns at once
+    EXPECT_TRUE(shutdown.Requested());
+  }
+  ShutdownSignal shutdown;
+  EXPECT_THROW(RunUntilShutdown(shutdown, [](const std::atomic<bool>&) { throw std::runtime_error("broken"); }),
+               std::runtime_error);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 // Command-line options every SVR executable shares. CLI11 stays out of the other headers.
 
+#include <functional>
 #include <string>
 
 namespace CLI {
@@ -20,5 +21,10 @@ struct CommonOptions {
 /// AcceptedLogLevels()) to `app`, storing into `options`, which must outlive parsing.
 /// Neither is required; make --config required with app.get_option("--config")->required().
 void AddCommonOptions(CLI::App& app, CommonOptions& options);
+
+/// Runs a program's body and turns what it throws into the exit codes every SVR executable
+/// uses, logging the message: 2 for bad input (svr::ConfigError, std::invalid_argument: a
+/// broken config file, a bad option), 1 for any other error; otherwise what @p body returns.
+int ExitCodeOf(const std::function<int()>& body);
 
 }  // namespace svr

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <functional>
 #include <mutex>
 #include <thread>
 
@@ -69,5 +70,10 @@ class ShutdownSignal {
   std::atomic<bool> stopping_{false};
   std::thread watcher_;
 };
+
+/// A service's main loop: runs @p run(stop) on a worker thread; when a signal (or Request())
+/// asks for shutdown, sets `stop` and joins it. If @p run returns or throws first, shutdown is
+/// requested as well, and what it threw is rethrown here after the join.
+void RunUntilShutdown(ShutdownSignal& shutdown, const std::function<void(const std::atomic<bool>& stop)>& run);
 
 }  // namespace svr
