@@ -1,5 +1,5 @@
 // The closed loop as separate processes, as deploy/run_scenario.sh starts it: every topic of
-// docs/topics.md marked "in a sim run" shows in `svr topic list`, and when the commanding
+// docs/topics.md marked "in a sim run" shows in `svr topic list`; and when the commanding
 // process dies the gateway's watchdog stops the robot within the timeout plus the braking
 // distance.
 #include <gtest/gtest.h>
@@ -90,7 +90,7 @@ class Observer {
   bool watchdog_seen_ = false;
 };
 
-TEST(ClosedLoopProcesses, TopicListShowsTheSimRunTopicsAndTheWatchdogStopsTheRobotWhenThePolicyDies) {
+TEST(ClosedLoopProcesses, TopicListShowsEveryTopicOfASimRunAndOnlyKnownOnes) {
   UsePrivateDomain();
   const std::string scenario = kSrc + "/deploy/scenarios/cut_in.yaml";
   Observer observer;
@@ -109,13 +109,24 @@ TEST(ClosedLoopProcesses, TopicListShowsTheSimRunTopicsAndTheWatchdogStopsTheRob
   ASSERT_TRUE(WaitUntil([&] { return observer.SimTimeS() > 2.0; }, std::chrono::seconds(60)))
       << "the closed loop did not start";
 
-  // Every topic of a sim run is on the domain.
-  const CommandResult list = RunCommand(kBin + "/tools/svr/svr topic list --wait 3");
-  ASSERT_EQ(list.exit_code, 0) << list.output;
-  for (const dds::TopicSpec& topic : dds::KnownTopics()) {
-    if (!topic.in_sim_run) continue;
-    EXPECT_NE(list.output.find(std::string(topic.name) + " "), std::string::npos)
-        << topic.name << " (docs/topics.md: in a sim run) is not in `svr topic list`:\n" << list.output;
+  // Every topic of a sim run is on the domain. Each `svr topic list` discovers the domain
+  // afresh, which takes a while on a loaded machine: list until all are seen (bounded).
+  CommandResult list;
+  auto missing = [&] {
+    std::vector<std::string> names;
+    for (const dds::TopicSpec& topic : dds::KnownTopics()) {
+      if (topic.in_sim_run && list.output.find(std::string(topic.name) + " ") == std::string::npos) {
+        names.push_back(topic.name);
+      }
+    }
+    return names;
+  };
+  for (int attempt = 0; attempt < 6 && (attempt == 0 || !missing().empty()); ++attempt) {
+    list = RunCommand(kBin + "/tools/svr/svr topic list --wait 3");
+    ASSERT_EQ(list.exit_code, 0) << list.output;
+  }
+  for (const std::string& name : missing()) {
+    ADD_FAILURE() << name << " (docs/topics.md: in a sim run) is not in `svr topic list`:\n" << list.output;
   }
   // ... and every /svr topic on it is in the table.
   std::istringstream lines(list.output);
@@ -126,6 +137,29 @@ TEST(ClosedLoopProcesses, TopicListShowsTheSimRunTopicsAndTheWatchdogStopsTheRob
     const std::string name = line.substr(0, line.find(' '));
     EXPECT_EQ(known.count(name), 1U) << name << " is on the domain but not in svr::dds::KnownTopics()";
   }
+  EXPECT_EQ(gateway.StopWith(SIGTERM), 0);
+  EXPECT_EQ(world.StopWith(SIGTERM), 0);
+  EXPECT_EQ(policy.StopWith(SIGTERM), 0);
+}
+
+TEST(ClosedLoopProcesses, TheWatchdogStopsTheRobotWhenThePolicyDies) {
+  UsePrivateDomain();
+  const std::string scenario = kSrc + "/deploy/scenarios/cut_in.yaml";
+  Observer observer;
+  ChildProcess gateway({kBin + "/services/sensor_gateway/node/svr_sensor_gateway", "-c",
+                        kSrc + "/deploy/config/sensor_gateway.yaml", "--scenario", scenario, "--log-level", "warn"});
+  ChildProcess world({kBin + "/services/virtual_world/node/svr_virtual_world", "-c",
+                      kSrc + "/deploy/config/virtual_world.yaml", "--scenario", scenario, "--log-level", "warn"});
+  // The policy talks UDP only (as from another host): killing it leaves no shared memory behind.
+  const std::string profile = WriteUdpOnlyProfile(::testing::TempDir() + "/svr_udp_only.xml");
+  ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", profile.c_str(), 1);
+  ChildProcess policy({kBin + "/services/policy/node/svr_policy", "-c", kSrc + "/deploy/config/policy.yaml",
+                       "--scenario", scenario, "--log-level", "warn"});
+  ::unsetenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+
+  // Started: the robot drives under the expert (sim time starts at 1 s).
+  ASSERT_TRUE(WaitUntil([&] { return observer.SimTimeS() > 2.0; }, std::chrono::seconds(60)))
+      << "the closed loop did not start";
 
   // Kill the driver mid-run; the gateway must brake the robot to a stop by itself.
   ASSERT_TRUE(WaitUntil([&] { return observer.SimTimeS() > 4.0; }, std::chrono::seconds(30)));
