@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <iostream>
 #include <sstream>
 #include <mutex>
@@ -90,24 +91,38 @@ class Observer {
   bool watchdog_seen_ = false;
 };
 
-TEST(ClosedLoopProcesses, TopicListShowsEveryTopicOfASimRunAndOnlyKnownOnes) {
-  UsePrivateDomain();
-  const std::string scenario = kSrc + "/deploy/scenarios/cut_in.yaml";
-  Observer observer;
-  ChildProcess gateway({kBin + "/services/sensor_gateway/node/svr_sensor_gateway", "-c",
-                        kSrc + "/deploy/config/sensor_gateway.yaml", "--scenario", scenario, "--log-level", "warn"});
-  ChildProcess world({kBin + "/services/virtual_world/node/svr_virtual_world", "-c",
-                      kSrc + "/deploy/config/virtual_world.yaml", "--scenario", scenario, "--log-level", "warn"});
-  // The policy talks UDP only (as from another host): killing it leaves no shared memory behind.
-  const std::string profile = WriteUdpOnlyProfile(::testing::TempDir() + "/svr_udp_only.xml");
-  ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", profile.c_str(), 1);
-  ChildProcess policy({kBin + "/services/policy/node/svr_policy", "-c", kSrc + "/deploy/config/policy.yaml",
-                       "--scenario", scenario, "--log-level", "warn"});
-  ::unsetenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+/// The three services of the cut-in scenario as processes on a private domain, observed.
+class ClosedLoopProcesses : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    UsePrivateDomain();
+    observer_ = std::make_unique<Observer>();
+    const std::string scenario = kSrc + "/deploy/scenarios/cut_in.yaml";
+    gateway_ = std::make_unique<ChildProcess>(std::vector<std::string>{
+        kBin + "/services/sensor_gateway/node/svr_sensor_gateway", "-c", kSrc + "/deploy/config/sensor_gateway.yaml",
+        "--scenario", scenario, "--log-level", "warn"});
+    world_ = std::make_unique<ChildProcess>(std::vector<std::string>{
+        kBin + "/services/virtual_world/node/svr_virtual_world", "-c", kSrc + "/deploy/config/virtual_world.yaml",
+        "--scenario", scenario, "--log-level", "warn"});
+    // The policy talks UDP only (as from another host): killing it leaves no shared memory behind.
+    const std::string profile = WriteUdpOnlyProfile(::testing::TempDir() + "/svr_udp_only.xml");
+    ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", profile.c_str(), 1);
+    policy_ = std::make_unique<ChildProcess>(std::vector<std::string>{
+        kBin + "/services/policy/node/svr_policy", "-c", kSrc + "/deploy/config/policy.yaml", "--scenario", scenario,
+        "--log-level", "warn"});
+    ::unsetenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+    // Started: the robot drives under the expert (sim time starts at 1 s).
+    ASSERT_TRUE(WaitUntil([&] { return observer_->SimTimeS() > 2.0; }, std::chrono::seconds(60)))
+        << "the closed loop did not start";
+  }
 
-  // Started: the robot drives under the expert (sim time starts at 1 s).
-  ASSERT_TRUE(WaitUntil([&] { return observer.SimTimeS() > 2.0; }, std::chrono::seconds(60)))
-      << "the closed loop did not start";
+  std::unique_ptr<Observer> observer_;
+  std::unique_ptr<ChildProcess> gateway_;
+  std::unique_ptr<ChildProcess> world_;
+  std::unique_ptr<ChildProcess> policy_;
+};
+
+TEST_F(ClosedLoopProcesses, TopicListShowsEveryTopicOfASimRunAndOnlyKnownOnes) {
 
   // Every topic of a sim run is on the domain. Each `svr topic list` discovers the domain
   // afresh, which takes a while on a loaded machine: list until all are seen (bounded).
@@ -137,41 +152,24 @@ TEST(ClosedLoopProcesses, TopicListShowsEveryTopicOfASimRunAndOnlyKnownOnes) {
     const std::string name = line.substr(0, line.find(' '));
     EXPECT_EQ(known.count(name), 1U) << name << " is on the domain but not in svr::dds::KnownTopics()";
   }
-  EXPECT_EQ(gateway.StopWith(SIGTERM), 0);
-  EXPECT_EQ(world.StopWith(SIGTERM), 0);
-  EXPECT_EQ(policy.StopWith(SIGTERM), 0);
+  EXPECT_EQ(gateway_->StopWith(SIGTERM), 0);
+  EXPECT_EQ(world_->StopWith(SIGTERM), 0);
+  EXPECT_EQ(policy_->StopWith(SIGTERM), 0);
 }
 
-TEST(ClosedLoopProcesses, TheWatchdogStopsTheRobotWhenThePolicyDies) {
-  UsePrivateDomain();
-  const std::string scenario = kSrc + "/deploy/scenarios/cut_in.yaml";
-  Observer observer;
-  ChildProcess gateway({kBin + "/services/sensor_gateway/node/svr_sensor_gateway", "-c",
-                        kSrc + "/deploy/config/sensor_gateway.yaml", "--scenario", scenario, "--log-level", "warn"});
-  ChildProcess world({kBin + "/services/virtual_world/node/svr_virtual_world", "-c",
-                      kSrc + "/deploy/config/virtual_world.yaml", "--scenario", scenario, "--log-level", "warn"});
-  // The policy talks UDP only (as from another host): killing it leaves no shared memory behind.
-  const std::string profile = WriteUdpOnlyProfile(::testing::TempDir() + "/svr_udp_only.xml");
-  ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", profile.c_str(), 1);
-  ChildProcess policy({kBin + "/services/policy/node/svr_policy", "-c", kSrc + "/deploy/config/policy.yaml",
-                       "--scenario", scenario, "--log-level", "warn"});
-  ::unsetenv("FASTRTPS_DEFAULT_PROFILES_FILE");
-
-  // Started: the robot drives under the expert (sim time starts at 1 s).
-  ASSERT_TRUE(WaitUntil([&] { return observer.SimTimeS() > 2.0; }, std::chrono::seconds(60)))
-      << "the closed loop did not start";
+TEST_F(ClosedLoopProcesses, TheWatchdogStopsTheRobotWhenThePolicyDies) {
 
   // Kill the driver mid-run; the gateway must brake the robot to a stop by itself.
-  ASSERT_TRUE(WaitUntil([&] { return observer.SimTimeS() > 4.0; }, std::chrono::seconds(30)));
-  ASSERT_EQ(::kill(policy.pid(), SIGKILL), 0);
-  policy.Wait(std::chrono::seconds(5));
-  const double killed_at_s = observer.SimTimeS();
-  ASSERT_TRUE(WaitUntil([&] { return observer.SimTimeS() > killed_at_s + 2.0; }, std::chrono::seconds(30)));
-  EXPECT_TRUE(observer.watchdog_seen());
+  ASSERT_TRUE(WaitUntil([&] { return observer_->SimTimeS() > 4.0; }, std::chrono::seconds(30)));
+  ASSERT_EQ(::kill(policy_->pid(), SIGKILL), 0);
+  policy_->Wait(std::chrono::seconds(5));
+  const double killed_at_s = observer_->SimTimeS();
+  ASSERT_TRUE(WaitUntil([&] { return observer_->SimTimeS() > killed_at_s + 2.0; }, std::chrono::seconds(30)));
+  EXPECT_TRUE(observer_->watchdog_seen());
 
-  const std::optional<std::int64_t> last_command = observer.last_command_ns();
+  const std::optional<std::int64_t> last_command = observer_->last_command_ns();
   ASSERT_TRUE(last_command.has_value());
-  const std::vector<TruthSample> truth = observer.truth();
+  const std::vector<TruthSample> truth = observer_->truth();
   // The robot at the last command, and where and when it came to rest.
   const TruthSample* at_command = nullptr;
   const TruthSample* at_rest = nullptr;
@@ -201,8 +199,8 @@ TEST(ClosedLoopProcesses, TheWatchdogStopsTheRobotWhenThePolicyDies) {
   EXPECT_LE(stop_distance_m, max_distance_m);
   // And it stays stopped.
   EXPECT_EQ(truth.back().speed, 0.0);
-  EXPECT_EQ(gateway.StopWith(SIGTERM), 0);
-  EXPECT_EQ(world.StopWith(SIGTERM), 0);
+  EXPECT_EQ(gateway_->StopWith(SIGTERM), 0);
+  EXPECT_EQ(world_->StopWith(SIGTERM), 0);
 }
 
 }  // namespace
