@@ -48,3 +48,5 @@ if(SVR_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+include(SvrInstall)

@@ -23,3 +23,12 @@ endif()
 # Closed loop (issue 4): gateway, virtual world and policy processes at real-time factor 1.
 add_subdirectory(closed_loop)
 add_subdirectory(recorder)
+# Two hosts (issue 8): robot and workstation in two network namespaces.
+add_subdirectory(two_hosts)
+
+# Colocation (issue 6) and synthesis (issue 7): the paper's experiments 1 and 2.
+foreach(bench colocation synthesis)
+  if(bench IN_LIST SVR_SERVICES AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${bench}/CMakeLists.txt)
+    add_subdirectory(${bench})
+  endif()
+endforeach()

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # The main job: the closed loop on the embedded simulated world. The cut-in scenario in the
-# MoCAM-like city with the expert driver: sensor gateway (sim source), virtual world
-# (passthrough colocation) and policy as separate processes, recorded by svr_recorder and
-# inspected with the svr topic tools while it runs; then the world engine's pictures of the
-# twin and physical worlds. Output in out/main. (Colocation, synthesis and the learned
-# policy come with their issues; see docs/architecture.md.)
+# MoCAM-like city with the expert driver: sensor gateway (sim source), colocation (LIS with
+# the drift term), virtual world and policy as separate processes, recorded by svr_recorder
+# and inspected with the svr topic tools while it runs; then the world engine's pictures of
+# the twin and physical worlds. Output in out/main. (Synthesis and the learned policy come
+# with their issues; see docs/architecture.md.)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${SVR_BUILD_DIR:-$root/build}"
@@ -31,6 +31,8 @@ echo "== main: svr topic hz /svr/real/imu for 3 s"
 "$svr" topic hz /svr/real/imu --duration 3 | tail -n 2 || true
 echo "== main: svr topic echo /svr/virtual/obstacles --count 1"
 "$svr" topic echo /svr/virtual/obstacles --count 1 --timeout 10 | head -n 30 || true
+echo "== main: svr topic echo /svr/coloc/status --count 1"
+"$svr" topic echo /svr/coloc/status --count 1 --reliable --timeout 10 | head -n 40 || true
 set +e
 wait "$run_pid"
 scenario_exit=$?
@@ -59,6 +61,9 @@ echo "| min time-to-collision | $(value min_time_to_collision_s) s |"
 echo "| $(grep -ho "achieved real-time factor [0-9.]*" "$out/$scenario/sensor_gateway.log" | tail -n 1 | sed 's/ \([0-9.]*\)$/ | \1/') |"
 echo "| drive commands rejected by the gateway | $(grep -ho "[0-9]* rejected" "$out/$scenario/sensor_gateway.log" | tail -n 1 | awk '{print $1}') |"
 echo "| messages in the bag | $("$svr" bag info "$bag" | awk '/^Messages:/ {print $2}') |"
-echo "| colocation error, synthesis deviation | not yet (issues 6 and 7) |"
+coloc_log="$out/$scenario/colocation.log"
+echo "| colocation: final state | $(awk -F'|' '/final state/ {gsub(/ /, "", $3); print $3}' "$coloc_log" 2>/dev/null) |"
+echo "| colocation: VR matching error (mean) | $(awk -F'|' '/mean VR matching error/ {print $3}' "$coloc_log" 2>/dev/null | sed 's/^ *//; s/ *$//') |"
+echo "| synthesis deviation | not yet (issue 7) |"
 echo "| logs, bag and pictures | $out |"
 exit "$scenario_exit"

@@ -1,12 +1,16 @@
 #!/usr/bin/env bash
 # Runs one scenario in closed loop, each part its own process on a private DDS domain:
-#   svr_sensor_gateway (sim source: the physical world, /clock), svr_virtual_world (the twin,
-#   passthrough colocation), svr_policy (the expert), and optionally svr_recorder.
+#   svr_sensor_gateway (sim source: the physical world, /clock), svr_colocation (LIS, or the
+#   virtual world's ground-truth passthrough), svr_virtual_world (the twin), svr_policy (the
+#   expert), and optionally svr_recorder.
 # Waits for the scenario's end, stops everything with SIGTERM, prints the virtual world's
 # summary and exits 0 if the scenario passed, 3 if it failed, 1 on any other error.
 #
 #   deploy/run_scenario.sh [--scenario NAME|PATH] [--driver expert|cruise] [--rtf F]
+#                          [--colocation lis|lio|lio_gicp|passthrough]
 #                          [--record BAG_DIR] [--out DIR] [--timeout S]
+# With colocation (default lis) the robot starts standing (IMU initialisation) and the policy
+# brakes until the first pose; passthrough keeps the scenario's flying start.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${SVR_BUILD_DIR:-$root/build}"
@@ -16,6 +20,7 @@ rtf="1.0"
 record=""
 out="$root/out/scenario"
 timeout_s=""
+colocation="lis"
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --scenario) scenario="$2"; shift 2 ;;
@@ -24,15 +29,20 @@ while [[ $# -gt 0 ]]; do
     --record) record="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
     --timeout) timeout_s="$2"; shift 2 ;;
-    -h|--help) sed -n 2,10p "$0"; exit 0 ;;
+    --colocation) colocation="$2"; shift 2 ;;
+    -h|--help) sed -n 2,13p "$0"; exit 0 ;;
     *) echo "run_scenario.sh: unknown argument '$1' (see --help)" >&2; exit 1 ;;
   esac
 done
 if [[ "$scenario" != */* && "$scenario" != *.yaml ]]; then scenario="$root/deploy/scenarios/$scenario.yaml"; fi
 [[ -f "$scenario" ]] || { echo "run_scenario.sh: no scenario file $scenario" >&2; exit 1; }
 scenario="$(cd "$(dirname "$scenario")" && pwd)/$(basename "$scenario")"
+case "$colocation" in
+  lis|lio|lio_gicp|passthrough) ;;
+  *) echo "run_scenario.sh: --colocation must be lis, lio, lio_gicp or passthrough, got '$colocation'" >&2; exit 1 ;;
+esac
 for binary in services/sensor_gateway/node/svr_sensor_gateway services/virtual_world/node/svr_virtual_world \
-              services/policy/node/svr_policy; do
+              services/policy/node/svr_policy services/colocation/node/svr_colocation; do
   [[ -x "$build/$binary" ]] || { echo "run_scenario.sh: $build/$binary is missing: run deploy/build.sh" >&2; exit 1; }
 done
 # A private domain per run unless the caller chose one: two runs must not see each other.
@@ -52,22 +62,33 @@ stop_all() {
 }
 trap stop_all EXIT
 
-echo "== scenario $name (driver $driver, real-time factor $rtf, domain $SVR_DOMAIN_ID); logs in $out"
+echo "== scenario $name (driver $driver, colocation $colocation, real-time factor $rtf, domain $SVR_DOMAIN_ID); logs in $out"
 if [[ -n "$record" ]]; then
   rm -rf "$record"
   "$build/services/recorder/node/svr_recorder" --all -o "$record" > "$out/recorder.log" 2>&1 &
   pids+=($!)
 fi
+gateway_flags=()
+policy_flags=()
+world_flags=(--ego-pose passthrough)
+if [[ "$colocation" != passthrough ]]; then
+  gateway_flags=(--start-at-rest)
+  policy_flags=(--hold-without-pose)
+  world_flags=(--ego-pose colocation)
+  "$build/services/colocation/node/svr_colocation" -c "$root/deploy/config/colocation.yaml" --scenario "$scenario" \
+      --method "$colocation" > "$out/colocation.log" 2>&1 &
+  pids+=($!)
+fi
 "$build/services/sensor_gateway/node/svr_sensor_gateway" -c "$root/deploy/config/sensor_gateway.yaml" \
-    --scenario "$scenario" --rtf "$rtf" > "$out/sensor_gateway.log" 2>&1 &
+    --scenario "$scenario" --rtf "$rtf" "${gateway_flags[@]}" > "$out/sensor_gateway.log" 2>&1 &
 pids+=($!)
 "$build/services/policy/node/svr_policy" -c "$root/deploy/config/policy.yaml" --scenario "$scenario" \
-    --driver "$driver" > "$out/policy.log" 2>&1 &
+    --driver "$driver" "${policy_flags[@]}" > "$out/policy.log" 2>&1 &
 pids+=($!)
 set +e
 # The virtual world decides when the scenario is over; its log is the progress shown here.
 timeout --signal=TERM "$timeout_s" "$build/services/virtual_world/node/svr_virtual_world" \
-    -c "$root/deploy/config/virtual_world.yaml" --scenario "$scenario" --exit-when-finished \
+    -c "$root/deploy/config/virtual_world.yaml" --scenario "$scenario" --exit-when-finished "${world_flags[@]}" \
     --summary "$out/summary.yaml" 2>&1 | tee "$out/virtual_world.log" | grep --line-buffered -v "^|"
 status=${PIPESTATUS[0]}
 set -e
@@ -75,6 +96,10 @@ stop_all
 trap - EXIT
 echo
 grep "^|" "$out/virtual_world.log" || true
+if [[ -f "$out/colocation.log" ]]; then
+  # The colocation's own summary table (state, scans, VR matching error).
+  grep -h "^|" "$out/colocation.log" || true
+fi
 if [[ -f "$out/sensor_gateway.log" ]]; then
   grep -h "achieved real-time factor\|drive commands received" "$out/sensor_gateway.log" | sed 's/^.*\] //' || true
 fi

@@ -5,6 +5,7 @@ add_library(svr_base STATIC
   src/config.cpp
   src/logging.cpp
   src/shutdown.cpp
+  src/systemd_notify.cpp
   src/time.cpp
 )
 add_library(svr::base ALIAS svr_base)
@@ -19,3 +20,8 @@ target_link_libraries(svr_base
   PUBLIC spdlog::spdlog CLI11::CLI11 Threads::Threads
   PRIVATE yaml-cpp
 )
+
+# sd_notify for Type=notify units (readiness, watchdog, stopping); a no-op outside systemd.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET GLOBAL libsystemd)
+target_link_libraries(svr_base PRIVATE PkgConfig::LIBSYSTEMD)

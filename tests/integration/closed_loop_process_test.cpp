@@ -21,6 +21,7 @@
 #include "svr/vehicle/bicycle.h"
 #include "svr_msgs/msg/DriveCommand.h"
 #include "svr_msgs/msg/DriveStatus.h"
+#include "robot_observer.h"
 #include "test_domain.h"
 #include "test_process.h"
 
@@ -30,94 +31,39 @@ namespace {
 const std::string kBin = SVR_BINARY_DIR;
 const std::string kSrc = SVR_SOURCE_DIR;
 
-struct TruthSample {
-  std::int64_t t_ns = 0;
-  Eigen::Vector2d p = Eigen::Vector2d::Zero();
-  double speed = 0;
-};
-
-/// What the test watches: the true robot, the commands and the gateway's status.
-class Observer {
- public:
-  Observer() {
-    dds::NodeOptions options;
-    options.name = "closed_loop_observer";
-    options.heartbeat_period = std::chrono::milliseconds(0);
-    node_ = std::make_unique<dds::Node>(options);
-    subscriptions_.push_back(node_->CreateSubscription<nav_msgs::msg::Odometry>(
-        dds::topics::kSimGroundTruthOdom, dds::TopicQos::Sensor(200),
-        [this](const nav_msgs::msg::Odometry& odom, const dds::MessageInfo&) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          truth_.push_back({msgs::ToNanoseconds(odom.header().stamp()),
-                            {odom.pose().pose().position().x(), odom.pose().pose().position().y()},
-                            odom.twist().twist().linear().x()});
-        }));
-    subscriptions_.push_back(node_->CreateSubscription<svr_msgs::msg::DriveCommand>(
-        dds::topics::kDriveCommand, dds::QosOf(dds::topics::kDriveCommand),
-        [this](const svr_msgs::msg::DriveCommand& command, const dds::MessageInfo&) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          last_command_ns_ = msgs::ToNanoseconds(command.header().stamp());
-        }));
-    subscriptions_.push_back(node_->CreateSubscription<svr_msgs::msg::DriveStatus>(
-        dds::topics::kDriveStatus, dds::QosOf(dds::topics::kDriveStatus),
-        [this](const svr_msgs::msg::DriveStatus& status, const dds::MessageInfo&) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          if (status.state() == svr_msgs::msg::DriveStatus_Constants::STATE_WATCHDOG_STOP) watchdog_seen_ = true;
-        }));
-  }
-  std::vector<TruthSample> truth() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return truth_;
-  }
-  std::optional<std::int64_t> last_command_ns() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return last_command_ns_;
-  }
-  bool watchdog_seen() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return watchdog_seen_;
-  }
-  double SimTimeS() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return truth_.empty() ? 0 : static_cast<double>(truth_.back().t_ns) * 1e-9;
-  }
-
- private:
-  std::unique_ptr<dds::Node> node_;
-  std::vector<std::unique_ptr<dds::Subscription>> subscriptions_;
-  mutable std::mutex mutex_;
-  std::vector<TruthSample> truth_;
-  std::optional<std::int64_t> last_command_ns_;
-  bool watchdog_seen_ = false;
-};
-
-/// The three services of the cut-in scenario as processes on a private domain, observed.
+/// The four closed-loop services of the cut-in scenario (gateway, colocation, virtual world,
+/// policy) as processes on a private domain, observed.
 class ClosedLoopProcesses : public ::testing::Test {
  protected:
   void SetUp() override {
     UsePrivateDomain();
-    observer_ = std::make_unique<Observer>();
+    observer_ = std::make_unique<RobotObserver>("closed_loop_observer");
     const std::string scenario = kSrc + "/deploy/scenarios/cut_in.yaml";
+    // Colocation in place of the passthrough: the robot starts standing so it can initialise.
     gateway_ = std::make_unique<ChildProcess>(std::vector<std::string>{
         kBin + "/services/sensor_gateway/node/svr_sensor_gateway", "-c", kSrc + "/deploy/config/sensor_gateway.yaml",
-        "--scenario", scenario, "--log-level", "warn"});
+        "--scenario", scenario, "--start-at-rest", "--log-level", "warn"});
+    colocation_ = std::make_unique<ChildProcess>(std::vector<std::string>{
+        kBin + "/services/colocation/node/svr_colocation", "-c", kSrc + "/deploy/config/colocation.yaml", "--scenario",
+        scenario, "--log-level", "warn"});
     world_ = std::make_unique<ChildProcess>(std::vector<std::string>{
         kBin + "/services/virtual_world/node/svr_virtual_world", "-c", kSrc + "/deploy/config/virtual_world.yaml",
-        "--scenario", scenario, "--log-level", "warn"});
+        "--scenario", scenario, "--ego-pose", "colocation", "--log-level", "warn"});
     // The policy talks UDP only (as from another host): killing it leaves no shared memory behind.
     const std::string profile = WriteUdpOnlyProfile(::testing::TempDir() + "/svr_udp_only.xml");
     ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", profile.c_str(), 1);
     policy_ = std::make_unique<ChildProcess>(std::vector<std::string>{
         kBin + "/services/policy/node/svr_policy", "-c", kSrc + "/deploy/config/policy.yaml", "--scenario", scenario,
-        "--log-level", "warn"});
+        "--hold-without-pose", "--log-level", "warn"});
     ::unsetenv("FASTRTPS_DEFAULT_PROFILES_FILE");
     // Started: the robot drives under the expert (sim time starts at 1 s).
     ASSERT_TRUE(WaitUntil([&] { return observer_->SimTimeS() > 2.0; }, std::chrono::seconds(60)))
         << "the closed loop did not start";
   }
 
-  std::unique_ptr<Observer> observer_;
+  std::unique_ptr<RobotObserver> observer_;
   std::unique_ptr<ChildProcess> gateway_;
+  std::unique_ptr<ChildProcess> colocation_;
   std::unique_ptr<ChildProcess> world_;
   std::unique_ptr<ChildProcess> policy_;
 };
@@ -155,12 +101,21 @@ TEST_F(ClosedLoopProcesses, TopicListShowsEveryTopicOfASimRunAndOnlyKnownOnes) {
   EXPECT_EQ(gateway_->StopWith(SIGTERM), 0);
   EXPECT_EQ(world_->StopWith(SIGTERM), 0);
   EXPECT_EQ(policy_->StopWith(SIGTERM), 0);
+  EXPECT_EQ(colocation_->StopWith(SIGTERM), 0);
 }
 
 TEST_F(ClosedLoopProcesses, TheWatchdogStopsTheRobotWhenThePolicyDies) {
 
   // Kill the driver mid-run; the gateway must brake the robot to a stop by itself.
-  ASSERT_TRUE(WaitUntil([&] { return observer_->SimTimeS() > 4.0; }, std::chrono::seconds(30)));
+  // The robot stands until colocation has initialised and the virtual world runs the
+  // scenario (its start-up samples the static map): wait until it really drives.
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        const std::vector<RobotObserver::Truth> truth = observer_->truth();
+        return observer_->SimTimeS() > 4.0 && !truth.empty() && truth.back().speed > 0.35;
+      },
+      std::chrono::seconds(60)))
+      << "the robot did not start driving";
   ASSERT_EQ(::kill(policy_->pid(), SIGKILL), 0);
   policy_->Wait(std::chrono::seconds(5));
   const double killed_at_s = observer_->SimTimeS();
@@ -169,11 +124,11 @@ TEST_F(ClosedLoopProcesses, TheWatchdogStopsTheRobotWhenThePolicyDies) {
 
   const std::optional<std::int64_t> last_command = observer_->last_command_ns();
   ASSERT_TRUE(last_command.has_value());
-  const std::vector<TruthSample> truth = observer_->truth();
+  const std::vector<RobotObserver::Truth> truth = observer_->truth();
   // The robot at the last command, and where and when it came to rest.
-  const TruthSample* at_command = nullptr;
-  const TruthSample* at_rest = nullptr;
-  for (const TruthSample& sample : truth) {
+  const RobotObserver::Truth* at_command = nullptr;
+  const RobotObserver::Truth* at_rest = nullptr;
+  for (const RobotObserver::Truth& sample : truth) {
     if (sample.t_ns <= *last_command) at_command = &sample;
     if (sample.t_ns > *last_command && at_rest == nullptr && sample.speed == 0.0) at_rest = &sample;
   }

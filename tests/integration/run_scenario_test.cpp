@@ -27,7 +27,7 @@ TEST(RunScenario, ExpertPassesTheRedLightScenarioAndTheSummarySaysWhy) {
   UsePrivateDomain();
   const std::string out = ::testing::TempDir() + "/run_scenario_red_light";
   int exit_code = -1;
-  const std::string output = RunLauncher("--scenario red_light --rtf 2", out, &exit_code);
+  const std::string output = RunLauncher("--scenario red_light --rtf 2 --colocation passthrough", out, &exit_code);
   EXPECT_EQ(exit_code, 0) << output;
   EXPECT_THAT(output, HasSubstr("| outcome | passed |"));
   EXPECT_THAT(output, HasSubstr("| collisions with virtual agents | 0 |"));
@@ -42,9 +42,20 @@ TEST(RunScenario, ExpertPassesTheRedLightScenarioAndTheSummarySaysWhy) {
 TEST(RunScenario, BlindDriverFailsTheCutInWithExitCode3) {
   UsePrivateDomain();
   int exit_code = -1;
-  const std::string output = RunLauncher("--scenario cut_in --driver cruise --rtf 2", ::testing::TempDir() + "/run_cut_in", &exit_code);
+  const std::string output = RunLauncher("--scenario cut_in --driver cruise --rtf 2 --colocation passthrough", ::testing::TempDir() + "/run_cut_in", &exit_code);
   EXPECT_EQ(exit_code, 3) << output;
   EXPECT_THAT(output, HasSubstr("collision with cutter"));
+}
+
+TEST(RunScenario, ColocationKeepsTheTwinOnTheRobotInTheIndoorCutIn) {
+  UsePrivateDomain();
+  int exit_code = -1;
+  const std::string output =
+      RunLauncher("--scenario agx_cut_in --colocation lis", ::testing::TempDir() + "/run_agx_cut_in_lis", &exit_code);
+  EXPECT_EQ(exit_code, 0) << output;
+  EXPECT_THAT(output, HasSubstr("| outcome | passed |"));
+  EXPECT_THAT(output, HasSubstr("| colocation | lis |"));
+  EXPECT_THAT(output, HasSubstr("| final state | tracking |"));
 }
 
 TEST(RunScenario, UnknownScenarioIsAClearError) {

@@ -1,9 +1,12 @@
 #include "svr/base/shutdown.h"
 
+#include "svr/base/systemd_notify.h"
+
 #include <exception>
 
 #include <pthread.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <ctime>
 #include <stdexcept>
@@ -122,7 +125,19 @@ void RunUntilShutdown(ShutdownSignal& shutdown, const std::function<void(const s
     }
     shutdown.Request();
   });
-  shutdown.Wait();
+  // Under systemd (Type=notify): the node is built before this call, so running means ready.
+  // Watchdog pings come from this waiting thread at half the unit's WatchdogSec.
+  systemd::Ready();
+  if (const auto timeout = systemd::WatchdogTimeout()) {
+    const auto period = std::max(std::chrono::milliseconds(1),
+                                 std::chrono::duration_cast<std::chrono::milliseconds>(*timeout / 2));
+    do {
+      systemd::WatchdogPing();
+    } while (!shutdown.WaitFor(period));
+  } else {
+    shutdown.Wait();
+  }
+  systemd::Stopping();
   stop = true;
   worker.join();
   if (failure) std::rethrow_exception(failure);

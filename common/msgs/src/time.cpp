@@ -1,4 +1,5 @@
 #include "svr/msgs/time.h"
+#include "svr/msgs/header.h"
 
 #include <limits>
 #include <string>
@@ -60,6 +61,13 @@ builtin_interfaces::msg::Duration ToDurationMsg(std::int64_t ns) {
   duration.sec(static_cast<std::int32_t>(sec));
   duration.nanosec(static_cast<std::uint32_t>(ns - sec * kNanosecondsPerSecond));
   return duration;
+}
+
+std_msgs::msg::Header MakeHeader(std::int64_t stamp_ns, const std::string& frame_id) {
+  std_msgs::msg::Header header;
+  header.stamp(ToTimeMsg(stamp_ns));
+  header.frame_id(frame_id);
+  return header;
 }
 
 }  // namespace svr::msgs

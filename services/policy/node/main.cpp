@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
   app.add_option("--scenario", scenario, "scenario file: its route and cruise speed (overrides the config)");
   app.add_option("--driver", driver, "expert, cruise or teleop (overrides the config)");
   app.add_flag("--wall-clock", wall_clock, "use the system clock instead of /clock (a real robot)");
+  bool hold_without_pose = false;
+  app.add_flag("--hold-without-pose", hold_without_pose, "brake while there is no fresh ego pose (colocation runs)");
   CLI11_PARSE(app, argc, argv);
   return svr::ExitCodeOf([&] {
     svr::InitLogging("svr_policy", common.log_level);
@@ -29,6 +31,7 @@ int main(int argc, char** argv) {
     svr::policy::PolicyNodeConfig config = svr::policy::PolicyNodeConfig::LoadFile(common.config_path);
     if (!scenario.empty()) config.scenario_path = scenario;
     if (!driver.empty()) config.driver = driver;
+    if (hold_without_pose) config.hold_without_pose = true;
     svr::dds::NodeOptions options;
     options.name = "svr_policy";
     options.use_sim_time = !wall_clock;

@@ -71,6 +71,7 @@ PolicyNodeConfig PolicyNodeConfig::FromConfig(const ConfigNode& root) {
   config.rate_hz = root.GetInRange<double>("rate_hz", 1.0, 1000.0, config.rate_hz);
   config.route_command_rate_hz = root.GetInRange<double>("route_command_rate_hz", 0.1, 1000.0, config.route_command_rate_hz);
   config.announce_distance_m = root.GetInRange<double>("announce_distance_m", 0.0, 100.0, config.announce_distance_m);
+  config.hold_without_pose = root.Get<bool>("hold_without_pose", config.hold_without_pose);
   if (auto teleop = root.OptionalChild("teleop")) {
     config.joystick_device = teleop->Get<std::string>("device", config.joystick_device);
     TeleopConfig& t = config.teleop;
@@ -225,28 +226,37 @@ void PolicyNode::Impl::Control(std::int64_t now_ns) {
   // lost, and while the sim holds its clock for the first command there is no second chance.
   if (drive->MatchedReaders() == 0) return;
   PolicyInput input;
+  bool hold = false;
   {
     std::lock_guard<std::mutex> lock(mutex);
     const bool fresh = pose_stamp_ns && now_ns - *pose_stamp_ns <= kMaxPoseAgeNs;
     if (!fresh || (privileged() && !have_obstacles)) {
       ticks_without_pose.fetch_add(1);
-      return;  // no command: the gateway holds or brakes the robot
+      if (!config.hold_without_pose) return;  // no command: the gateway holds or brakes the robot
+      hold = true;
+    } else {
+      if (!start_ns) start_ns = now_ns;
+      const Eigen::Vector2d p(ego_pose.x, ego_pose.y);
+      const world::PathProjection projection = route_s_valid ? route->ProjectNear(p, route_s, 0.5, 1.5)
+                                                             : route->ProjectNear(p, route->start_s(), 0.5, 1.5);
+      route_s = projection.s_m;
+      route_s_valid = true;
+      command = route->CommandAt(route_s, config.announce_distance_m);
+      input.time_s = static_cast<double>(now_ns - *start_ns) * 1e-9;
+      input.ego_pose = ego_pose;
+      input.ego_speed_mps = ego_speed;
+      input.command = command;
+      input.obstacles = obstacles;
+      input.lights = lights;
     }
-    if (!start_ns) start_ns = now_ns;
-    const Eigen::Vector2d p(ego_pose.x, ego_pose.y);
-    const world::PathProjection projection =
-        route_s_valid ? route->ProjectNear(p, route_s, 0.5, 1.5) : route->ProjectNear(p, route->start_s(), 0.5, 1.5);
-    route_s = projection.s_m;
-    route_s_valid = true;
-    command = route->CommandAt(route_s, config.announce_distance_m);
-    input.time_s = static_cast<double>(now_ns - *start_ns) * 1e-9;
-    input.ego_pose = ego_pose;
-    input.ego_speed_mps = ego_speed;
-    input.command = command;
-    input.obstacles = obstacles;
-    input.lights = lights;
   }
-  const DriveDecision decision = driver->Decide(input);
+  DriveDecision decision;
+  if (hold) {
+    decision.actuators.brake = 1;
+    decision.reason = "no ego pose yet: standing";
+  } else {
+    decision = driver->Decide(input);
+  }
   svr_msgs::msg::DriveCommand message;
   message.header().stamp(msgs::ToTimeMsg(now_ns));
   message.header().frame_id(dds::frames::kBase);

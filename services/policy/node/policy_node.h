@@ -10,6 +10,7 @@
 //   rate_hz: 20                          # drive commands per second
 //   route_command_rate_hz: 10
 //   announce_distance_m: 1.5             # a turn is announced this far before its junction
+//   hold_without_pose: false             # brake while there is no fresh ego pose (colocation runs)
 //   teleop:                              # driver teleop only (svr/policy/teleop.h)
 //     device: /dev/input/js0             # Linux joystick API
 //     steer_axis: 0                      # and invert_steer, steer_gain, throttle_axis,
@@ -32,6 +33,10 @@ struct PolicyNodeConfig {
   double rate_hz = 20;
   double route_command_rate_hz = 10;
   double announce_distance_m = 1.5;
+  /// Without a fresh ego pose, brake (an explicit stand-still command) instead of sending
+  /// nothing: the sim's clock then starts with the robot standing, so colocation can
+  /// initialise and produce the first pose.
+  bool hold_without_pose = false;
   std::string joystick_device = "/dev/input/js0";
   TeleopConfig teleop;  ///< axis and button mapping (defaults: a Logitech G29 with pedals)
 

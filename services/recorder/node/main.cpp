@@ -6,6 +6,7 @@
 #include "svr/base/cli.h"
 #include "svr/base/logging.h"
 #include "svr/base/shutdown.h"
+#include "svr/base/systemd_notify.h"
 
 int main(int argc, char** argv) {
   svr::ShutdownSignal shutdown;
@@ -39,10 +40,15 @@ int main(int argc, char** argv) {
     node_options.name = "svr_recorder";
     svr::dds::Node node(node_options);
     svr::recorder::RecorderNode recorder(node, config);
+    // Its own loop (discovery polling), so it tells systemd itself what RunUntilShutdown
+    // tells it for the other services: ready, alive at every pass, stopping.
+    svr::systemd::Ready("recording to " + config.output);
     while (!shutdown.WaitFor(config.discovery_period)) {
       recorder.DiscoverTopics();
       recorder.ReportHealth();
+      svr::systemd::WatchdogPing();
     }
+    svr::systemd::Stopping("closing the bag");
     node.SetHealth(svr::dds::Health::kStopping, "closing the bag");
     recorder.Close();
     return 0;

@@ -29,6 +29,7 @@
 #include "svr/msgs/laser_scan.h"
 #include "svr/msgs/pointcloud2.h"
 #include "svr/msgs/sensor_info.h"
+#include "svr/msgs/header.h"
 #include "svr/msgs/time.h"
 #include "svr/gateway/physical_sim.h"
 #include "svr/gateway/real_time_pacer.h"
@@ -46,12 +47,7 @@ namespace frames = dds::frames;
 
 namespace {
 
-std_msgs::msg::Header MakeHeader(Nanoseconds stamp_ns, const char* frame) {
-  std_msgs::msg::Header header;
-  header.stamp(msgs::ToTimeMsg(stamp_ns));
-  header.frame_id(frame);
-  return header;
-}
+using msgs::MakeHeader;
 
 // While the start is held, initial state samples are repeated this often (wall time) so that
 // late joiners see the robot and the clock.

@@ -19,9 +19,11 @@ int main(int argc, char** argv) {
   std::string scenario;
   double real_time_factor = -1;
   std::string mode;
+  bool start_at_rest = false;
   app.add_option("--scenario", scenario, "sim source: drive this scenario's physical world (overrides the config)");
   app.add_option("--rtf", real_time_factor, "sim source: real-time factor (0 = as fast as possible)");
   app.add_option("--mode", mode, "initial drive mode: manual, auto_expert, auto_policy");
+  app.add_flag("--start-at-rest", start_at_rest, "sim source: the robot starts standing (for colocation's IMU initialisation)");
   CLI11_PARSE(app, argc, argv);
 
   return svr::ExitCodeOf([&] {
@@ -39,6 +41,7 @@ int main(int argc, char** argv) {
       config.sim->pacer.real_time_factor = real_time_factor;
       config.sim->pacer.Validate();
     }
+    if (start_at_rest && config.sim) config.sim->start_at_rest = true;
     if (!mode.empty()) config.arbitration.initial_mode = svr::gateway::ParseDriveMode(mode);
 
     svr::dds::NodeOptions options;

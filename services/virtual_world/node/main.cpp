@@ -24,6 +24,9 @@ int main(int argc, char** argv) {
   app.add_option("--scenario", scenario, "scenario file (overrides the config)");
   app.add_flag("--exit-when-finished", exit_when_finished, "exit once the scenario is over; exit code 3 if it failed");
   app.add_option("--summary", summary_path, "write the outcome as YAML to this file");
+  std::string ego_pose;
+  app.add_option("--ego-pose", ego_pose, "passthrough (ground truth) or colocation (overrides the config)")
+      ->check(CLI::IsMember({"passthrough", "colocation"}));
   CLI11_PARSE(app, argc, argv);
   return svr::ExitCodeOf([&] {
     svr::InitLogging("svr_virtual_world", common.log_level);
@@ -33,6 +36,10 @@ int main(int argc, char** argv) {
     svr::virtual_world::VirtualWorldNodeConfig config =
         svr::virtual_world::VirtualWorldNodeConfig::LoadFile(common.config_path);
     if (!scenario.empty()) config.world.scenario_path = scenario;
+    if (!ego_pose.empty()) {
+      config.ego_pose = ego_pose == "colocation" ? svr::virtual_world::EgoPoseSource::kColocation
+                                                 : svr::virtual_world::EgoPoseSource::kPassthrough;
+    }
     config.exit_when_finished = config.exit_when_finished || exit_when_finished;
     svr::dds::NodeOptions options;
     options.name = "svr_virtual_world";

@@ -25,6 +25,7 @@
 #include "svr/msgs/image.h"
 #include "svr/msgs/pointcloud2.h"
 #include "svr/msgs/sensor_info.h"
+#include "svr/msgs/header.h"
 #include "svr/msgs/time.h"
 #include "svr/scenario/episode_monitor.h"
 #include "svr/scenario/route.h"
@@ -43,12 +44,7 @@ namespace frames = dds::frames;
 
 namespace {
 
-std_msgs::msg::Header MakeHeader(std::int64_t stamp_ns, const char* frame) {
-  std_msgs::msg::Header header;
-  header.stamp(msgs::ToTimeMsg(stamp_ns));
-  header.frame_id(frame);
-  return header;
-}
+using msgs::MakeHeader;
 
 geometry_msgs::msg::PoseStamped PoseStampedOf(std::int64_t stamp_ns, const Eigen::Isometry3d& X_virtual_base) {
   geometry_msgs::msg::PoseStamped pose;

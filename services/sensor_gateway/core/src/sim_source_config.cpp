@@ -84,6 +84,7 @@ SimSourceConfig SimSourceConfig::FromConfig(const ConfigNode& root) {
   c.pacer.real_time_factor = root.GetInRange<double>("real_time_factor", 0.0, 100.0, c.pacer.real_time_factor);
   c.pacer.max_lag_s = root.GetInRange<double>("max_lag_s", 1e-3, 60.0, c.pacer.max_lag_s);
   c.seed = root.Get<std::uint64_t>("seed", c.seed);
+  c.start_at_rest = root.Get<bool>("start_at_rest", c.start_at_rest);
   const std::string noise = root.Get<std::string>("noise", "realistic");
   if (noise == "realistic") {
     c.noise = NoisePreset::kRealistic;
@@ -155,6 +156,7 @@ SimWorldSetup LoadSimWorld(const SimSourceConfig& config, const vehicle::Vehicle
   if (!config.scenario_path.empty()) {
     setup.scenario = scenario::LoadScenario(config.scenario_path, setup.physical);
     setup.initial_state = scenario::ScenarioRunner::InitialEgoState(*setup.scenario, setup.physical, params);
+    if (config.start_at_rest) setup.initial_state.speed = 0;
   } else {
     setup.initial_state.x = config.initial_pose.x;
     setup.initial_state.y = config.initial_pose.y;

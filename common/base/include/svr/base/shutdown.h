@@ -73,7 +73,9 @@ class ShutdownSignal {
 
 /// A service's main loop: runs @p run(stop) on a worker thread; when a signal (or Request())
 /// asks for shutdown, sets `stop` and joins it. If @p run returns or throws first, shutdown is
-/// requested as well, and what it threw is rethrown here after the join.
+/// requested as well, and what it threw is rethrown here after the join. Under systemd
+/// (NOTIFY_SOCKET set) it also reports READY=1 when @p run starts, WATCHDOG=1 at half of
+/// WATCHDOG_USEC while it runs, and STOPPING=1 on shutdown (svr/base/systemd_notify.h).
 void RunUntilShutdown(ShutdownSignal& shutdown, const std::function<void(const std::atomic<bool>& stop)>& run);
 
 }  // namespace svr

@@ -47,6 +47,8 @@ inline constexpr const char* kRouteCommand = "/svr/route/command";
 // Colocation.
 inline constexpr const char* kRealOdom = "/svr/coloc/real_odom";
 inline constexpr const char* kVirtualOdom = "/svr/coloc/virtual_odom";
+inline constexpr const char* kColocationStatus = "/svr/coloc/status";
+inline constexpr const char* kVirtualFromReal = "/svr/coloc/virtual_from_real";
 inline constexpr const char* kTf = "/tf";
 // The virtual world.
 inline constexpr const char* kVirtualLidar = "/svr/virtual/lidar/points";
@@ -63,6 +65,7 @@ inline constexpr const char* kScenarioState = "/svr/virtual/scenario_state";
 inline constexpr const char* kVirtualStaticMap = "/svr/virtual/static_map";
 // Synthesis.
 inline constexpr const char* kArCameraImage = "/svr/ar/camera/image";
+inline constexpr const char* kSynthesisReport = "/svr/synthesis/report";
 }  // namespace topics
 
 /// Frame ids in headers (REP 105 names where ROS has one).

@@ -46,6 +46,9 @@ struct SimSourceConfig {
   std::string world_path;     ///< "" if scenario_path
   std::string physical_path;  ///< perturbation; "" = the twin itself is the physical world
   world::Pose2 initial_pose;  ///< start in P when there is no scenario
+  /// The robot starts standing (speed 0) instead of at the scenario's ego speed, as a real
+  /// robot does; colocation needs it to initialise from a static IMU interval.
+  bool start_at_rest = false;
   std::uint64_t seed = 1;
   NoisePreset noise = NoisePreset::kRealistic;
   RealTimePacerConfig pacer;

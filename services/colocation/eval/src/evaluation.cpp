@@ -1,0 +1,353 @@
+#include "svr/colocation/evaluation.h"
+
+#include <cmath>
+#include <deque>
+#include <memory>
+#include <sstream>
+
+#include <Eigen/Geometry>
+
+#include "svr/colocation/vr_matching.h"
+#include "svr/gateway/physical_sim.h"
+#include "svr/geometry/so3.h"
+#include "svr/policy/policy.h"
+#include "svr/scenario/route.h"
+#include "svr/scenario/scenario.h"
+#include "svr/scenario/scenario_runner.h"
+#include "svr/sim/robot_sensors.h"
+#include "svr/sim/scene.h"
+#include "svr/vehicle/imu_model.h"
+#include "svr/virtual_world/passthrough_colocation.h"
+#include "svr/virtual_world/static_map_sampler.h"
+#include "svr/world/perturbation.h"
+#include "svr/world/world_loader.h"
+
+namespace svr::colocation::eval {
+
+namespace {
+
+constexpr std::int64_t kStartNs = 1'000'000'000;
+constexpr std::int64_t kPolicyPeriodNs = 50'000'000;  // the expert at 20 Hz
+constexpr world::InstanceId kFirstAgent = 1000;
+
+double WrapAngle(double a) { return std::remainder(a, 2 * M_PI); }
+
+// A published pose stream, held between samples (what a subscriber last got).
+class PublishedPoses {
+ public:
+  void Publish(std::int64_t t_ns, const Eigen::Isometry3d& X) {
+    poses_.push_back({t_ns, X});
+    while (poses_.size() > 4000) poses_.pop_front();  // 20 s at 200 Hz
+  }
+  std::optional<Eigen::Isometry3d> At(std::int64_t t_ns) const {
+    for (auto it = poses_.rbegin(); it != poses_.rend(); ++it) {
+      if (it->first <= t_ns) return it->second;
+    }
+    return std::nullopt;
+  }
+
+ private:
+  std::deque<std::pair<std::int64_t, Eigen::Isometry3d>> poses_;
+};
+
+struct MethodRun {
+  const Method* method = nullptr;
+  std::unique_ptr<Colocation> colocation;
+  std::unique_ptr<virtual_world::PassthroughColocation> passthrough;
+  PublishedPoses published;
+  std::vector<Eigen::Vector3d> real_estimates, real_truths;  // for the ATE
+  MethodResult result;
+};
+
+class EvaluationSink : public gateway::SimSink {
+ public:
+  EvaluationSink(std::vector<MethodRun>& runs, const sim::Scene& twin_scene, sim::LidarModel& virtual_lidar,
+                 const SequenceSpec& spec)
+      : runs_(runs), twin_scene_(twin_scene), virtual_lidar_(virtual_lidar), spec_(spec) {}
+
+  std::optional<gateway::GroundTruthEvent> truth;
+
+  void OnImu(const gateway::ImuEvent& event) override {
+    const ImuReading reading{event.stamp_ns, event.sample.accel, event.sample.gyro};
+    for (MethodRun& run : runs_) {
+      if (!run.colocation) continue;
+      const std::optional<PoseOutput> out = run.colocation->AddImu(reading);
+      if (out && run.method->publish_at_imu_rate) run.published.Publish(out->t_ns, out->X_virtual_base);
+      CollectScanReports(run);
+    }
+  }
+
+  void OnLidar(const gateway::LidarEvent& event) override {
+    for (MethodRun& run : runs_) {
+      if (!run.colocation) continue;
+      run.colocation->AddScan(event.stamp_ns, event.scan.points);
+      CollectScanReports(run);
+    }
+    const double t_s = Seconds(event.stamp_ns);
+    if (t_s < spec_.rest_s || t_s < next_vr_s_) return;
+    next_vr_s_ = t_s + spec_.vr_every_s;
+    for (MethodRun& run : runs_) {
+      // The twin's lidar, each column from the pose the method had published by then.
+      bool have_pose = true;
+      const auto pose_at = [&](double column_s) {
+        const std::optional<Eigen::Isometry3d> X = run.published.At(kStartNs + static_cast<std::int64_t>(column_s * 1e9));
+        if (!X) have_pose = false;
+        return X ? *X : Eigen::Isometry3d::Identity();
+      };
+      const sim::LidarScanResult rendered = virtual_lidar_.Scan(twin_scene_, pose_at, t_s);
+      if (!have_pose) continue;
+      const VrMatchingError error = MeasureVrMatching(event.scan.points, rendered.points);
+      if (error.associated > 0) run.result.vr_error_m.push_back(error.mean_m);
+    }
+  }
+
+  void OnWheelOdometry(const gateway::WheelOdometryEvent& event) override {
+    for (MethodRun& run : runs_) {
+      if (run.colocation) run.colocation->AddWheelSpeed(event.stamp_ns, event.sample.speed_m_s);
+    }
+  }
+
+  void OnGroundTruth(const gateway::GroundTruthEvent& event) override {
+    truth = event;
+    const double t_s = Seconds(event.stamp_ns);
+    for (MethodRun& run : runs_) {
+      if (run.passthrough) {
+        virtual_world::PhysicalPoseSample sample;
+        sample.t_ns = event.stamp_ns;
+        sample.X_physical_base = event.X_physical_base;
+        for (const virtual_world::PoseSample& out : run.passthrough->Push(sample)) {
+          run.published.Publish(out.t_ns, out.X_virtual_base());
+        }
+      }
+      if (t_s < spec_.rest_s) continue;
+      const std::optional<Eigen::Isometry3d> X = run.published.At(event.stamp_ns);
+      if (!X) continue;
+      TimedError e;
+      e.t_s = t_s;
+      e.position_m = (X->translation() - event.X_virtual_base.translation()).head<2>().norm();
+      e.heading_rad = std::abs(WrapAngle(geometry::YawOf(X->linear()) - geometry::YawOf(event.X_virtual_base.linear())));
+      run.result.virtual_errors.push_back(e);
+      if (run.colocation) {
+        if (const std::optional<PoseOutput> real = run.colocation->LatestPose()) {
+          run.real_estimates.push_back(real->X_odom_base.translation());
+          run.real_truths.push_back(event.X_physical_base.translation());
+        }
+      }
+    }
+  }
+
+ private:
+  double Seconds(std::int64_t t_ns) const { return static_cast<double>(t_ns - kStartNs) * 1e-9; }
+
+  void CollectScanReports(MethodRun& run) {
+    for (const ScanReport& report : run.colocation->TakeScanReports()) {
+      if (!report.skipped.empty()) continue;
+      ++run.result.scans_processed;
+      run.result.scan_wall_ms.push_back(report.wall_ms);
+      if (!run.method->publish_at_imu_rate && report.pose) run.published.Publish(report.end_ns, report.pose->X_virtual_base);
+    }
+  }
+
+  std::vector<MethodRun>& runs_;
+  const sim::Scene& twin_scene_;
+  sim::LidarModel& virtual_lidar_;
+  const SequenceSpec& spec_;
+  double next_vr_s_ = 0;
+};
+
+double AbsoluteTrajectoryError(const std::vector<Eigen::Vector3d>& estimates, const std::vector<Eigen::Vector3d>& truths) {
+  if (estimates.size() < 3) return NAN;
+  Eigen::Matrix3Xd src(3, static_cast<Eigen::Index>(estimates.size())), dst(3, static_cast<Eigen::Index>(truths.size()));
+  for (std::size_t i = 0; i < estimates.size(); ++i) {
+    src.col(static_cast<Eigen::Index>(i)) = estimates[i];
+    dst.col(static_cast<Eigen::Index>(i)) = truths[i];
+  }
+  const Eigen::Matrix4d T = Eigen::umeyama(src, dst, false);
+  double sum = 0;
+  for (Eigen::Index i = 0; i < src.cols(); ++i) {
+    sum += ((T.topLeftCorner<3, 3>() * src.col(i) + T.topRightCorner<3, 1>()) - dst.col(i)).squaredNorm();
+  }
+  return std::sqrt(sum / static_cast<double>(src.cols()));
+}
+
+}  // namespace
+
+ColocationConfig RobotColocationConfig() {
+  ColocationConfig config;
+  const vehicle::ImuNoise noise = vehicle::ImuNoise::ConsumerMems();
+  config.imu.accel_noise = noise.accel_noise_density;
+  config.imu.gyro_noise = noise.gyro_noise_density;
+  config.imu.accel_bias_walk = noise.accel_bias_random_walk;
+  config.imu.gyro_bias_walk = noise.gyro_bias_random_walk;
+  const sim::LidarConfig lidar = sim::RobotLidar();
+  config.X_imu_lidar = lidar.X_base_lidar;  // the sim's IMU sits at the base, axes aligned
+  config.blind_radius_m = lidar.min_range_m;
+  return config;
+}
+
+std::vector<Method> StandardMethods(const ColocationConfig& base) {
+  std::vector<Method> methods;
+  Method lis;
+  lis.name = "LIS (drift term), every scan";
+  lis.config = base;
+  lis.config.drift_term = true;
+  methods.push_back(lis);
+
+  Method lis5 = lis;
+  lis5.name = "LIS (drift term), 5 Hz";
+  lis5.config.scan_rate_limit_hz = 5;
+  lis5.publish_at_imu_rate = false;
+  methods.push_back(lis5);
+
+  Method lio;
+  lio.name = "plain LIO";
+  lio.config = base;
+  lio.config.drift_term = false;
+  methods.push_back(lio);
+
+  Method gicp = lio;
+  gicp.name = "LIO + GICP map alignment 2 Hz";
+  gicp.config.map_alignment.method = "gicp";
+  gicp.config.map_alignment.rate_hz = 2;
+  methods.push_back(gicp);
+
+  Method passthrough;
+  passthrough.name = "passthrough ground truth 5 Hz";
+  passthrough.kind = Method::Kind::kPassthrough;
+  passthrough.passthrough_rate_hz = 5;
+  methods.push_back(passthrough);
+
+  Method truth = passthrough;
+  truth.name = "reference: ground truth 100 Hz";
+  truth.passthrough_rate_hz = 0;  // every ground-truth sample
+  methods.push_back(truth);
+  return methods;
+}
+
+std::vector<MethodResult> RunSequence(const SequenceSpec& spec, const std::vector<Method>& methods,
+                                      const std::function<void(const std::string&)>& progress) {
+  const auto [world_path, physical_path] = scenario::ScenarioWorldPaths(spec.scenario_path);
+  const world::World twin = world::LoadWorld(world_path);
+  world::World physical = twin;
+  if (!physical_path.empty()) {
+    world::Perturbation perturbation = world::LoadPerturbation(physical_path);
+    if (!spec.as_built) {
+      const world::Perturbation as_built = perturbation;
+      perturbation = world::Perturbation{};
+      perturbation.world_name = as_built.world_name;
+      perturbation.X_physical_virtual = as_built.X_physical_virtual;
+    }
+    physical = world::ApplyPerturbation(twin, perturbation);
+  }
+  const scenario::Scenario twin_scenario = scenario::LoadScenario(spec.scenario_path, twin);
+  const scenario::Scenario physical_scenario = scenario::LoadScenario(spec.scenario_path, physical);
+  const vehicle::VehicleParams params;
+
+  // The robot is placed at the start of its lane in the physical world; colocation starts
+  // from the start of that lane in the twin, so its calibration error is the worlds' offset.
+  vehicle::VehicleState start = scenario::ScenarioRunner::InitialEgoState(physical_scenario, physical, params);
+  start.speed = 0;
+  const vehicle::VehicleState twin_start = scenario::ScenarioRunner::InitialEgoState(twin_scenario, twin, params);
+
+  gateway::PhysicalSimConfig sim_config;
+  sim_config.start_ns = kStartNs;
+  sim_config.lidar.rate_hz = spec.lidar_rate_hz;
+  sim_config.lidar.horizontal_samples = spec.lidar_columns;
+  sim_config.camera.enabled = false;
+  sim_config.clock.enabled = false;
+  gateway::PhysicalSim sim(physical, params, start, sim_config);
+
+  const sim::Scene twin_scene(twin);
+  sim::LidarConfig virtual_lidar_config = sim_config.lidar;
+  virtual_lidar_config.range_noise_sigma_m = 0;
+  virtual_lidar_config.dropout_probability = 0;
+  sim::LidarModel virtual_lidar(virtual_lidar_config);
+  virtual_world::StaticMapConfig map_config;
+  map_config.density_m = 0.05;
+  const virtual_world::StaticMap static_map = virtual_world::StaticMapSampler(map_config).Sample(twin, twin_scene);
+  std::vector<Eigen::Vector3d> static_points;
+  static_points.reserve(static_map.points.size());
+  for (const Eigen::Vector3f& p : static_map.points) static_points.push_back(p.cast<double>());
+
+  std::vector<MethodRun> runs(methods.size());
+  for (std::size_t i = 0; i < methods.size(); ++i) {
+    runs[i].method = &methods[i];
+    runs[i].result.method = methods[i].name;
+    runs[i].result.sequence = spec.name;
+    if (methods[i].kind == Method::Kind::kColocation) {
+      ColocationConfig config = methods[i].config;
+      Eigen::Isometry3d error = Eigen::Isometry3d::Identity();
+      error.translation() << spec.calibration_error.x(), spec.calibration_error.y(), 0;
+      error.linear() = Eigen::AngleAxisd(spec.calibration_error.z(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      // The error rotates about the robot, as a misplaced start would.
+      const Eigen::Isometry3d X_true = vehicle::Pose3(twin_start, sim_config.base_height_m);
+      Eigen::Isometry3d X_start = X_true;
+      X_start.linear() = error.linear() * X_true.linear();
+      X_start.translation() += error.translation();
+      config.initial_X_virtual_base = X_start;
+      runs[i].colocation = std::make_unique<Colocation>(config);
+      runs[i].colocation->SetStaticVirtualMap(static_points);
+    } else {
+      virtual_world::PassthroughConfig config;
+      config.X_virtual_physical = physical.X_physical_virtual.inverse();
+      config.output_rate_hz = methods[i].passthrough_rate_hz;
+      runs[i].passthrough = std::make_unique<virtual_world::PassthroughColocation>(config);
+    }
+  }
+
+  const scenario::Route route(twin, twin_scenario.ego.route, twin_scenario.ego.start);
+  scenario::ScenarioRunner runner(twin_scenario, twin, params, kFirstAgent);
+  policy::PolicyContext context;
+  context.route = &route;
+  context.params = params;
+  context.target_speed_mps = twin_scenario.ego.target_speed_mps;
+  const std::unique_ptr<policy::Policy> expert = policy::MakePolicy("expert", context);
+
+  EvaluationSink sink(runs, twin_scene, virtual_lidar, spec);
+  const double duration_s = spec.rest_s + (spec.duration_s > 0 ? spec.duration_s : twin_scenario.duration_s);
+  const std::int64_t end_ns = kStartNs + static_cast<std::int64_t>(duration_s * 1e9);
+  double next_progress_s = 0;
+  while (sim.now() < end_ns) {
+    sim.AdvanceBy(kPolicyPeriodNs, sink);
+    const double t_s = static_cast<double>(sim.now() - kStartNs) * 1e-9;
+    if (!sink.truth || t_s < spec.rest_s) {
+      sim.SetCommand(vehicle::ActuatorCommand{0, 0, 1});  // stand still
+      continue;
+    }
+    // The expert drives from the truth in the twin (privileged and the same for every method).
+    vehicle::VehicleState ego = sink.truth->state;
+    const Eigen::Isometry3d& X = sink.truth->X_virtual_base;
+    ego.x = X.translation().x();
+    ego.y = X.translation().y();
+    ego.yaw = geometry::YawOf(X.linear());
+    runner.Step(static_cast<double>(kPolicyPeriodNs) * 1e-9, ego);
+    policy::PolicyInput input;
+    input.time_s = runner.time_s();
+    input.ego_pose = {ego.x, ego.y, ego.yaw};
+    input.ego_speed_mps = ego.speed;
+    input.obstacles = policy::ObstaclesFrom(runner.agents());
+    for (const world::TrafficLight& light : twin.traffic_lights) input.lights[light.id] = runner.LightStateOf(light.id);
+    sim.SetCommand(expert->Decide(input).actuators);
+    if (progress && t_s >= next_progress_s) {
+      std::ostringstream line;
+      line << spec.name << ": " << static_cast<int>(t_s) << " / " << static_cast<int>(duration_s) << " s";
+      progress(line.str());
+      next_progress_s = t_s + 5;
+    }
+  }
+
+  std::vector<MethodResult> results;
+  for (MethodRun& run : runs) {
+    run.result.seconds = duration_s - spec.rest_s;
+    if (run.colocation) {
+      run.result.real_ate_m = AbsoluteTrajectoryError(run.real_estimates, run.real_truths);
+      run.result.final_status = ToString(run.colocation->status());
+    } else {
+      run.result.final_status = "ground truth";
+    }
+    results.push_back(std::move(run.result));
+  }
+  return results;
+}
+
+}  // namespace svr::colocation::eval
