@@ -1,0 +1,640 @@
+// svr_bench_synthesis: the paper's Experiment 2 (Table I) on the shipped worlds. For sequences
+// of frames along the lanes of mocam_city and agx_indoor, it renders
+//   virtual: the twin with a virtual object (a vehicle or pedestrian box), from the colocated
+//            pose = the true pose carried into the twin, with a colocation error (AR(1) in
+//            time, a few cm and tenths of a degree),
+//   real:    the physical stand-in (calibration offset, per-object errors, other appearance,
+//            camera noise / blur / exposure) from the true pose, without the object,
+//   truth:   the physical stand-in with the object at its true place, from the true pose,
+// runs every registration method through svr::synthesis::Synthesizer and scores it against
+// the truth: recognizable rate (mask IoU >= 0.5), object deviation OD from the object's
+// landmarks (docs/synthesis.md defines d1 and d2), and time per frame on one core.
+// Prints markdown; --write-docs rewrites "## Synthesis" of that file; --images-dir writes a
+// strip of examples per world.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "docs_section.h"
+#include "svr/sim/camera.h"
+#include "svr/sim/robot_sensors.h"
+#include "svr/sim/scene.h"
+#include "svr/synthesis/synthesizer.h"
+#include "svr/vehicle/bicycle.h"
+#include "svr/world/perturbation.h"
+#include "svr/world/road_geometry.h"
+#include "svr/world/world_loader.h"
+
+namespace {
+
+namespace syn = svr::synthesis;
+namespace world = svr::world;
+
+constexpr const char* kSectionHeading = "## Synthesis";
+constexpr svr::world::InstanceId kObjectInstance = 60000;  // above every world's ids
+constexpr double kFramePeriodS = 0.1;                      // 10 Hz camera
+constexpr double kEgoSpeedMps = 0.5;                       // LIMO cruise
+constexpr int kMinMaskPixels = 40;                         // smaller: not a usable sample
+constexpr double kRecognizableIoU = 0.5;                   // issue 7 / paper's R-rate
+
+// Colocation error left by LIS: stationary standard deviations of an AR(1) process per axis
+// (a few cm, tenths of a degree), correlation 0.9 from frame to frame.
+constexpr double kSigmaXYM = 0.02;
+constexpr double kSigmaZM = 0.005;
+constexpr double kSigmaYawRad = 0.3 * M_PI / 180;
+constexpr double kSigmaRollPitchRad = 0.15 * M_PI / 180;
+constexpr double kErrorCorrelation = 0.9;
+
+// Targets of issue 7 for NC+MAAF.
+constexpr double kTargetMeanOd = 0.02;
+constexpr double kTargetOdUnder5 = 0.95;
+constexpr double kTargetRRate = 0.99;
+constexpr double kTargetFrameMs = 33.0;
+
+struct Method {
+  std::string label;
+  syn::MatcherKind kind;
+  bool maaf;
+};
+
+const std::vector<Method>& Methods() {
+  static const std::vector<Method> methods = {
+      {"No registration", syn::MatcherKind::kNone, false},
+      {"SIFT + BF", syn::MatcherKind::kSiftBf, false},
+      {"KAZE + BF", syn::MatcherKind::kKazeBf, false},
+      {"ECC (homography)", syn::MatcherKind::kEcc, false},
+      {"NC", syn::MatcherKind::kNc, false},
+      {"NC + MAAF", syn::MatcherKind::kNc, true},
+  };
+  return methods;
+}
+
+struct FrameScore {
+  bool recognizable = false;
+  double iou = 0;
+  double od = 0;
+  bool od_valid = false;
+  double ms = 0;
+  syn::TransformSource source = syn::TransformSource::kNotRequested;
+  int inliers = 0;
+  bool pedestrian = false;
+  syn::TransformRejection rejection = syn::TransformRejection::kAccepted;
+  int matches_after_filter = 0;
+};
+
+// Per frame, what bounds the R-rate independently of any method (docs/synthesis.md):
+// true_pose_iou: the twin rendered from the true pose (no colocation error, no registration)
+// against the ground truth, i.e. do the twin's and the physical world's object coincide;
+// oracle_iou: the virtual mask warped by the homography fitted to the object's own landmarks
+// (v_k -> g_k, least squares), the best a single homography can do for this object.
+struct FrameBound {
+  double true_pose_iou = 0;
+  double oracle_iou = 0;
+  bool oracle_valid = false;
+  bool pedestrian = false;
+};
+
+struct ObjectSpec {
+  Eigen::Vector3d size;
+  std::string material;
+};
+
+Eigen::Isometry3d PlanarPose(double x, double y, double yaw) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = Eigen::Vector3d(x, y, 0);
+  X.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return X;
+}
+
+double WrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+
+// Corners of the agent box in its frame A (the centre of its bottom face).
+std::vector<Eigen::Vector3d> BoxCorners(const Eigen::Vector3d& size) {
+  std::vector<Eigen::Vector3d> corners;
+  for (double sx : {-0.5, 0.5}) {
+    for (double sy : {-0.5, 0.5}) {
+      for (double z : {0.0, 1.0}) corners.emplace_back(sx * size.x(), sy * size.y(), z * size.z());
+    }
+  }
+  return corners;
+}
+
+double IoU(const cv::Mat& a, const cv::Mat& b) {
+  cv::Mat both;
+  cv::Mat either;
+  cv::bitwise_and(a, b, both);
+  cv::bitwise_or(a, b, either);
+  const int u = cv::countNonZero(either);
+  return u == 0 ? 0.0 : static_cast<double>(cv::countNonZero(both)) / u;
+}
+
+// OD of docs/synthesis.md: labelled points q_j on a 4 x 3 grid of the real image, landmarks
+// = the object's box corners; d1 from the ground-truth positions g_k, d2 from the synthesized
+// ones s_k = H v_k, per pair: OD = sum |d1_jk - d2_jk| / sum d1_jk.
+double ObjectDeviation(const std::vector<cv::Point2d>& truth, const std::vector<cv::Point2d>& synthesized,
+                       cv::Size image) {
+  double d1 = 0;
+  double difference = 0;
+  for (int i = 1; i <= 4; ++i) {
+    for (int j = 1; j <= 3; ++j) {
+      const cv::Point2d q(image.width * i / 5.0, image.height * j / 4.0);
+      for (std::size_t k = 0; k < truth.size(); ++k) {
+        const double a = cv::norm(truth[k] - q);
+        const double b = cv::norm(synthesized[k] - q);
+        d1 += a;
+        difference += std::abs(a - b);
+      }
+    }
+  }
+  return d1 > 0 ? difference / d1 : 0.0;
+}
+
+std::string Percent(double v, int digits = 1) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(digits) << 100.0 * v << " %";
+  return out.str();
+}
+
+std::string Fixed(double v, int digits) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(digits) << v;
+  return out.str();
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5))];
+}
+
+cv::Mat Labelled(const cv::Mat& rgb, const std::string& label) {
+  cv::Mat bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  cv::rectangle(bgr, cv::Rect(0, 0, bgr.cols, 18), cv::Scalar(0, 0, 0), cv::FILLED);
+  cv::putText(bgr, label, cv::Point(4, 13), cv::FONT_HERSHEY_SIMPLEX, 0.42, cv::Scalar(255, 255, 255), 1,
+              cv::LINE_AA);
+  return bgr;
+}
+
+struct WorldRun {
+  std::string name;
+  int frames = 0;
+  int skipped = 0;
+  std::vector<std::vector<FrameScore>> scores;  // [method][frame]
+  std::vector<FrameBound> bounds;               // [frame]
+};
+
+class WorldBench {
+ public:
+  WorldBench(const std::string& worlds_dir, const std::string& name)
+      : name_(name),
+        twin_(world::LoadWorld(worlds_dir + "/" + name + ".yaml")),
+        physical_(world::LoadPhysicalWorld(worlds_dir + "/" + name + ".yaml",
+                                           worlds_dir + "/" + name + ".physical.yaml")),
+        twin_scene_(twin_),
+        physical_scene_(physical_) {
+    svr::sim::CameraConfig config = svr::sim::RobotCamera();
+    config.threads = 1;
+    camera_ = std::make_unique<svr::sim::CameraModel>(config);
+    intrinsics_.width = config.width;
+    intrinsics_.height = config.height;
+    intrinsics_.fx = config.fx;
+    intrinsics_.fy = config.fy;
+    intrinsics_.cx = config.cx;
+    intrinsics_.cy = config.cy;
+    intrinsics_.X_base_camera = config.X_base_camera;
+    for (const world::Road& road : twin_.roads) {
+      for (int lane = 0; lane < road.lanes; ++lane) {
+        world::LanePath path = world::LaneTravelPath(road, lane);
+        if (path.closed() || path.Length() > 4.0) lanes_.push_back({road.lane_width_m, std::move(path)});
+      }
+    }
+  }
+
+  WorldRun Run(int sequences, int frames_per_sequence, std::mt19937_64& rng, const std::string& images_dir,
+               const syn::MotionFilterConfig& motion_filter) {
+    WorldRun run;
+    run.name = name_;
+    run.scores.resize(Methods().size());
+    std::vector<syn::Synthesizer> synthesizers;
+    for (const Method& m : Methods()) {
+      syn::SynthesisConfig config;
+      config.matcher.kind = m.kind;
+      config.use_motion_filter = m.maaf;
+      config.motion_filter = motion_filter;
+      config.camera = intrinsics_;
+      synthesizers.emplace_back(config);
+    }
+    const svr::vehicle::VehicleParams vehicle;
+    std::uniform_real_distribution<double> unit(0, 1);
+    std::normal_distribution<double> normal(0, 1);
+    std::uint64_t frame_index = 0;
+    bool strip_written = images_dir.empty();
+    for (int sequence = 0; sequence < sequences; ++sequence) {
+      for (auto& s : synthesizers) s.Reset();
+      const Lane& lane = lanes_[static_cast<std::size_t>(unit(rng) * static_cast<double>(lanes_.size())) % lanes_.size()];
+      const double travel_m = kEgoSpeedMps * kFramePeriodS * frames_per_sequence;
+      const double s_start = unit(rng) * std::max(0.0, lane.path.Length() - (lane.path.closed() ? 0.0 : travel_m + 3.0));
+      // The object: a vehicle (70 %) or pedestrian, 1.6-2.4 m ahead of the rear axle, on the
+      // ego's lane (70 %) or beside it by one lane width, turned a little off the lane.
+      const bool vehicle_object = unit(rng) < 0.7;
+      const ObjectSpec object = vehicle_object ? ObjectSpec{{0.32, 0.22, 0.25}, "agent_vehicle"}
+                                               : ObjectSpec{{0.08, 0.08, 0.22}, "agent_pedestrian"};
+      const double s_object = s_start + 1.6 + 0.8 * unit(rng);
+      const double lateral = unit(rng) < 0.7 ? 0.0 : (unit(rng) < 0.5 ? -1 : 1) * lane.width_m;
+      const Eigen::Vector2d on_lane = lane.path.PointAt(s_object);
+      const double heading = lane.path.HeadingAt(s_object);
+      const Eigen::Isometry3d X_V_object =
+          PlanarPose(on_lane.x() - std::sin(heading) * lateral, on_lane.y() + std::cos(heading) * lateral,
+                     heading + 0.2 * (2 * unit(rng) - 1));
+      const Eigen::Isometry3d X_P_object = physical_.X_physical_virtual * X_V_object;
+      auto twin_agent = twin_scene_.AddAgent(object.size, twin_.MaterialNamed(object.material), kObjectInstance);
+      auto physical_agent =
+          physical_scene_.AddAgent(object.size, physical_.MaterialNamed(object.material), kObjectInstance);
+      twin_scene_.SetAgentPose(twin_agent, X_V_object);
+      physical_scene_.SetAgentPose(physical_agent, X_P_object);
+      Eigen::Matrix<double, 6, 1> error = Eigen::Matrix<double, 6, 1>::Zero();
+      const Eigen::Matrix<double, 6, 1> sigma =
+          (Eigen::Matrix<double, 6, 1>() << kSigmaXYM, kSigmaXYM, kSigmaZM, kSigmaRollPitchRad, kSigmaRollPitchRad,
+           kSigmaYawRad).finished();
+      for (int i = 0; i < 6; ++i) error[i] = sigma[i] * normal(rng);
+      for (int frame = 0; frame < frames_per_sequence; ++frame, ++frame_index) {
+        if (frame > 0) {
+          for (int i = 0; i < 6; ++i) {
+            error[i] = kErrorCorrelation * error[i] +
+                       std::sqrt(1 - kErrorCorrelation * kErrorCorrelation) * sigma[i] * normal(rng);
+          }
+        }
+        const double s = s_start + kEgoSpeedMps * kFramePeriodS * frame;
+        const Eigen::Vector2d p = lane.path.PointAt(s);
+        const double yaw = lane.path.HeadingAt(s);
+        const Eigen::Isometry3d X_V_base = PlanarPose(p.x(), p.y(), yaw);  // the twin's lane
+        const Eigen::Isometry3d X_P_base = physical_.X_physical_virtual * X_V_base;  // truth
+        Eigen::Isometry3d E = Eigen::Isometry3d::Identity();
+        E.translation() = error.head<3>();
+        E.linear() = (Eigen::AngleAxisd(error[5], Eigen::Vector3d::UnitZ()) *
+                      Eigen::AngleAxisd(error[4], Eigen::Vector3d::UnitY()) *
+                      Eigen::AngleAxisd(error[3], Eigen::Vector3d::UnitX()))
+                         .toRotationMatrix();
+        const Eigen::Isometry3d X_V_base_colocated = X_V_base * E;
+        // The steer the lane asks for here (curvature over +-10 cm), as the driver's action.
+        const double curvature = WrapAngle(lane.path.HeadingAt(s + 0.1) - lane.path.HeadingAt(s - 0.1)) / 0.2;
+        const double steer = std::atan(vehicle.wheelbase_m * curvature);
+
+        const svr::sim::CameraFrame virtual_frame = camera_->Render(twin_scene_, X_V_base_colocated, frame_index);
+        physical_scene_.SetAgentVisible(physical_agent, false);
+        const svr::sim::CameraFrame real_frame = camera_->Render(physical_scene_, X_P_base, frame_index);
+        physical_scene_.SetAgentVisible(physical_agent, true);
+        const svr::sim::CameraFrame truth_frame = camera_->Render(physical_scene_, X_P_base, frame_index);
+        const cv::Mat truth_mask = truth_frame.instances == kObjectInstance;
+        const cv::Mat virtual_mask = virtual_frame.instances == kObjectInstance;
+        const svr::sim::CameraFrame true_pose_frame = camera_->Render(twin_scene_, X_V_base, frame_index);
+        if (cv::countNonZero(truth_mask) < kMinMaskPixels || cv::countNonZero(virtual_mask) < kMinMaskPixels) {
+          ++run.skipped;
+          continue;
+        }
+        // Landmarks: box corners in front of both cameras.
+        const Eigen::Isometry3d X_virtualcam_object =
+            (X_V_base_colocated * intrinsics_.X_base_camera).inverse() * X_V_object;
+        const Eigen::Isometry3d X_realcam_object = (X_P_base * intrinsics_.X_base_camera).inverse() * X_P_object;
+        std::vector<cv::Point2d> virtual_landmarks;
+        std::vector<cv::Point2d> truth_landmarks;
+        for (const Eigen::Vector3d& corner : BoxCorners(object.size)) {
+          const auto v = intrinsics_.Project(X_virtualcam_object * corner);
+          const auto g = intrinsics_.Project(X_realcam_object * corner);
+          if (v && g) {
+            virtual_landmarks.emplace_back(v->x, v->y);
+            truth_landmarks.emplace_back(g->x, g->y);
+          }
+        }
+        syn::SynthesisInput input;
+        input.real_rgb = real_frame.rgb;
+        input.virtual_rgb = virtual_frame.rgb;
+        input.virtual_instances = virtual_frame.instances;
+        input.virtual_object_ids = {kObjectInstance};
+        input.real_depth = real_frame.depth;
+        input.virtual_depth = virtual_frame.depth;
+        input.actions = {{kEgoSpeedMps, steer}};
+        FrameBound bound;
+        bound.pedestrian = !vehicle_object;
+        bound.true_pose_iou = IoU(true_pose_frame.instances == kObjectInstance, truth_mask);
+        if (virtual_landmarks.size() >= 4) {
+          std::vector<cv::Point2f> from;
+          std::vector<cv::Point2f> to;
+          for (std::size_t k = 0; k < virtual_landmarks.size(); ++k) {
+            from.emplace_back(virtual_landmarks[k]);
+            to.emplace_back(truth_landmarks[k]);
+          }
+          const cv::Mat H = cv::findHomography(from, to, 0);
+          if (!H.empty()) {
+            const syn::CompositeResult oracle =
+                syn::Composite(real_frame.rgb, virtual_frame.rgb, virtual_mask, cv::Matx33d(H),
+                               syn::CompositorConfig{}, real_frame.depth, virtual_frame.depth);
+            bound.oracle_iou = IoU(oracle.object_mask, truth_mask);
+            bound.oracle_valid = true;
+          }
+        }
+        run.bounds.push_back(bound);
+        std::vector<cv::Mat> composites;
+        for (std::size_t m = 0; m < Methods().size(); ++m) {
+          const syn::SynthesisResult result = synthesizers[m].Synthesize(input);
+          FrameScore score;
+          score.iou = IoU(result.object_mask, truth_mask);
+          score.recognizable = score.iou >= kRecognizableIoU;
+          score.ms = result.report.times.total_ms;
+          score.source = result.report.transform_source;
+          score.inliers = result.report.inliers;
+          score.pedestrian = !vehicle_object;
+          score.rejection = result.report.rejection;
+          score.matches_after_filter = result.report.matches_after_filter;
+          if (virtual_landmarks.size() >= 4) {
+            std::vector<cv::Point2d> synthesized;
+            for (const cv::Point2d& v : virtual_landmarks) {
+              const cv::Vec3d q = result.report.H_real_virtual * cv::Vec3d(v.x, v.y, 1);
+              synthesized.emplace_back(q[0] / q[2], q[1] / q[2]);
+            }
+            score.od = ObjectDeviation(truth_landmarks, synthesized, real_frame.rgb.size());
+            score.od_valid = true;
+          }
+          run.scores[m].push_back(score);
+          if (!strip_written) composites.push_back(Labelled(result.ar_rgb, Methods()[m].label));
+        }
+        ++run.frames;
+        if (!strip_written && frame == frames_per_sequence / 2) {
+          std::vector<cv::Mat> panels = {Labelled(virtual_frame.rgb, "virtual"), Labelled(real_frame.rgb, "real")};
+          panels.insert(panels.end(), composites.begin(), composites.end());
+          panels.push_back(Labelled(truth_frame.rgb, "ground truth"));
+          // Two rows of four plus... keep one image: rows of 4 panels.
+          std::vector<cv::Mat> rows;
+          for (std::size_t i = 0; i < panels.size(); i += 4) {
+            std::vector<cv::Mat> row(panels.begin() + static_cast<long>(i),
+                                     panels.begin() + static_cast<long>(std::min(panels.size(), i + 4)));
+            while (row.size() < 4) row.push_back(cv::Mat::zeros(panels[0].size(), panels[0].type()));
+            cv::Mat joined;
+            cv::hconcat(row, joined);
+            rows.push_back(joined);
+          }
+          cv::Mat strip;
+          cv::vconcat(rows, strip);
+          const std::string path = images_dir + "/synthesis_" + name_ + "_strip.png";
+          if (!cv::imwrite(path, strip)) throw std::runtime_error("cannot write " + path);
+          strip_written = true;
+        }
+      }
+      // Agents cannot be removed; hide this sequence's object for good.
+      twin_scene_.SetAgentVisible(twin_agent, false);
+      physical_scene_.SetAgentVisible(physical_agent, false);
+    }
+    return run;
+  }
+
+ private:
+  struct Lane {
+    double width_m;
+    world::LanePath path;
+  };
+  std::string name_;
+  world::World twin_;
+  world::World physical_;
+  svr::sim::Scene twin_scene_;
+  svr::sim::Scene physical_scene_;
+  std::unique_ptr<svr::sim::CameraModel> camera_;
+  syn::CameraIntrinsics intrinsics_;
+  std::vector<Lane> lanes_;
+};
+
+struct Summary {
+  int frames = 0;
+  double r_rate = 0;
+  double mean_od = 0;
+  double od_under_5 = 0;
+  double od_over_10 = 0;
+  double estimated = 0;
+  double previous = 0;
+  double identity = 0;
+  double median_ms = 0;
+  double p99_ms = 0;
+};
+
+Summary Summarise(const std::vector<FrameScore>& scores) {
+  Summary s;
+  s.frames = static_cast<int>(scores.size());
+  std::vector<double> ms;
+  int od_frames = 0;
+  for (const FrameScore& f : scores) {
+    s.r_rate += f.recognizable;
+    ms.push_back(f.ms);
+    s.estimated += f.source == syn::TransformSource::kEstimated;
+    s.previous += f.source == syn::TransformSource::kPreviousTransform;
+    s.identity += f.source == syn::TransformSource::kIdentity;
+    if (!f.od_valid) continue;
+    ++od_frames;
+    s.mean_od += f.od;
+    s.od_under_5 += f.od < 0.05;
+    s.od_over_10 += f.od > 0.10;
+  }
+  const double n = std::max(1, s.frames);
+  const double nod = std::max(1, od_frames);
+  s.r_rate /= n;
+  s.estimated /= n;
+  s.previous /= n;
+  s.identity /= n;
+  s.mean_od /= nod;
+  s.od_under_5 /= nod;
+  s.od_over_10 /= nod;
+  s.median_ms = Quantile(ms, 0.5);
+  s.p99_ms = Quantile(ms, 0.99);
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"svr_bench_synthesis: the paper's Table I (DVSN) on the shipped worlds"};
+  std::string worlds_dir = std::string(SVR_SOURCE_DIR) + "/deploy/worlds";
+  std::string docs;
+  std::string images_dir;
+  int sequences = 8;
+  int frames = 20;
+  unsigned seed = 1;
+  app.add_option("--worlds-dir", worlds_dir, "directory of the deployed world files");
+  app.add_option("--sequences", sequences, "sequences per world")->check(CLI::PositiveNumber);
+  app.add_option("--frames", frames, "frames per sequence (10 Hz, 0.5 m/s)")->check(CLI::PositiveNumber);
+  app.add_option("--seed", seed, "random seed of lanes, objects and colocation errors");
+  app.add_option("--write-docs", docs, "replace the '## Synthesis' section of this file");
+  app.add_option("--images-dir", images_dir, "write docs/images-style example strips here");
+  // MAAF's own parameter (the paper: the horizon "can be finetuned"), for sensitivity runs;
+  // Table I in the docs uses the default.
+  syn::MotionFilterConfig motion_filter;
+  app.add_option("--maaf-min-lookahead-m", motion_filter.min_lookahead_m,
+                 "MotionFilterConfig::min_lookahead_m (default 1 m)")
+      ->check(CLI::PositiveNumber);
+  CLI11_PARSE(app, argc, argv);
+  const std::string command = svr::bench::CommandLine(argc, argv);
+  if (!docs.empty()) svr::bench::CheckDocsWritable(docs);
+  // Time per frame on one core, as the issue's target says.
+  cv::setNumThreads(1);
+
+  std::mt19937_64 rng(seed);
+  std::vector<WorldRun> runs;
+  for (const std::string name : {"mocam_city", "agx_indoor"}) {
+    WorldBench bench(worlds_dir, name);
+    runs.push_back(bench.Run(sequences, frames, rng, images_dir, motion_filter));
+    std::cerr << name << ": " << runs.back().frames << " frames scored, " << runs.back().skipped
+              << " skipped (object under " << kMinMaskPixels << " px)\n";
+  }
+  std::vector<std::vector<FrameScore>> all(Methods().size());
+  std::vector<FrameBound> bounds;
+  int total_frames = 0;
+  for (const WorldRun& run : runs) {
+    total_frames += run.frames;
+    bounds.insert(bounds.end(), run.bounds.begin(), run.bounds.end());
+    for (std::size_t m = 0; m < Methods().size(); ++m) {
+      all[m].insert(all[m].end(), run.scores[m].begin(), run.scores[m].end());
+    }
+  }
+
+  std::ostringstream out;
+  out << kSectionHeading << "\n\n"
+      << "The paper's Table I (Experiment 2) on the shipped worlds, " << total_frames
+      << " real/virtual pairs (" << runs[0].frames << " mocam_city, " << runs[1].frames
+      << " agx_indoor; " << sequences << " sequences of " << frames
+      << " frames per world at 10 Hz, 0.5 m/s), 320 x 240, colocation error AR(1) with sigma "
+      << kSigmaXYM * 100 << " cm (x, y), " << kSigmaZM * 100 << " cm (z), "
+      << kSigmaYawRad * 180 / M_PI << " deg (yaw), " << kSigmaRollPitchRad * 180 / M_PI
+      << " deg (roll, pitch); MAAF looks at least " << motion_filter.min_lookahead_m
+      << " m ahead. Definitions of R-rate and OD (d1, d2): docs/synthesis.md. "
+      << "Time: the whole Synthesizer::Synthesize per frame (registration, segmentation, "
+      << "compositing) on one core (cv::setNumThreads(1)).\n\n"
+      << "```\n" << command << "\n```\n\n"
+      << "| method | R-rate | mean OD | OD < 5 % | OD > 10 % | transform: estimated / previous / identity | median ms | p99 ms |\n"
+      << "|---|---|---|---|---|---|---|---|\n";
+  std::vector<Summary> summaries;
+  for (std::size_t m = 0; m < Methods().size(); ++m) {
+    const Summary s = Summarise(all[m]);
+    summaries.push_back(s);
+    const bool none = Methods()[m].kind == syn::MatcherKind::kNone;
+    out << "| " << Methods()[m].label << " | " << Percent(s.r_rate) << " | " << Percent(s.mean_od, 2) << " | "
+        << Percent(s.od_under_5) << " | " << Percent(s.od_over_10) << " | "
+        << (none ? std::string("(none requested)")
+                 : Percent(s.estimated, 0) + " / " + Percent(s.previous, 0) + " / " + Percent(s.identity, 0))
+        << " | " << Fixed(s.median_ms, 2) << " | " << Fixed(s.p99_ms, 2) << " |\n";
+  }
+  out << "\nPer world (R-rate / mean OD):\n\n| method |";
+  for (const WorldRun& run : runs) out << " " << run.name << " |";
+  out << "\n|---|";
+  for (std::size_t i = 0; i < runs.size(); ++i) out << "---|";
+  out << "\n";
+  for (std::size_t m = 0; m < Methods().size(); ++m) {
+    out << "| " << Methods()[m].label << " |";
+    for (const WorldRun& run : runs) {
+      const Summary s = Summarise(run.scores[m]);
+      out << " " << Percent(s.r_rate) << " / " << Percent(s.mean_od, 2) << " |";
+    }
+    out << "\n";
+  }
+  // R-rate by object kind, and what bounds it (FrameBound).
+  const auto share = [&](auto&& selected, auto&& good) {
+    int n = 0;
+    int k = 0;
+    for (std::size_t i = 0; i < bounds.size(); ++i) {
+      if (!selected(i)) continue;
+      ++n;
+      k += good(i);
+    }
+    return n == 0 ? std::string("–") : Percent(static_cast<double>(k) / n);
+  };
+  const auto all_kinds = [](std::size_t) { return true; };
+  const auto vehicles = [&](std::size_t i) { return !bounds[i].pedestrian; };
+  const auto pedestrians = [&](std::size_t i) { return bounds[i].pedestrian; };
+  int pedestrian_frames = 0;
+  for (const FrameBound& b : bounds) pedestrian_frames += b.pedestrian;
+  out << "\nR-rate by object, and what bounds it: *twin from the true pose* is the virtual "
+      << "object rendered without colocation error or registration (do the twin's and the "
+      << "physical world's object coincide); *oracle homography* warps the virtual mask by the "
+      << "homography fitted to the object's own 8 corners (v_k -> g_k), the best one homography "
+      << "can do for the object:\n\n"
+      << "| | all (" << bounds.size() << ") | vehicles (" << bounds.size() - pedestrian_frames
+      << ") | pedestrians (" << pedestrian_frames << ") |\n|---|---|---|---|\n";
+  const auto bound_row = [&](const std::string& label, auto&& good) {
+    out << "| " << label << " | " << share(all_kinds, good) << " | " << share(vehicles, good) << " | "
+        << share(pedestrians, good) << " |\n";
+  };
+  bound_row("twin from the true pose", [&](std::size_t i) { return bounds[i].true_pose_iou >= kRecognizableIoU; });
+  bound_row("oracle homography",
+            [&](std::size_t i) { return bounds[i].oracle_valid && bounds[i].oracle_iou >= kRecognizableIoU; });
+  for (std::size_t m = 0; m < Methods().size(); ++m) {
+    bound_row(Methods()[m].label, [&](std::size_t i) { return all[m][i].recognizable; });
+  }
+  // Why estimates were rejected (the fallbacks above), per method.
+  const std::vector<syn::TransformRejection> reasons = {
+      syn::TransformRejection::kTooFewMatches, syn::TransformRejection::kEstimationFailed,
+      syn::TransformRejection::kTooFewInliers, syn::TransformRejection::kIllConditioned,
+      syn::TransformRejection::kExcessiveDistortion};
+  out << "\nWhy a frame's estimate was rejected (share of frames), and the median number of "
+      << "correspondences the robust fit got:\n\n| method |";
+  for (syn::TransformRejection r : reasons) out << " " << syn::ToString(r) << " |";
+  out << " median correspondences |\n|---|";
+  for (std::size_t i = 0; i <= reasons.size(); ++i) out << "---|";
+  out << "\n";
+  for (std::size_t m = 0; m < Methods().size(); ++m) {
+    if (Methods()[m].kind == syn::MatcherKind::kNone) continue;
+    out << "| " << Methods()[m].label << " |";
+    std::vector<double> counts;
+    for (syn::TransformRejection r : reasons) {
+      int k = 0;
+      for (const FrameScore& f : all[m]) k += f.rejection == r;
+      out << " " << Percent(static_cast<double>(k) / std::max<std::size_t>(1, all[m].size())) << " |";
+    }
+    for (const FrameScore& f : all[m]) counts.push_back(f.matches_after_filter);
+    out << " " << Fixed(Quantile(counts, 0.5), 0) << " |\n";
+  }
+  // Is MAAF's region worse or better where it gives its own estimate? Compare NC + MAAF with
+  // NC on the frames where NC + MAAF's estimate was accepted, and on the others.
+  {
+    const std::size_t nc = Methods().size() - 2;
+    const std::size_t maaf = Methods().size() - 1;
+    double od_maaf[2] = {0, 0};
+    double od_nc[2] = {0, 0};
+    int n[2] = {0, 0};
+    for (std::size_t i = 0; i < all[maaf].size(); ++i) {
+      if (!all[maaf][i].od_valid) continue;
+      const int k = all[maaf][i].source == syn::TransformSource::kEstimated ? 0 : 1;
+      od_maaf[k] += all[maaf][i].od;
+      od_nc[k] += all[nc][i].od;
+      ++n[k];
+    }
+    out << "\nMean OD of NC + MAAF and of NC on the same frames, split by whether NC + MAAF's "
+        << "own estimate was accepted:\n\n| frames | count | NC + MAAF | NC |\n|---|---|---|---|\n";
+    const char* labels[2] = {"NC + MAAF estimated", "NC + MAAF fell back"};
+    for (int k = 0; k < 2; ++k) {
+      out << "| " << labels[k] << " | " << n[k] << " | " << Percent(od_maaf[k] / std::max(1, n[k]), 2) << " | "
+          << Percent(od_nc[k] / std::max(1, n[k]), 2) << " |\n";
+    }
+  }
+  const Summary& ours = summaries.back();
+  const auto verdict = [](bool ok) { return ok ? "met" : "NOT met"; };
+  out << "\nTargets for NC + MAAF (issue 7): mean OD <= " << Percent(kTargetMeanOd, 0) << ": "
+      << verdict(ours.mean_od <= kTargetMeanOd) << "; OD < 5 % in >= " << Percent(kTargetOdUnder5, 0)
+      << ": " << verdict(ours.od_under_5 >= kTargetOdUnder5) << "; R-rate >= " << Percent(kTargetRRate, 0)
+      << ": " << verdict(ours.r_rate >= kTargetRRate) << "; <= " << kTargetFrameMs << " ms per frame (p99): "
+      << verdict(ours.p99_ms <= kTargetFrameMs) << ".\n";
+  std::cout << out.str();
+  if (!docs.empty()) svr::bench::WriteDocsSection(docs, out.str());
+  return 0;
+}

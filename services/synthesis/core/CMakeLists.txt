@@ -1,0 +1,25 @@
+# svr_synthesis_core: approximate-time frame pairing, the matchers behind one interface (none,
+# SIFT+BF, KAZE+BF, ECC, neighbourhood consensus), the motion-aware adaptive filter (MAAF),
+# the robust perspective transform with fallbacks, the instance-buffer segmenter and the
+# compositor. No DDS: the synthesis node converts messages and calls Synthesizer.
+# The top level finds only core/imgproc/imgcodecs; the registration needs more of OpenCV.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc features2d calib3d video)
+
+add_library(svr_synthesis_core STATIC
+  src/compositor.cpp
+  src/frame_pairer.cpp
+  src/image_checks.cpp
+  src/matcher.cpp
+  src/motion_filter.cpp
+  src/nc_matcher.cpp
+  src/robust_transform.cpp
+  src/segmenter.cpp
+  src/synthesizer.cpp
+)
+add_library(svr::synthesis_core ALIAS svr_synthesis_core)
+target_include_directories(svr_synthesis_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# Public headers use only OpenCV core and Eigen; features2d, calib3d and video stay private.
+target_link_libraries(svr_synthesis_core
+  PUBLIC Eigen3::Eigen opencv_core
+  PRIVATE opencv_imgproc opencv_features2d opencv_calib3d opencv_video)
+target_compile_options(svr_synthesis_core PRIVATE ${SVR_WARNING_FLAGS})

@@ -1,0 +1,126 @@
+#include "svr/synthesis/synthesizer.h"
+
+#include <chrono>
+#include <stdexcept>
+#include <string>
+
+#include <opencv2/imgproc.hpp>
+
+#include "image_checks.h"
+
+namespace svr::synthesis {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MsBetween(Clock::time_point from, Clock::time_point to) {
+  return std::chrono::duration<double, std::milli>(to - from).count();
+}
+
+}  // namespace
+
+void SynthesisConfig::Validate() const {
+  matcher.Validate();
+  motion_filter.Validate();
+  camera.Validate();
+  transform.Validate();
+  compositor.Validate();
+}
+
+Synthesizer::Synthesizer(SynthesisConfig config, std::unique_ptr<Segmenter> segmenter)
+    : config_((config.Validate(), std::move(config))),
+      matcher_(MakeMatcher(config_.matcher)),
+      segmenter_(segmenter ? std::move(segmenter) : std::make_unique<InstanceBufferSegmenter>()),
+      tracker_(config_.transform.max_fallback_age_frames) {}
+
+Synthesizer::~Synthesizer() = default;
+Synthesizer::Synthesizer(Synthesizer&&) noexcept = default;
+Synthesizer& Synthesizer::operator=(Synthesizer&&) noexcept = default;
+
+void Synthesizer::Reset() { tracker_.Reset(); }
+
+SynthesisReport Synthesizer::Register(const cv::Mat& virtual_rgb, const cv::Mat& real_rgb,
+                                      const std::vector<DriveAction>& actions) {
+  const std::string where = "Synthesizer::Register";
+  detail::RequireImage(virtual_rgb, CV_8UC3, where, "virtual_rgb");
+  detail::RequireImage(real_rgb, CV_8UC3, where, "real_rgb");
+  detail::RequireSameSize(virtual_rgb, real_rgb, where, "virtual_rgb", "real_rgb");
+  if (real_rgb.cols != config_.camera.width || real_rgb.rows != config_.camera.height) {
+    throw std::invalid_argument(where + ": images are " + std::to_string(real_rgb.cols) + "x" +
+                                std::to_string(real_rgb.rows) + " but the camera is " +
+                                std::to_string(config_.camera.width) + "x" +
+                                std::to_string(config_.camera.height));
+  }
+  const bool filter = config_.use_motion_filter && config_.matcher.kind != MatcherKind::kNone;
+  if (filter && actions.empty()) {
+    throw std::invalid_argument(where + ": the motion filter needs the latest actions, got none");
+  }
+  SynthesisReport report;
+  report.matcher = ToString(config_.matcher.kind);
+  const auto t0 = Clock::now();
+  if (config_.matcher.kind == MatcherKind::kNone) {
+    report.transform_source = TransformSource::kNotRequested;
+    report.times.total_ms = MsBetween(t0, Clock::now());
+    return report;
+  }
+  cv::Mat virtual_gray;
+  cv::Mat real_gray;
+  cv::cvtColor(virtual_rgb, virtual_gray, cv::COLOR_RGB2GRAY);
+  cv::cvtColor(real_rgb, real_gray, cv::COLOR_RGB2GRAY);
+  // MAAF's RoI first, so that the matcher can spend its budget inside it (the paper's PT is
+  // fitted to the matches in the RoI; matches elsewhere would be dropped anyway).
+  const auto t_roi_start = Clock::now();
+  if (filter) report.roi = ComputeMotionRoi(actions, config_.camera, config_.motion_filter);
+  const auto t_roi = Clock::now();
+  Correspondences matches = report.roi
+                                ? matcher_->MatchInRoi(virtual_gray, real_gray, *report.roi)
+                                : matcher_->Match(virtual_gray, real_gray);
+  const auto t_matched = Clock::now();
+  report.matches_before_filter = static_cast<int>(matches.size());
+  if (report.roi) {
+    matches = KeepInsideRoi(matches, *report.roi);
+    report.motion_filter_applied = true;
+  }
+  report.matches_after_filter = static_cast<int>(matches.size());
+  const auto t_filtered = Clock::now();
+  const TransformEstimate estimate =
+      EstimatePerspectiveTransform(matches, real_rgb.size(), config_.transform);
+  const TransformTracker::Decision decision = tracker_.Update(estimate);
+  const auto t_fitted = Clock::now();
+  report.inliers = estimate.inliers;
+  report.rejection = estimate.rejection;
+  report.H_real_virtual = decision.H_real_virtual;
+  report.transform_source = decision.source;
+  report.times.match_ms = MsBetween(t0, t_roi_start) + MsBetween(t_roi, t_matched);
+  report.times.filter_ms = MsBetween(t_roi_start, t_roi) + MsBetween(t_matched, t_filtered);
+  report.times.transform_ms = MsBetween(t_filtered, t_fitted);
+  report.times.total_ms = MsBetween(t0, t_fitted);
+  return report;
+}
+
+SynthesisResult Synthesizer::Synthesize(const SynthesisInput& input) {
+  const std::string where = "Synthesizer::Synthesize";
+  const auto t0 = Clock::now();
+  detail::RequireImage(input.virtual_instances, CV_16UC1, where, "virtual_instances");
+  detail::RequireImage(input.real_rgb, CV_8UC3, where, "real_rgb");
+  detail::RequireSameSize(input.virtual_instances, input.real_rgb, where, "virtual_instances",
+                          "real_rgb");
+  SynthesisResult result;
+  result.report = Register(input.virtual_rgb, input.real_rgb, input.actions);
+  const auto t_registered = Clock::now();
+  const cv::Mat mask =
+      segmenter_->Segment(input.virtual_rgb, input.virtual_instances, input.virtual_object_ids);
+  const auto t_segmented = Clock::now();
+  CompositeResult composite =
+      Composite(input.real_rgb, input.virtual_rgb, mask, result.report.H_real_virtual,
+                config_.compositor, input.real_depth, input.virtual_depth);
+  const auto t_composited = Clock::now();
+  result.ar_rgb = std::move(composite.ar_rgb);
+  result.object_mask = std::move(composite.object_mask);
+  result.report.times.segment_ms = MsBetween(t_registered, t_segmented);
+  result.report.times.composite_ms = MsBetween(t_segmented, t_composited);
+  result.report.times.total_ms = MsBetween(t0, t_composited);
+  return result;
+}
+
+}  // namespace svr::synthesis

@@ -1,0 +1,45 @@
+// svr_synthesis: the virtual world's objects composited into the real camera image (DVSN).
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <iostream>
+#include <stdexcept>
+
+#include "svr/base/cli.h"
+#include "svr/base/logging.h"
+#include "svr/base/shutdown.h"
+#include "synthesis_node.h"
+
+int main(int argc, char** argv) {
+  svr::ShutdownSignal shutdown;
+  CLI::App app{"svr_synthesis: virtual objects composited into the real camera image (DVSN)"};
+  svr::CommonOptions common;
+  svr::AddCommonOptions(app, common);
+  std::string matcher;
+  app.add_option("--matcher", matcher, "none | sift_bf | kaze_bf | ecc | nc (overrides the config)")
+      ->check(CLI::IsMember({"none", "sift_bf", "kaze_bf", "ecc", "nc"}));
+  bool wall_clock = false;
+  app.add_flag("--wall-clock", wall_clock, "use the system clock instead of /clock");
+  CLI11_PARSE(app, argc, argv);
+  return svr::ExitCodeOf([&] {
+    svr::InitLogging("svr_synthesis", common.log_level);
+    if (common.config_path.empty()) throw std::invalid_argument("--config is required (e.g. deploy/config/synthesis.yaml)");
+    svr::synthesis::SynthesisNodeConfig config = svr::synthesis::SynthesisNodeConfig::LoadFile(common.config_path);
+    if (!matcher.empty()) config.synthesis.matcher.kind = svr::synthesis::MatcherKindFromString(matcher);
+    svr::dds::NodeOptions options;
+    options.name = "svr_synthesis";
+    options.use_sim_time = !wall_clock;
+    svr::dds::Node node(options);
+    svr::synthesis::SynthesisNode synthesis(node, config);
+    svr::RunUntilShutdown(shutdown, [&](const std::atomic<bool>& stop) { synthesis.Run(stop); });
+    const svr::synthesis::SynthesisRunStats s = synthesis.Stats();
+    std::cout << "| synthesis | " << svr::synthesis::ToString(config.synthesis.matcher.kind)
+              << (config.synthesis.use_motion_filter ? " + MAAF" : "") << " |\n|---|---|\n| AR frames | " << s.composited
+              << " (" << s.fallbacks << " with a fallback transform) |\n| paired / unpaired real / unpaired virtual | "
+              << s.pairing.paired << " / " << s.pairing.unpaired_real << " / " << s.pairing.unpaired_virtual
+              << " |\n| skipped busy / rejected input / failed | " << s.skipped_busy << " / " << s.rejected_input
+              << " / " << s.failed << " |\n| mean time per AR frame | " << s.mean_total_ms << " ms |\n"
+              << std::flush;
+    return 0;
+  });
+}

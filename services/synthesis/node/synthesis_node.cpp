@@ -1,0 +1,535 @@
+#include "synthesis_node.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+#include "nav_msgs/msg/Odometry.h"
+#include "sensor_msgs/msg/CameraInfo.h"
+#include "sensor_msgs/msg/Image.h"
+#include "svr/dds/topics.h"
+#include "svr/msgs/header.h"
+#include "svr/msgs/image.h"
+#include "svr/msgs/sensor_info.h"
+#include "svr/msgs/time.h"
+#include "svr_msgs/msg/DriveStatus.h"
+#include "svr_msgs/msg/ObstacleArray.h"
+#include "svr_msgs/msg/SynthesisReport.h"
+
+namespace svr::synthesis {
+
+namespace topics = dds::topics;
+
+namespace {
+
+constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::min();
+// Virtual images whose instance buffer has not come (or the reverse) are kept this many
+// stamps deep; the virtual world publishes both within microseconds of each other.
+constexpr std::size_t kPartialVirtualKept = 4;
+
+struct RealFrame {
+  std_msgs::msg::Header header;
+  cv::Mat rgb;
+};
+
+struct VirtualFrame {
+  cv::Mat rgb;
+  cv::Mat instances;
+};
+
+using Pairer = ApproximateTimePairer<RealFrame, VirtualFrame>;
+
+double Seconds(std::int64_t ns) { return static_cast<double>(ns) * 1e-9; }
+
+// X_base_camera of a forward-looking camera tilted down by pitch (optical z forward, x right,
+// y down), as svr::sim::CameraMountLookingForward builds the simulated robot's.
+Eigen::Isometry3d CameraMount(double x, double y, double z, double pitch_down_rad) {
+  const double c = std::cos(pitch_down_rad);
+  const double s = std::sin(pitch_down_rad);
+  Eigen::Matrix3d R_base_camera;
+  R_base_camera.col(0) = Eigen::Vector3d(0, -1, 0);  // optical x = right
+  R_base_camera.col(2) = Eigen::Vector3d(c, 0, -s);  // optical z = forward, tilted down
+  R_base_camera.col(1) = R_base_camera.col(2).cross(R_base_camera.col(0));  // y = z x x (down)
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = R_base_camera;
+  X.translation() = Eigen::Vector3d(x, y, z);
+  return X;
+}
+
+std::uint8_t SourceCode(TransformSource source) {
+  namespace C = svr_msgs::msg::SynthesisReport_Constants;
+  switch (source) {
+    case TransformSource::kEstimated: return C::SOURCE_ESTIMATED;
+    case TransformSource::kPreviousTransform: return C::SOURCE_PREVIOUS_TRANSFORM;
+    case TransformSource::kIdentity: return C::SOURCE_IDENTITY;
+    case TransformSource::kNotRequested: return C::SOURCE_NOT_REQUESTED;
+  }
+  return C::SOURCE_IDENTITY;
+}
+
+// An image message as an RGB (rgb8 / bgr8) or 16-bit instance (16UC1 / mono16) cv::Mat of the
+// camera's size; a message that is neither throws std::invalid_argument saying why.
+cv::Mat RgbOf(const sensor_msgs::msg::Image& image, const cv::Size& camera, const char* what) {
+  if (image.encoding() != "rgb8" && image.encoding() != "bgr8") {
+    throw std::invalid_argument(std::string(what) + " must be rgb8 or bgr8, got '" + image.encoding() + "'");
+  }
+  cv::Mat mat = msgs::ToCvMat(image);
+  if (image.encoding() == "bgr8") cv::cvtColor(mat, mat, cv::COLOR_BGR2RGB);
+  if (mat.size() != camera) {
+    throw std::invalid_argument(std::string(what) + " is " + std::to_string(mat.cols) + "x" +
+                                std::to_string(mat.rows) + ", the camera " + std::to_string(camera.width) + "x" +
+                                std::to_string(camera.height));
+  }
+  return mat;
+}
+
+cv::Mat InstancesOf(const sensor_msgs::msg::Image& image, const cv::Size& camera) {
+  if (image.encoding() != "16UC1" && image.encoding() != "mono16") {
+    throw std::invalid_argument("virtual instances must be 16UC1, got '" + image.encoding() + "'");
+  }
+  cv::Mat mat = msgs::ToCvMat(image);
+  if (mat.size() != camera) {
+    throw std::invalid_argument("virtual instances are " + std::to_string(mat.cols) + "x" +
+                                std::to_string(mat.rows) + ", the camera " + std::to_string(camera.width) + "x" +
+                                std::to_string(camera.height));
+  }
+  return mat;
+}
+
+}  // namespace
+
+SynthesisNodeConfig SynthesisNodeConfig::FromConfig(const ConfigNode& root) {
+  SynthesisNodeConfig config;
+  if (auto node = root.OptionalChild("node")) {
+    const std::string speed = node->Get<std::string>("speed_source", "virtual_odom");
+    if (speed != "virtual_odom" && speed != "wheel_odom") {
+      throw node->Error("speed_source", "'" + speed + "': use virtual_odom or wheel_odom");
+    }
+    config.speed_source = speed == "virtual_odom" ? SpeedSource::kVirtualOdom : SpeedSource::kWheelOdom;
+    config.max_steer_rad = node->GetInRange<double>("max_steer_rad", 1e-3, M_PI / 2 - 1e-3, config.max_steer_rad);
+    config.action_max_age_s = node->GetInRange<double>("action_max_age_s", 1e-3, 60, config.action_max_age_s);
+    const std::string objects = node->Get<std::string>("objects", "obstacles");
+    if (objects != "obstacles" && objects != "min_instance") {
+      throw node->Error("objects", "'" + objects + "': use obstacles or min_instance");
+    }
+    config.objects = objects == "obstacles" ? ObjectSource::kObstacles : ObjectSource::kMinInstance;
+    config.min_instance = node->GetInRange<int>("min_instance", 1, 65535, config.min_instance);
+    config.use_camera_info = node->Get<bool>("use_camera_info", config.use_camera_info);
+    config.progress_period_s = node->GetInRange<double>("progress_period_s", 0.1, 3600, config.progress_period_s);
+    if (auto mount = node->OptionalChild("camera_mount")) {
+      config.synthesis.camera.X_base_camera =
+          CameraMount(mount->Get<double>("x", 0.12), mount->Get<double>("y", 0.0), mount->Get<double>("z", 0.16),
+                      mount->GetInRange<double>("pitch_down_deg", -89, 89, 8.594) * M_PI / 180);
+    } else {
+      config.synthesis.camera.X_base_camera = CameraMount(0.12, 0, 0.16, 0.15);
+    }
+  } else {
+    config.synthesis.camera.X_base_camera = CameraMount(0.12, 0, 0.16, 0.15);
+  }
+  if (auto pairing = root.OptionalChild("pairing")) {
+    config.pairing.max_offset_s = pairing->GetInRange<double>("max_offset_s", 0, 10, 0.033);
+    config.pairing.max_pending = static_cast<std::size_t>(pairing->GetInRange<int>("max_pending", 1, 1000, 8));
+  } else {
+    config.pairing.max_offset_s = 0.033;  // half the 15 Hz camera's period
+  }
+  SynthesisConfig& s = config.synthesis;
+  if (auto synthesis = root.OptionalChild("synthesis")) {
+    const std::string matcher = synthesis->Get<std::string>("matcher", "nc");
+    try {
+      s.matcher.kind = MatcherKindFromString(matcher);
+    } catch (const std::invalid_argument& e) {
+      throw synthesis->Error("matcher", e.what());
+    }
+    s.use_motion_filter = synthesis->Get<bool>("use_motion_filter", s.use_motion_filter);
+    if (auto camera = synthesis->OptionalChild("camera")) {
+      s.camera.width = camera->GetInRange<int>("width", 1, 16384, s.camera.width);
+      s.camera.height = camera->GetInRange<int>("height", 1, 16384, s.camera.height);
+      s.camera.fx = camera->Get<double>("fx", s.camera.fx);
+      s.camera.fy = camera->Get<double>("fy", s.camera.fy);
+      s.camera.cx = camera->Get<double>("cx", s.camera.cx);
+      s.camera.cy = camera->Get<double>("cy", s.camera.cy);
+    }
+    if (auto m = synthesis->OptionalChild("motion_filter")) {
+      MotionFilterConfig& f = s.motion_filter;
+      f.horizon_steps = m->Get<int>("horizon_steps", f.horizon_steps);
+      f.step_s = m->Get<double>("step_s", f.step_s);
+      f.min_lookahead_m = m->Get<double>("min_lookahead_m", f.min_lookahead_m);
+      f.start_ahead_m = m->Get<double>("start_ahead_m", f.start_ahead_m);
+      f.wheelbase_m = m->Get<double>("wheelbase_m", f.wheelbase_m);
+      f.roi_area_fraction = m->Get<double>("roi_area_fraction", f.roi_area_fraction);
+      f.roi_aspect = m->Get<double>("roi_aspect", f.roi_aspect);
+      f.max_shear_rad = m->Get<double>("max_shear_rad", f.max_shear_rad);
+    }
+    if (auto t = synthesis->OptionalChild("transform")) {
+      s.transform.reprojection_threshold_px = t->Get<double>("reprojection_threshold_px", s.transform.reprojection_threshold_px);
+      s.transform.min_inliers = t->Get<int>("min_inliers", s.transform.min_inliers);
+      s.transform.max_fallback_age_frames = t->Get<int>("max_fallback_age_frames", s.transform.max_fallback_age_frames);
+    }
+    if (auto c = synthesis->OptionalChild("compositor")) {
+      s.compositor.feather_px = c->Get<double>("feather_px", s.compositor.feather_px);
+      s.compositor.match_exposure = c->Get<bool>("match_exposure", s.compositor.match_exposure);
+    }
+  }
+  root.RejectUnknownKeys();
+  try {
+    config.pairing.Validate();
+    s.Validate();
+  } catch (const std::invalid_argument& e) {
+    throw root.Error("", e.what());
+  }
+  return config;
+}
+
+SynthesisNodeConfig SynthesisNodeConfig::LoadFile(const std::string& path) {
+  return FromConfig(ConfigNode::LoadFile(path));
+}
+
+struct SynthesisNode::Impl {
+  dds::Node& node;
+  SynthesisNodeConfig config;
+
+  mutable std::mutex mutex;  // guards everything down to `worker`
+  Pairer pairer;
+  std::map<std::int64_t, VirtualFrame> partial_virtual;  // by stamp, until image and instances are both in
+  std::optional<Pairer::Pair> newest;                    // the worker's next pair
+  bool stopping = false;
+  std::condition_variable wake;
+  CameraIntrinsics camera;                        // the real camera's, as last received
+  cv::Size camera_size;
+  std::optional<CameraIntrinsics> camera_update;  // from CameraInfo, for the worker to apply
+  double speed_mps = 0;
+  std::int64_t speed_stamp_ns = kNever;
+  double steer_rad = 0;
+  std::int64_t steer_stamp_ns = kNever;
+  std::vector<std::uint16_t> obstacle_instances;
+  SynthesisRunStats stats;
+  double total_ms_sum = 0;
+
+  std::unique_ptr<dds::Publisher<sensor_msgs::msg::Image>> ar_image;
+  std::unique_ptr<dds::Publisher<svr_msgs::msg::SynthesisReport>> report;
+  std::vector<std::unique_ptr<dds::Subscription>> subscriptions;
+  std::thread worker;
+
+  // Only the worker touches the synthesizer.
+  Synthesizer synthesizer;
+
+  Impl(dds::Node& n, const SynthesisNodeConfig& c)
+      : node(n),
+        config(c),
+        pairer(c.pairing),
+        camera(c.synthesis.camera),
+        camera_size(c.synthesis.camera.width, c.synthesis.camera.height),
+        synthesizer(c.synthesis) {}
+
+  void CreateEndpoints();
+  void Reject(const char* what, const std::exception& e);  // with mutex held
+  void OnReal(const sensor_msgs::msg::Image& image);
+  void OnVirtual(const sensor_msgs::msg::Image& image, bool instances);
+  void Offer(std::vector<Pairer::Pair> pairs);  // with mutex held
+  void Work();
+  void Process(Pairer::Pair& pair);
+};
+
+void SynthesisNode::Impl::Reject(const char* what, const std::exception& e) {
+  ++stats.rejected_input;
+  node.GetCounter(std::string(what) + " rejected").fetch_add(1);
+  // The first of a kind says what is wrong; a steady stream of them would drown the log.
+  if (stats.rejected_input == 1 || stats.rejected_input % 100 == 0) {
+    spdlog::warn("{} dropped ({} so far): {}", what, stats.rejected_input, e.what());
+  }
+}
+
+void SynthesisNode::Impl::CreateEndpoints() {
+  ar_image = node.CreatePublisher<sensor_msgs::msg::Image>(topics::kArCameraImage, dds::QosOf(topics::kArCameraImage));
+  report = node.CreatePublisher<svr_msgs::msg::SynthesisReport>(topics::kSynthesisReport,
+                                                                dds::QosOf(topics::kSynthesisReport).WithDepth(20));
+  subscriptions.push_back(node.CreateSubscription<sensor_msgs::msg::Image>(
+      topics::kRealCameraImage, dds::QosOf(topics::kRealCameraImage),
+      [this](const sensor_msgs::msg::Image& image, const dds::MessageInfo&) { OnReal(image); }));
+  subscriptions.push_back(node.CreateSubscription<sensor_msgs::msg::Image>(
+      topics::kVirtualCameraImage, dds::QosOf(topics::kVirtualCameraImage),
+      [this](const sensor_msgs::msg::Image& image, const dds::MessageInfo&) { OnVirtual(image, false); }));
+  subscriptions.push_back(node.CreateSubscription<sensor_msgs::msg::Image>(
+      topics::kVirtualCameraInstances, dds::QosOf(topics::kVirtualCameraInstances),
+      [this](const sensor_msgs::msg::Image& image, const dds::MessageInfo&) { OnVirtual(image, true); }));
+  subscriptions.push_back(node.CreateSubscription<svr_msgs::msg::DriveStatus>(
+      topics::kDriveStatus, dds::QosOf(topics::kDriveStatus),
+      [this](const svr_msgs::msg::DriveStatus& status, const dds::MessageInfo&) {
+        const double steer = static_cast<double>(status.steer());
+        if (!std::isfinite(steer)) return;
+        std::lock_guard<std::mutex> lock(mutex);
+        steer_rad = std::clamp(steer, -1.0, 1.0) * config.max_steer_rad;
+        steer_stamp_ns = msgs::ToNanoseconds(status.header().stamp());
+      }));
+  const char* speed_topic =
+      config.speed_source == SpeedSource::kVirtualOdom ? topics::kVirtualOdom : topics::kRealWheelOdom;
+  subscriptions.push_back(node.CreateSubscription<nav_msgs::msg::Odometry>(
+      speed_topic, dds::QosOf(speed_topic), [this](const nav_msgs::msg::Odometry& odom, const dds::MessageInfo&) {
+        const double v = odom.twist().twist().linear().x();  // in the child (base) frame
+        if (!std::isfinite(v)) return;
+        std::lock_guard<std::mutex> lock(mutex);
+        speed_mps = v;
+        speed_stamp_ns = msgs::ToNanoseconds(odom.header().stamp());
+      }));
+  if (config.objects == ObjectSource::kObstacles) {
+    subscriptions.push_back(node.CreateSubscription<svr_msgs::msg::ObstacleArray>(
+        topics::kVirtualObstacles, dds::QosOf(topics::kVirtualObstacles),
+        [this](const svr_msgs::msg::ObstacleArray& obstacles, const dds::MessageInfo&) {
+          std::vector<std::uint16_t> instances;
+          for (const auto& o : obstacles.obstacles()) instances.push_back(o.instance());
+          std::lock_guard<std::mutex> lock(mutex);
+          obstacle_instances = std::move(instances);
+        }));
+  }
+  if (config.use_camera_info) {
+    subscriptions.push_back(node.CreateSubscription<sensor_msgs::msg::CameraInfo>(
+        topics::kRealCameraInfo, dds::QosOf(topics::kRealCameraInfo),
+        [this](const sensor_msgs::msg::CameraInfo& info, const dds::MessageInfo&) {
+          std::lock_guard<std::mutex> lock(mutex);
+          try {
+            const msgs::PinholeIntrinsics k = msgs::FromCameraInfo(info);
+            if (k.width == camera.width && k.height == camera.height && k.fx == camera.fx && k.fy == camera.fy &&
+                k.cx == camera.cx && k.cy == camera.cy) {
+              return;
+            }
+            CameraIntrinsics received = camera;
+            received.width = k.width;
+            received.height = k.height;
+            received.fx = k.fx;
+            received.fy = k.fy;
+            received.cx = k.cx;
+            received.cy = k.cy;
+            received.Validate();
+            camera = received;
+            camera_update = received;
+            camera_size = cv::Size(k.width, k.height);
+            spdlog::info("real camera: {}x{}, fx {:.1f} fy {:.1f} cx {:.1f} cy {:.1f}", k.width, k.height, k.fx, k.fy,
+                         k.cx, k.cy);
+          } catch (const std::exception& e) {
+            Reject("camera_info", e);
+          }
+        }));
+  }
+}
+
+void SynthesisNode::Impl::OnReal(const sensor_msgs::msg::Image& image) {
+  std::lock_guard<std::mutex> lock(mutex);
+  RealFrame frame;
+  try {
+    frame.rgb = RgbOf(image, camera_size, "real image");
+  } catch (const std::exception& e) {
+    Reject("real image", e);
+    return;
+  }
+  frame.header = image.header();
+  Offer(pairer.AddReal(Seconds(msgs::ToNanoseconds(image.header().stamp())), std::move(frame)));
+}
+
+void SynthesisNode::Impl::OnVirtual(const sensor_msgs::msg::Image& image, bool instances) {
+  std::lock_guard<std::mutex> lock(mutex);
+  const std::int64_t stamp_ns = msgs::ToNanoseconds(image.header().stamp());
+  cv::Mat mat;
+  try {
+    mat = instances ? InstancesOf(image, camera_size) : RgbOf(image, camera_size, "virtual image");
+  } catch (const std::exception& e) {
+    Reject(instances ? "virtual instances" : "virtual image", e);
+    return;
+  }
+  VirtualFrame& frame = partial_virtual[stamp_ns];
+  (instances ? frame.instances : frame.rgb) = mat;
+  if (!frame.rgb.empty() && !frame.instances.empty()) {
+    VirtualFrame complete = std::move(frame);
+    partial_virtual.erase(stamp_ns);
+    // Older halves will never be completed: their partner was lost.
+    while (!partial_virtual.empty() && partial_virtual.begin()->first < stamp_ns) {
+      partial_virtual.erase(partial_virtual.begin());
+      node.GetCounter("virtual frames incomplete").fetch_add(1);
+    }
+    Offer(pairer.AddVirtual(Seconds(stamp_ns), std::move(complete)));
+  }
+  while (partial_virtual.size() > kPartialVirtualKept) {
+    partial_virtual.erase(partial_virtual.begin());
+    node.GetCounter("virtual frames incomplete").fetch_add(1);
+  }
+}
+
+void SynthesisNode::Impl::Offer(std::vector<Pairer::Pair> pairs) {
+  if (pairs.empty()) return;
+  // Only the newest pair is worth compositing; the ones it supersedes are counted.
+  stats.skipped_busy += pairs.size() - 1 + (newest ? 1 : 0);
+  newest = std::move(pairs.back());
+  wake.notify_one();
+}
+
+void SynthesisNode::Impl::Work() {
+  while (true) {
+    Pairer::Pair pair;
+    {
+      std::unique_lock<std::mutex> lock(mutex);
+      wake.wait(lock, [&] { return stopping || newest.has_value(); });
+      if (stopping) return;
+      pair = std::move(*newest);
+      newest.reset();
+    }
+    Process(pair);
+  }
+}
+
+void SynthesisNode::Impl::Process(Pairer::Pair& pair) {
+  const std::int64_t t_real_ns = msgs::ToNanoseconds(pair.real.header.stamp());
+  SynthesisInput input;
+  input.real_rgb = pair.real.rgb;
+  input.virtual_rgb = pair.virtual_frame.rgb;
+  input.virtual_instances = pair.virtual_frame.instances;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (camera_update) {
+      SynthesisConfig updated = synthesizer.config();
+      updated.camera = *camera_update;
+      camera_update.reset();
+      try {
+        synthesizer = Synthesizer(updated);
+      } catch (const std::invalid_argument& e) {
+        spdlog::error("camera_info not applied: {}", e.what());
+      }
+    }
+    // MAAF predicts from the latest action; one older than action_max_age_s says nothing
+    // about now, so the path is predicted from standing still (min_lookahead_m ahead).
+    const auto age_s = [&](std::int64_t stamp_ns) {
+      return stamp_ns == kNever ? std::numeric_limits<double>::infinity()
+                                : std::abs(Seconds(t_real_ns - stamp_ns));
+    };
+    DriveAction action;
+    if (age_s(speed_stamp_ns) <= config.action_max_age_s) action.speed_mps = speed_mps;
+    if (age_s(steer_stamp_ns) <= config.action_max_age_s) action.steer_rad = steer_rad;
+    input.actions = {action};
+    if (config.objects == ObjectSource::kObstacles) input.virtual_object_ids = obstacle_instances;
+  }
+  if (config.objects == ObjectSource::kMinInstance) {
+    std::set<std::uint16_t> ids;
+    for (int y = 0; y < input.virtual_instances.rows; ++y) {
+      const auto* row = input.virtual_instances.ptr<std::uint16_t>(y);
+      for (int x = 0; x < input.virtual_instances.cols; ++x) {
+        if (row[x] >= config.min_instance) ids.insert(row[x]);
+      }
+    }
+    input.virtual_object_ids.assign(ids.begin(), ids.end());
+  }
+  SynthesisResult result;
+  try {
+    result = synthesizer.Synthesize(input);
+  } catch (const std::exception& e) {
+    std::lock_guard<std::mutex> lock(mutex);
+    ++stats.failed;
+    node.GetCounter("synthesis failed").fetch_add(1);
+    spdlog::warn("pair at {:.3f} s not composited: {}", Seconds(t_real_ns), e.what());
+    return;
+  }
+  ar_image->Publish(msgs::ToImageMsg(result.ar_rgb, "rgb8", pair.real.header));
+
+  const SynthesisReport& r = result.report;
+  svr_msgs::msg::SynthesisReport message;
+  message.header(pair.real.header);
+  message.virtual_stamp_offset_ms((pair.virtual_stamp_s - pair.real_stamp_s) * 1e3);
+  message.matcher(r.matcher);
+  message.motion_filter_applied(r.motion_filter_applied);
+  message.matches_before_filter(static_cast<std::uint32_t>(r.matches_before_filter));
+  message.matches_after_filter(static_cast<std::uint32_t>(r.matches_after_filter));
+  message.inliers(static_cast<std::uint32_t>(r.inliers));
+  for (int i = 0; i < 9; ++i) message.H_real_virtual()[static_cast<std::size_t>(i)] = r.H_real_virtual.val[i];
+  message.transform_source(SourceCode(r.transform_source));
+  const bool fallback =
+      r.transform_source == TransformSource::kPreviousTransform || r.transform_source == TransformSource::kIdentity;
+  message.fallback_used(fallback);
+  message.rejection(ToString(r.rejection));
+  if (r.roi) {
+    message.roi_center_x(r.roi->center.x);
+    message.roi_center_y(r.roi->center.y);
+    message.roi_width(static_cast<float>(r.roi->width_px));
+    message.roi_height(static_cast<float>(r.roi->height_px));
+    message.roi_shear_rad(static_cast<float>(r.roi->shear_rad));
+  }
+  message.match_ms(static_cast<float>(r.times.match_ms));
+  message.filter_ms(static_cast<float>(r.times.filter_ms));
+  message.transform_ms(static_cast<float>(r.times.transform_ms));
+  message.segment_ms(static_cast<float>(r.times.segment_ms));
+  message.composite_ms(static_cast<float>(r.times.composite_ms));
+  message.total_ms(static_cast<float>(r.times.total_ms));
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    ++stats.composited;
+    if (fallback) ++stats.fallbacks;
+    total_ms_sum += r.times.total_ms;
+    const PairingCounts& counts = pairer.counts();
+    message.paired(counts.paired);
+    message.unpaired_real(counts.unpaired_real);
+    message.unpaired_virtual(counts.unpaired_virtual);
+    message.out_of_order(counts.out_of_order);
+    message.skipped_busy(stats.skipped_busy);
+    message.rejected_input(stats.rejected_input);
+    message.failed(stats.failed);
+  }
+  report->Publish(message);
+}
+
+SynthesisNode::SynthesisNode(dds::Node& node, const SynthesisNodeConfig& config)
+    : impl_(std::make_unique<Impl>(node, config)) {
+  impl_->CreateEndpoints();
+  impl_->worker = std::thread([this] { impl_->Work(); });
+  spdlog::info("synthesis: matcher {}{}, pairing within {:.0f} ms, objects from {}",
+               ToString(config.synthesis.matcher.kind), config.synthesis.use_motion_filter ? " + MAAF" : "",
+               config.pairing.max_offset_s * 1e3,
+               config.objects == ObjectSource::kObstacles ? "/svr/virtual/obstacles"
+                                                          : "instances >= " + std::to_string(config.min_instance));
+}
+
+SynthesisNode::~SynthesisNode() {
+  // Stop the callbacks first, then the worker they feed.
+  impl_->subscriptions.clear();
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    impl_->stopping = true;
+  }
+  impl_->wake.notify_all();
+  if (impl_->worker.joinable()) impl_->worker.join();
+}
+
+void SynthesisNode::Run(const std::atomic<bool>& stop) {
+  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(impl_->config.progress_period_s));
+  auto next_log = std::chrono::steady_clock::now() + period;
+  while (!stop) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (std::chrono::steady_clock::now() < next_log) continue;
+    next_log += period;
+    const SynthesisRunStats s = Stats();
+    spdlog::info("synthesis: AR frames {} ({} with a fallback transform) | paired {} | unpaired real {} virtual {} | "
+                 "skipped busy {} | rejected {} | failed {} | mean {:.1f} ms",
+                 s.composited, s.fallbacks, s.pairing.paired, s.pairing.unpaired_real, s.pairing.unpaired_virtual,
+                 s.skipped_busy, s.rejected_input, s.failed, s.mean_total_ms);
+  }
+}
+
+SynthesisRunStats SynthesisNode::Stats() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  SynthesisRunStats s = impl_->stats;
+  s.pairing = impl_->pairer.counts();
+  s.mean_total_ms = s.composited > 0 ? impl_->total_ms_sum / static_cast<double>(s.composited) : 0.0;
+  return s;
+}
+
+}  // namespace svr::synthesis

@@ -1,0 +1,267 @@
+// The synthesis node on a private DDS domain, fed by a test participant: a real frame and the
+// virtual frame of the same stamp give an AR image with the virtual object, stamped as the real
+// frame; a real frame without a virtual partner is counted and not composited; frames with a
+// wrong encoding or size are counted drops, not crashes.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdint>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "sensor_msgs/msg/Image.h"
+#include "svr/base/config.h"
+#include "svr/dds/node.h"
+#include "svr/dds/topics.h"
+#include "svr/msgs/header.h"
+#include "svr/msgs/image.h"
+#include "svr/msgs/time.h"
+#include "svr_msgs/msg/SynthesisReport.h"
+#include "synthesis_node.h"
+#include "test_domain.h"
+
+namespace svr::synthesis {
+namespace {
+
+using namespace std::chrono_literals;
+using svr::testing::WaitUntil;
+namespace topics = dds::topics;
+
+constexpr std::int64_t kPairStampNs = 1'000'000'000'123;  // 1000.000000123 s
+constexpr std::uint16_t kObjectInstance = 7;
+const cv::Rect kObjectBox(140, 150, 40, 30);  // where the virtual object is drawn
+const cv::Vec3b kObjectColour(250, 20, 20);
+
+dds::NodeOptions Options(const std::string& name) {
+  dds::NodeOptions options;
+  options.name = name;
+  options.heartbeat_period = 0ms;
+  return options;
+}
+
+// A textured scene (so that the NC matcher finds matches) shared by both worlds.
+cv::Mat Scene() {
+  cv::Mat small(24, 32, CV_8UC3);
+  cv::RNG rng(11);
+  rng.fill(small, cv::RNG::UNIFORM, 0, 255);
+  cv::Mat scene;
+  cv::resize(small, scene, cv::Size(320, 240), 0, 0, cv::INTER_CUBIC);
+  return scene;
+}
+
+class SynthesisNodeTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { svr::testing::UsePrivateDomain(); }
+
+  void SetUp() override {
+    // The shipped configuration, with objects taken from the instance buffer (this test
+    // publishes no obstacle list) and the configured intrinsics (no CameraInfo either).
+    SynthesisNodeConfig config =
+        SynthesisNodeConfig::LoadFile(std::string(SVR_SOURCE_DIR) + "/deploy/config/synthesis.yaml");
+    config.objects = ObjectSource::kMinInstance;
+    config.use_camera_info = false;
+    synthesis_node_ = std::make_unique<dds::Node>(Options("svr_synthesis_under_test"));
+    synthesis_ = std::make_unique<SynthesisNode>(*synthesis_node_, config);
+    test_node_ = std::make_unique<dds::Node>(Options("test_driver"));
+    real_ = test_node_->CreatePublisher<sensor_msgs::msg::Image>(topics::kRealCameraImage,
+                                                                 dds::QosOf(topics::kRealCameraImage));
+    virtual_ = test_node_->CreatePublisher<sensor_msgs::msg::Image>(topics::kVirtualCameraImage,
+                                                                    dds::QosOf(topics::kVirtualCameraImage));
+    instances_ = test_node_->CreatePublisher<sensor_msgs::msg::Image>(topics::kVirtualCameraInstances,
+                                                                      dds::QosOf(topics::kVirtualCameraInstances));
+    ar_subscription_ = test_node_->CreateSubscription<sensor_msgs::msg::Image>(
+        topics::kArCameraImage, dds::QosOf(topics::kArCameraImage),
+        [this](const sensor_msgs::msg::Image& image, const dds::MessageInfo&) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          ar_images_.push_back(image);
+        });
+    report_subscription_ = test_node_->CreateSubscription<svr_msgs::msg::SynthesisReport>(
+        topics::kSynthesisReport, dds::QosOf(topics::kSynthesisReport).WithDepth(20),
+        [this](const svr_msgs::msg::SynthesisReport& report, const dds::MessageInfo&) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          reports_.push_back(report);
+        });
+    ASSERT_TRUE(WaitUntil([&] {
+      return real_->MatchedReaders() >= 1 && virtual_->MatchedReaders() >= 1 && instances_->MatchedReaders() >= 1 &&
+             ar_subscription_->MatchedWriters() >= 1 && report_subscription_->MatchedWriters() >= 1;
+    })) << "the synthesis node's endpoints were not discovered";
+  }
+
+  void TearDown() override {
+    synthesis_.reset();  // joins its worker before the participants go
+    synthesis_node_.reset();
+  }
+
+  void PublishReal(std::int64_t stamp_ns, const cv::Mat& rgb, const std::string& encoding = "rgb8") {
+    ASSERT_TRUE(real_->Publish(msgs::ToImageMsg(rgb, encoding, msgs::MakeHeader(stamp_ns, "camera_optical_frame"))));
+  }
+
+  void PublishVirtual(std::int64_t stamp_ns, const cv::Mat& rgb, const cv::Mat& instances) {
+    const auto header = msgs::MakeHeader(stamp_ns, "camera_optical_frame");
+    ASSERT_TRUE(virtual_->Publish(msgs::ToImageMsg(rgb, "rgb8", header)));
+    ASSERT_TRUE(instances_->Publish(msgs::ToImageMsg(instances, "16UC1", header)));
+  }
+
+  std::size_t ArCount() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return ar_images_.size();
+  }
+
+  // The virtual frame: the scene with a red box, and its instance buffer.
+  static void VirtualOf(const cv::Mat& scene, cv::Mat& rgb, cv::Mat& instances) {
+    rgb = scene.clone();
+    rgb(kObjectBox).setTo(cv::Scalar(kObjectColour[0], kObjectColour[1], kObjectColour[2]));
+    instances = cv::Mat::zeros(scene.size(), CV_16UC1);
+    instances(kObjectBox).setTo(kObjectInstance);
+  }
+
+  std::unique_ptr<dds::Node> synthesis_node_;
+  std::unique_ptr<SynthesisNode> synthesis_;
+  std::unique_ptr<dds::Node> test_node_;
+  std::unique_ptr<dds::Publisher<sensor_msgs::msg::Image>> real_;
+  std::unique_ptr<dds::Publisher<sensor_msgs::msg::Image>> virtual_;
+  std::unique_ptr<dds::Publisher<sensor_msgs::msg::Image>> instances_;
+  std::unique_ptr<dds::Subscription> ar_subscription_;
+  std::unique_ptr<dds::Subscription> report_subscription_;
+  std::mutex mutex_;
+  std::vector<sensor_msgs::msg::Image> ar_images_;
+  std::vector<svr_msgs::msg::SynthesisReport> reports_;
+};
+
+TEST_F(SynthesisNodeTest, PairAtOneStampGivesAnArImageWithTheObjectAndTheRealStamp) {
+  const cv::Mat scene = Scene();
+  cv::Mat virtual_rgb;
+  cv::Mat instances;
+  VirtualOf(scene, virtual_rgb, instances);
+  // Camera topics are best effort: a sample written right after discovery may be lost, so
+  // the pair is sent again (same stamps) until an AR image comes.
+  bool arrived = false;
+  for (int attempt = 0; attempt < 3 && !arrived; ++attempt) {
+    PublishVirtual(kPairStampNs, virtual_rgb, instances);
+    PublishReal(kPairStampNs, scene);
+    arrived = WaitUntil([&] { return ArCount() >= 1; }, 4s);
+  }
+  const SynthesisRunStats stats = synthesis_->Stats();
+  ASSERT_TRUE(arrived) << "no AR image; paired " << stats.pairing.paired << ", unpaired real "
+                       << stats.pairing.unpaired_real << ", rejected " << stats.rejected_input << ", failed "
+                       << stats.failed;
+
+  std::lock_guard<std::mutex> lock(mutex_);
+  const sensor_msgs::msg::Image& ar = ar_images_.front();
+  EXPECT_EQ(msgs::ToNanoseconds(ar.header().stamp()), kPairStampNs);
+  EXPECT_EQ(ar.header().frame_id(), "camera_optical_frame");
+  EXPECT_EQ(ar.encoding(), "rgb8");
+  const cv::Mat ar_rgb = msgs::ToCvMat(ar);
+  ASSERT_EQ(ar_rgb.size(), scene.size());
+  // The object's interior is the virtual colour (the feather is 1.5 px; 4 px in is solid).
+  const cv::Rect interior(kObjectBox.x + 4, kObjectBox.y + 4, kObjectBox.width - 8, kObjectBox.height - 8);
+  const cv::Scalar inside = cv::mean(ar_rgb(interior));
+  EXPECT_NEAR(inside[0], kObjectColour[0], 3);
+  EXPECT_NEAR(inside[1], kObjectColour[1], 3);
+  EXPECT_NEAR(inside[2], kObjectColour[2], 3);
+  // Away from the object the AR image is the real image.
+  const cv::Rect far_away(10, 10, 60, 60);
+  EXPECT_EQ(cv::norm(ar_rgb(far_away), scene(far_away), cv::NORM_INF), 0.0);
+}
+
+TEST_F(SynthesisNodeTest, ReportDescribesThePairWithTheRealHeader) {
+  const cv::Mat scene = Scene();
+  cv::Mat virtual_rgb;
+  cv::Mat instances;
+  VirtualOf(scene, virtual_rgb, instances);
+  bool arrived = false;
+  for (int attempt = 0; attempt < 3 && !arrived; ++attempt) {  // best effort: see above
+    PublishReal(kPairStampNs, scene);
+    PublishVirtual(kPairStampNs, virtual_rgb, instances);
+    arrived = WaitUntil(
+        [&] {
+          std::lock_guard<std::mutex> lock(mutex_);
+          return !reports_.empty();
+        },
+        4s);
+  }
+  ASSERT_TRUE(arrived) << "no report";
+  std::lock_guard<std::mutex> lock(mutex_);
+  const svr_msgs::msg::SynthesisReport& report = reports_.front();
+  EXPECT_EQ(msgs::ToNanoseconds(report.header().stamp()), kPairStampNs);
+  EXPECT_EQ(report.matcher(), "nc");
+  EXPECT_TRUE(report.motion_filter_applied());
+  EXPECT_GE(report.paired(), 1U);
+  EXPECT_EQ(report.unpaired_real(), 0U);
+  EXPECT_DOUBLE_EQ(report.virtual_stamp_offset_ms(), 0.0);
+  EXPECT_GT(report.total_ms(), 0.0F);
+  EXPECT_GE(report.matches_before_filter(), report.matches_after_filter());
+  // Identical scenes: whatever the source, the transform used is (near) identity.
+  const auto& H = report.H_real_virtual();
+  EXPECT_NEAR(H[0], 1.0, 0.02);
+  EXPECT_NEAR(H[2], 0.0, 1.0);
+  EXPECT_NEAR(H[4], 1.0, 0.02);
+  EXPECT_NEAR(H[5], 0.0, 1.0);
+  EXPECT_NEAR(H[8], 1.0, 1e-9);
+}
+
+TEST_F(SynthesisNodeTest, RealFrameWithoutVirtualPartnerIsCountedNotComposited) {
+  const cv::Mat scene = Scene();
+  cv::Mat virtual_rgb;
+  cv::Mat instances;
+  VirtualOf(scene, virtual_rgb, instances);
+  // A real frame, then the virtual frame of an instant 0.5 s later: farther than
+  // pairing.max_offset_s (33 ms), so the real frame has no partner.
+  PublishReal(kPairStampNs, scene);
+  PublishVirtual(kPairStampNs + 500'000'000, virtual_rgb, instances);
+  ASSERT_TRUE(WaitUntil([&] { return synthesis_->Stats().pairing.unpaired_real == 1; }, 10s))
+      << "unpaired real frames: " << synthesis_->Stats().pairing.unpaired_real;
+  std::this_thread::sleep_for(300ms);  // time for a (wrong) AR image to arrive
+  EXPECT_EQ(ArCount(), 0U);
+  const SynthesisRunStats stats = synthesis_->Stats();
+  EXPECT_EQ(stats.pairing.paired, 0U);
+  EXPECT_EQ(stats.composited, 0U);
+}
+
+TEST_F(SynthesisNodeTest, WrongEncodingsAndSizesAreCountedDrops) {
+  const cv::Mat scene = Scene();
+  cv::Mat gray(240, 320, CV_8UC1, cv::Scalar(90));
+  PublishReal(kPairStampNs, gray, "mono8");  // not a colour image
+  cv::Mat small_rgb(120, 160, CV_8UC3, cv::Scalar(1, 2, 3));
+  cv::Mat small_instances = cv::Mat::zeros(120, 160, CV_16UC1);
+  PublishVirtual(kPairStampNs, small_rgb, small_instances);  // not the camera's size
+  ASSERT_TRUE(WaitUntil([&] { return synthesis_->Stats().rejected_input == 3; }, 10s))
+      << "rejected: " << synthesis_->Stats().rejected_input;
+  EXPECT_EQ(synthesis_node_->GetCounter("real image rejected").load(), 1U);
+  EXPECT_EQ(synthesis_node_->GetCounter("virtual image rejected").load(), 1U);
+  EXPECT_EQ(synthesis_node_->GetCounter("virtual instances rejected").load(), 1U);
+  // The node still works: a good pair afterwards is composited.
+  cv::Mat virtual_rgb;
+  cv::Mat instances;
+  VirtualOf(scene, virtual_rgb, instances);
+  PublishVirtual(kPairStampNs + 100'000'000, virtual_rgb, instances);
+  PublishReal(kPairStampNs + 100'000'000, scene);
+  ASSERT_TRUE(WaitUntil([&] { return ArCount() == 1; }, 10s));
+  EXPECT_EQ(synthesis_->Stats().pairing.paired, 1U);
+}
+
+TEST(SynthesisNodeConfig, RejectsUnknownKeysAndBadValuesNamingThem) {
+  EXPECT_THAT([] { SynthesisNodeConfig::FromConfig(ConfigNode::FromString("synthesis:\n  matchr: nc\n", "test")); },
+              ::testing::ThrowsMessage<ConfigError>(::testing::HasSubstr("matchr")));
+  EXPECT_THAT([] { SynthesisNodeConfig::FromConfig(ConfigNode::FromString("synthesis:\n  matcher: orb\n", "test")); },
+              ::testing::ThrowsMessage<ConfigError>(::testing::HasSubstr("unknown matcher 'orb'")));
+  EXPECT_THAT(
+      [] { SynthesisNodeConfig::FromConfig(ConfigNode::FromString("node:\n  speed_source: gps\n", "test")); },
+      ::testing::ThrowsMessage<ConfigError>(::testing::HasSubstr("'gps': use virtual_odom or wheel_odom")));
+  EXPECT_THAT([] {
+    SynthesisNodeConfig::FromConfig(
+        ConfigNode::FromString("synthesis:\n  motion_filter:\n    roi_area_fraction: 2\n", "test"));
+  },
+              ::testing::ThrowsMessage<ConfigError>(::testing::HasSubstr("roi_area_fraction must be in (0, 1]")));
+  const SynthesisNodeConfig defaults = SynthesisNodeConfig::FromConfig(ConfigNode::FromString("{}", "test"));
+  EXPECT_EQ(defaults.synthesis.matcher.kind, MatcherKind::kNc);
+  EXPECT_DOUBLE_EQ(defaults.pairing.max_offset_s, 0.033);
+}
+
+}  // namespace
+}  // namespace svr::synthesis

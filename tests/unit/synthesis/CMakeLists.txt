@@ -1,0 +1,13 @@
+# The synthesis core without DDS: pairing, matchers, MAAF, robust transform and fallbacks,
+# segmentation, compositing, the whole pipeline. Registration tests render a shipped world
+# with svr_sim to have realistic images.
+svr_add_test(synthesis_pairing_test SOURCES frame_pairer_test.cpp LIBS svr_synthesis_core GTest::gmock)
+svr_add_test(synthesis_registration_test SOURCES registration_test.cpp test_images.cpp
+             LIBS svr_synthesis_core svr_sim svr_world GTest::gmock)
+svr_add_test(synthesis_nc_matcher_test SOURCES nc_matcher_test.cpp LIBS svr_synthesis_core GTest::gmock)
+svr_add_test(synthesis_motion_filter_test SOURCES motion_filter_test.cpp LIBS svr_synthesis_core GTest::gmock)
+svr_add_test(synthesis_robust_transform_test SOURCES robust_transform_test.cpp LIBS svr_synthesis_core GTest::gmock)
+svr_add_test(synthesis_compositor_test SOURCES compositor_test.cpp segmenter_test.cpp
+             LIBS svr_synthesis_core GTest::gmock)
+svr_add_test(synthesis_synthesizer_test SOURCES synthesizer_test.cpp test_images.cpp
+             LIBS svr_synthesis_core svr_sim svr_world GTest::gmock)

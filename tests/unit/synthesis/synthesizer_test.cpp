@@ -1,0 +1,193 @@
+// The DVSN pipeline on a rendered view of the MoCAM twin and a "real" image made from it by a
+// known drift and the physical world's camera effects: registration, MAAF, segmentation,
+// compositing and the report; fallbacks across frames; bad input.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+#include <opencv2/core.hpp>
+
+#include "svr/synthesis/synthesizer.h"
+#include "test_images.h"
+
+namespace svr::synthesis {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
+
+const cv::Matx33d kDrift(1.0, 0.004, 3.6, -0.004, 1.0, -2.4, 0, 0, 1);
+
+double IoU(const cv::Mat& a, const cv::Mat& b) {
+  cv::Mat both;
+  cv::Mat either;
+  cv::bitwise_and(a, b, both);
+  cv::bitwise_or(a, b, either);
+  return static_cast<double>(cv::countNonZero(both)) / std::max(1, cv::countNonZero(either));
+}
+
+struct Scene {
+  test::RenderedView view;
+  std::uint16_t object_id = 0;
+  cv::Mat real_rgb;
+  cv::Mat true_mask;  // the object's mask warped by the true drift
+};
+
+const Scene& GetScene() {
+  static const Scene scene = [] {
+    Scene s;
+    s.view = test::RenderMocamViewWithInstances();
+    // The object: the largest instance covering under 5 % of the image (a building, not the
+    // ground or the road).
+    std::map<std::uint16_t, int> pixels;
+    for (auto it = s.view.instances.begin<std::uint16_t>(); it != s.view.instances.end<std::uint16_t>(); ++it) {
+      ++pixels[*it];
+    }
+    int best = 0;
+    for (const auto& [id, count] : pixels) {
+      if (id != 0 && count < 320 * 240 / 20 && count > best) {
+        best = count;
+        s.object_id = id;
+      }
+    }
+    cv::Mat warped = test::Warp(s.view.rgb, kDrift);
+    warped.convertTo(s.real_rgb, CV_8UC3, 0.85, 6);  // another exposure
+    const cv::Mat mask = (s.view.instances == s.object_id);
+    cv::Mat warped_mask = test::Warp(mask, kDrift);
+    s.true_mask = warped_mask > 127;
+    return s;
+  }();
+  return scene;
+}
+
+SynthesisConfig Config(MatcherKind kind) {
+  SynthesisConfig config;
+  config.matcher.kind = kind;
+  config.camera = test::RobotCameraIntrinsics();
+  return config;
+}
+
+SynthesisInput Input(const Scene& s) {
+  SynthesisInput in;
+  in.real_rgb = s.real_rgb;
+  in.virtual_rgb = s.view.rgb;
+  in.virtual_instances = s.view.instances;
+  in.virtual_object_ids = {s.object_id};
+  in.actions = {{0.5, 0.0}};
+  return in;
+}
+
+TEST(Synthesizer, NcPastesTheObjectWhereTheDriftPutsIt) {
+  const Scene& s = GetScene();
+  ASSERT_GT(cv::countNonZero(s.true_mask), 500);
+  SynthesisConfig config = Config(MatcherKind::kNc);
+  config.use_motion_filter = false;  // the object is a building beside the road, off the path
+  Synthesizer synthesizer(config);
+  const SynthesisResult r = synthesizer.Synthesize(Input(s));
+  const SynthesisReport& report = r.report;
+  EXPECT_EQ(report.matcher, "nc");
+  EXPECT_FALSE(report.motion_filter_applied);
+  EXPECT_EQ(report.matches_after_filter, report.matches_before_filter);
+  EXPECT_GE(report.inliers, 15);
+  EXPECT_EQ(report.transform_source, TransformSource::kEstimated);
+  EXPECT_EQ(report.rejection, TransformRejection::kAccepted);
+  // Identity would give 0.6 here (3.6 px of drift on a building ~30 px wide).
+  EXPECT_GT(IoU(r.object_mask, s.true_mask), 0.95)
+      << "reprojection error "
+      << test::RmsReprojectionError(report.H_real_virtual, kDrift, {320, 240}) << " px";
+  EXPECT_GT(report.times.total_ms, 0);
+  EXPECT_GE(report.times.total_ms, report.times.match_ms + report.times.composite_ms);
+  ASSERT_EQ(r.ar_rgb.size(), s.real_rgb.size());
+}
+
+TEST(Synthesizer, NcWithMaafRegistersTheRegionOfThePath) {
+  const Scene& s = GetScene();
+  Synthesizer synthesizer(Config(MatcherKind::kNc));
+  const SynthesisReport report = synthesizer.Synthesize(Input(s)).report;
+  EXPECT_TRUE(report.motion_filter_applied);
+  ASSERT_TRUE(report.roi.has_value());
+  // The matcher was told the RoI: nearly all it returns is inside (refinement may move a
+  // match a few px across the border).
+  EXPECT_LE(report.matches_after_filter, report.matches_before_filter);
+  EXPECT_GE(report.matches_after_filter * 10, report.matches_before_filter * 9);
+  ASSERT_EQ(report.transform_source, TransformSource::kEstimated);
+  // Within the RoI (where MAAF fits the transform) the drift is recovered to half a pixel.
+  double sum = 0;
+  int n = 0;
+  for (int y = 0; y < 240; y += 8) {
+    for (int x = 0; x < 320; x += 8) {
+      if (!report.roi->Contains(cv::Point2f(static_cast<float>(x), static_cast<float>(y)))) continue;
+      const cv::Vec3d a = report.H_real_virtual * cv::Vec3d(x, y, 1);
+      const cv::Vec3d b = kDrift * cv::Vec3d(x, y, 1);
+      sum += std::pow(a[0] / a[2] - b[0] / b[2], 2) + std::pow(a[1] / a[2] - b[1] / b[2], 2);
+      ++n;
+    }
+  }
+  ASSERT_GT(n, 100);
+  EXPECT_LT(std::sqrt(sum / n), 0.5) << report.inliers << " inliers of " << report.matches_after_filter;
+}
+
+TEST(Synthesizer, NoneFusesDirectly) {
+  const Scene& s = GetScene();
+  Synthesizer synthesizer(Config(MatcherKind::kNone));
+  const SynthesisResult r = synthesizer.Synthesize(Input(s));
+  EXPECT_EQ(r.report.transform_source, TransformSource::kNotRequested);
+  EXPECT_EQ(r.report.H_real_virtual, cv::Matx33d::eye());
+  EXPECT_FALSE(r.report.motion_filter_applied);
+  const cv::Mat unwarped = (s.view.instances == s.object_id);
+  EXPECT_EQ(IoU(r.object_mask, unwarped), 1.0);
+}
+
+TEST(Synthesizer, FallsBackToThePreviousTransformThenToIdentityAndSaysSo) {
+  const Scene& s = GetScene();
+  SynthesisConfig config = Config(MatcherKind::kNc);
+  config.transform.max_fallback_age_frames = 1;
+  Synthesizer synthesizer(config);
+  const SynthesisReport good = synthesizer.Synthesize(Input(s)).report;
+  ASSERT_EQ(good.transform_source, TransformSource::kEstimated);
+  SynthesisInput blank = Input(s);
+  blank.real_rgb = cv::Mat(240, 320, CV_8UC3, cv::Scalar(30, 30, 30));  // camera covered
+  const SynthesisReport first = synthesizer.Synthesize(blank).report;
+  EXPECT_EQ(first.transform_source, TransformSource::kPreviousTransform);
+  EXPECT_NE(first.rejection, TransformRejection::kAccepted);
+  EXPECT_EQ(first.H_real_virtual, good.H_real_virtual);
+  const SynthesisReport second = synthesizer.Synthesize(blank).report;
+  EXPECT_EQ(second.transform_source, TransformSource::kIdentity);
+  EXPECT_EQ(second.H_real_virtual, cv::Matx33d::eye());
+}
+
+TEST(Synthesizer, RejectsBadInputWithClearMessages) {
+  const Scene& s = GetScene();
+  Synthesizer synthesizer(Config(MatcherKind::kNc));
+  SynthesisInput no_actions = Input(s);
+  no_actions.actions.clear();
+  EXPECT_THAT([&] { synthesizer.Synthesize(no_actions); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("the motion filter needs the latest actions")));
+  SynthesisInput small = Input(s);
+  small.real_rgb = s.real_rgb(cv::Rect(0, 0, 160, 120)).clone();
+  EXPECT_THAT([&] { synthesizer.Synthesize(small); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("virtual_instances is 320x240 but real_rgb is 160x120")));
+  SynthesisInput gray = Input(s);
+  gray.virtual_rgb = cv::Mat(240, 320, CV_8UC1);
+  EXPECT_THAT([&] { synthesizer.Synthesize(gray); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("virtual_rgb must be CV_8UC3, got CV_8UC1")));
+  SynthesisInput empty = Input(s);
+  empty.real_rgb = cv::Mat();
+  EXPECT_THAT([&] { synthesizer.Synthesize(empty); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("real_rgb is empty")));
+  SynthesisConfig wrong_camera = Config(MatcherKind::kNc);
+  wrong_camera.camera.width = 640;
+  Synthesizer mismatched(wrong_camera);
+  EXPECT_THAT([&] { mismatched.Synthesize(Input(s)); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("images are 320x240 but the camera is 640x240")));
+  SynthesisConfig invalid = Config(MatcherKind::kNc);
+  invalid.transform.confidence = 1.0;
+  EXPECT_THAT([&] { Synthesizer bad(invalid); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("confidence must be in (0, 1), got 1")));
+}
+
+}  // namespace
+}  // namespace svr::synthesis
