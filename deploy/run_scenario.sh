@@ -7,10 +7,11 @@
 # summary and exits 0 if the scenario passed, 3 if it failed, 1 on any other error.
 #
 #   deploy/run_scenario.sh [--scenario NAME|PATH] [--driver expert|cruise] [--rtf F]
-#                          [--colocation lis|lio|lio_gicp|passthrough]
+#                          [--colocation lis|lio|lio_gicp|passthrough] [--synthesis]
 #                          [--record BAG_DIR] [--out DIR] [--timeout S]
 # With colocation (default lis) the robot starts standing (IMU initialisation) and the policy
-# brakes until the first pose; passthrough keeps the scenario's flying start.
+# brakes until the first pose; passthrough keeps the scenario's flying start. --synthesis also
+# runs svr_synthesis (AR images on /svr/ar/camera/image).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${SVR_BUILD_DIR:-$root/build}"
@@ -21,6 +22,7 @@ record=""
 out="$root/out/scenario"
 timeout_s=""
 colocation="lis"
+synthesis=""
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --scenario) scenario="$2"; shift 2 ;;
@@ -30,6 +32,7 @@ while [[ $# -gt 0 ]]; do
     --out) out="$2"; shift 2 ;;
     --timeout) timeout_s="$2"; shift 2 ;;
     --colocation) colocation="$2"; shift 2 ;;
+    --synthesis) synthesis=1; shift ;;
     -h|--help) sed -n 2,13p "$0"; exit 0 ;;
     *) echo "run_scenario.sh: unknown argument '$1' (see --help)" >&2; exit 1 ;;
   esac
@@ -79,6 +82,11 @@ if [[ "$colocation" != passthrough ]]; then
       --method "$colocation" > "$out/colocation.log" 2>&1 &
   pids+=($!)
 fi
+if [[ -n "$synthesis" ]]; then
+  [[ -x "$build/services/synthesis/node/svr_synthesis" ]] || { echo "run_scenario.sh: svr_synthesis is not built" >&2; exit 1; }
+  "$build/services/synthesis/node/svr_synthesis" -c "$root/deploy/config/synthesis.yaml" > "$out/synthesis.log" 2>&1 &
+  pids+=($!)
+fi
 "$build/services/sensor_gateway/node/svr_sensor_gateway" -c "$root/deploy/config/sensor_gateway.yaml" \
     --scenario "$scenario" --rtf "$rtf" "${gateway_flags[@]}" > "$out/sensor_gateway.log" 2>&1 &
 pids+=($!)
@@ -96,6 +104,9 @@ stop_all
 trap - EXIT
 echo
 grep "^|" "$out/virtual_world.log" || true
+if [[ -n "$synthesis" && -f "$out/synthesis.log" ]]; then
+  grep -h "^|" "$out/synthesis.log" || true
+fi
 if [[ -f "$out/colocation.log" ]]; then
   # The colocation's own summary table (state, scans, VR matching error).
   grep -h "^|" "$out/colocation.log" || true
