@@ -1,8 +1,9 @@
 # Benchmark programs. Each prints its table and, with --write-docs, rewrites its own section
 # of docs/benchmarks.md.
 
-# Shared by all benchmarks: each rewrites its own section of docs/benchmarks.md.
-add_library(svr_bench_support STATIC support/docs_section.cpp support/child_process.cpp)
+# Shared by all benchmarks: each rewrites its own section of docs/benchmarks.md; children
+# processes; the latency benchmarks' stamps, percentiles and sim clock.
+add_library(svr_bench_support STATIC support/docs_section.cpp support/child_process.cpp support/latency.cpp)
 target_include_directories(svr_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_options(svr_bench_support PRIVATE ${SVR_WARNING_FLAGS})
 

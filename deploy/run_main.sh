@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# The main job: the closed loop on the embedded simulated world. The cut-in scenario in the
-# MoCAM-like city with the expert driver: sensor gateway (sim source), colocation (LIS with
-# the drift term), virtual world and policy as separate processes, recorded by svr_recorder
-# and inspected with the svr topic tools while it runs; then the world engine's pictures of
-# the twin and physical worlds. Output in out/main. (Synthesis and the learned policy come
-# with their issues; see docs/architecture.md.)
+# The main job: the closed loop on the embedded simulated world, all six services. The cut-in
+# scenario in the MoCAM-like city with the expert driver: sensor gateway (sim source),
+# colocation (LIS with the drift term), virtual world, synthesis (NC + MAAF, AR images),
+# policy and recorder as separate processes, inspected with the svr topic tools while it runs;
+# then a handful of AR images with their real camera frames, a top-down plot of the true, the
+# twin's and the agents' paths from the bag, and the world engine's pictures of the twin and
+# physical worlds. Output in out/main. Exit code: the scenario's (0 passed, 3 failed), 1 if
+# synthesis composited nothing or the plot failed. (The learned policy comes with its issue;
+# the expert drives from the twin's pose, not from the AR image: docs/architecture.md.)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${SVR_BUILD_DIR:-$root/build}"
@@ -19,7 +22,9 @@ rm -rf "$bag" "$out/$scenario"
 mkdir -p "$out"
 
 echo "== main: closed loop '$scenario' on domain $SVR_DOMAIN_ID, recorded to $bag"
-"$root/deploy/run_scenario.sh" --scenario "$scenario" --record "$bag" --out "$out/$scenario" &
+# Every 40th AR frame: 5-8 of the 15 Hz camera's 20 s, as many as the virtual world rendered.
+"$root/deploy/run_scenario.sh" --scenario "$scenario" --synthesis --save-ar 40 --record "$bag" \
+    --out "$out/$scenario" &
 run_pid=$!
 trap 'kill -TERM $run_pid 2>/dev/null || true' EXIT
 sleep 4
@@ -29,6 +34,8 @@ echo "== main: svr topic list"
 "$svr" topic list --wait 3 || true
 echo "== main: svr topic hz /svr/real/imu for 3 s"
 "$svr" topic hz /svr/real/imu --duration 3 | tail -n 2 || true
+echo "== main: svr topic hz /svr/ar/camera/image for 3 s (synthesis's AR images)"
+"$svr" topic hz /svr/ar/camera/image --duration 3 | tail -n 2 || true
 echo "== main: svr topic echo /svr/virtual/obstacles --count 1"
 "$svr" topic echo /svr/virtual/obstacles --count 1 --timeout 10 | head -n 30 || true
 echo "== main: svr topic echo /svr/coloc/status --count 1"
@@ -47,6 +54,16 @@ echo "== main: world engine pictures in $out"
     --x -5.0 --y -0.675 --out "$out/world" | tail -n 2
 "$svr" world scenario "$root/deploy/scenarios/$scenario.yaml" --out "$out/$scenario/preview" --frame-period 1 | tail -n 3
 
+echo "== main: AR images and their real camera frames in $out/$scenario/ar_frames"
+ls "$out/$scenario/ar_frames" 2>/dev/null | tr '\n' ' '
+echo
+echo "== main: svr bag plot-trajectory (the world from above: true, twin and agent paths)"
+world_file="$(dirname "$root/deploy/scenarios/$scenario.yaml")/$(awk '/^world:/ {print $2}' "$root/deploy/scenarios/$scenario.yaml")"
+set +e
+"$svr" bag plot-trajectory "$bag" --world "$world_file" --out "$out/$scenario/trajectory.png"
+plot_exit=$?
+set -e
+
 summary="$out/$scenario/summary.yaml"
 value() { awk -v k="$1:" '$1 == k {print $2}' "$summary" 2>/dev/null; }
 echo
@@ -64,6 +81,30 @@ echo "| messages in the bag | $("$svr" bag info "$bag" | awk '/^Messages:/ {prin
 coloc_log="$out/$scenario/colocation.log"
 echo "| colocation: final state | $(awk -F'|' '/final state/ {gsub(/ /, "", $3); print $3}' "$coloc_log" 2>/dev/null) |"
 echo "| colocation: VR matching error (mean) | $(awk -F'|' '/mean VR matching error/ {print $3}' "$coloc_log" 2>/dev/null | sed 's/^ *//; s/ *$//') |"
-echo "| synthesis deviation | not yet (issue 7) |"
+# Synthesis as measured by svr_synthesis itself (its summary table at exit) against the real
+# camera frames the recorder got; the object deviation of Table I needs renders from the true
+# pose and is measured offline only (docs/benchmarks.md, "Synthesis").
+syn_log="$out/$scenario/synthesis.log"
+syn() { awk -F'|' -v k="$1" '$2 == " " k " " {print $3}' "$syn_log" 2>/dev/null | sed 's/^ *//; s/ *$//'; }
+ar_frames="$(syn "AR frames" | awk '{print $1}' || true)"
+ar_fallbacks="$(syn "AR frames" | sed -n 's/.*(\([0-9]*\) with a fallback transform).*/\1/p' || true)"
+camera_frames="$("$svr" bag info "$bag" | awk '$1 == "/svr/real/camera/image" {print $3}' || true)"
+echo "| synthesis ($(syn synthesis)): AR frames / real camera frames in the bag | ${ar_frames:-0} / ${camera_frames:-0} |"
+echo "| synthesis: AR frames with a fallback transform | ${ar_fallbacks:-?} ($(awk -v f="${ar_fallbacks:-0}" -v n="${ar_frames:-0}" 'BEGIN { printf "%.0f", (n > 0 ? 100 * f / n : 0) }') %) |"
+echo "| synthesis: mean time per AR frame | $(syn "mean time per AR frame" | awk '{ printf "%.1f %s", $1, $2 }') |"
+echo "| synthesis: object deviation vs ground truth | not measured in closed loop (offline: docs/benchmarks.md, Synthesis) |"
+echo "| AR images with their real frames | $(syn "AR frames saved") |"
+echo "| top-down trajectory plot | $out/$scenario/trajectory.png |"
 echo "| logs, bag and pictures | $out |"
-exit "$scenario_exit"
+if [[ "$scenario_exit" -ne 0 ]]; then
+  exit "$scenario_exit"
+fi
+if [[ "${ar_frames:-0}" -eq 0 ]]; then
+  echo "== main: synthesis composited no AR frame (see $syn_log)" >&2
+  exit 1
+fi
+if [[ "$plot_exit" -ne 0 ]]; then
+  echo "== main: svr bag plot-trajectory failed with $plot_exit" >&2
+  exit 1
+fi
+exit 0

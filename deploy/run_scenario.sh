@@ -7,11 +7,12 @@
 # summary and exits 0 if the scenario passed, 3 if it failed, 1 on any other error.
 #
 #   deploy/run_scenario.sh [--scenario NAME|PATH] [--driver expert|cruise] [--rtf F]
-#                          [--colocation lis|lio|lio_gicp|passthrough] [--synthesis]
+#                          [--colocation lis|lio|lio_gicp|passthrough] [--synthesis] [--save-ar N]
 #                          [--record BAG_DIR] [--out DIR] [--timeout S]
 # With colocation (default lis) the robot starts standing (IMU initialisation) and the policy
 # brakes until the first pose; passthrough keeps the scenario's flying start. --synthesis also
-# runs svr_synthesis (AR images on /svr/ar/camera/image).
+# runs svr_synthesis (AR images on /svr/ar/camera/image); --save-ar N (implies --synthesis) has
+# it write every N-th AR image and its real camera frame as PNG into OUT/ar_frames.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${SVR_BUILD_DIR:-$root/build}"
@@ -23,6 +24,7 @@ out="$root/out/scenario"
 timeout_s=""
 colocation="lis"
 synthesis=""
+save_ar=""
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --scenario) scenario="$2"; shift 2 ;;
@@ -33,10 +35,14 @@ while [[ $# -gt 0 ]]; do
     --timeout) timeout_s="$2"; shift 2 ;;
     --colocation) colocation="$2"; shift 2 ;;
     --synthesis) synthesis=1; shift ;;
-    -h|--help) sed -n 2,13p "$0"; exit 0 ;;
+    --save-ar) synthesis=1; save_ar="$2"; shift 2 ;;
+    -h|--help) sed -n 2,14p "$0"; exit 0 ;;
     *) echo "run_scenario.sh: unknown argument '$1' (see --help)" >&2; exit 1 ;;
   esac
 done
+if [[ -n "$save_ar" && ! "$save_ar" =~ ^[1-9][0-9]*$ ]]; then
+  echo "run_scenario.sh: --save-ar needs a positive whole number of AR frames, got '$save_ar'" >&2; exit 1
+fi
 if [[ "$scenario" != */* && "$scenario" != *.yaml ]]; then scenario="$root/deploy/scenarios/$scenario.yaml"; fi
 [[ -f "$scenario" ]] || { echo "run_scenario.sh: no scenario file $scenario" >&2; exit 1; }
 scenario="$(cd "$(dirname "$scenario")" && pwd)/$(basename "$scenario")"
@@ -84,7 +90,13 @@ if [[ "$colocation" != passthrough ]]; then
 fi
 if [[ -n "$synthesis" ]]; then
   [[ -x "$build/services/synthesis/node/svr_synthesis" ]] || { echo "run_scenario.sh: svr_synthesis is not built" >&2; exit 1; }
-  "$build/services/synthesis/node/svr_synthesis" -c "$root/deploy/config/synthesis.yaml" > "$out/synthesis.log" 2>&1 &
+  synthesis_flags=()
+  if [[ -n "$save_ar" ]]; then
+    rm -rf "$out/ar_frames"
+    synthesis_flags=(--save-dir "$out/ar_frames" --save-every "$save_ar")
+  fi
+  "$build/services/synthesis/node/svr_synthesis" -c "$root/deploy/config/synthesis.yaml" "${synthesis_flags[@]}" \
+      > "$out/synthesis.log" 2>&1 &
   pids+=($!)
 fi
 "$build/services/sensor_gateway/node/svr_sensor_gateway" -c "$root/deploy/config/sensor_gateway.yaml" \

@@ -13,7 +13,6 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
-#include <cstring>
 #include <chrono>
 #include <cstdio>
 #include <iomanip>
@@ -28,6 +27,7 @@
 
 #include "child_process.h"
 #include "docs_section.h"
+#include "latency.h"
 #include "svr/base/time.h"
 #include "svr/dds/node.h"
 #include "svr/dds/topic_names.h"
@@ -36,18 +36,8 @@
 namespace {
 
 namespace topics = svr::dds::topics;
-
-/// The header stamp of a serialized message whose first field is a std_msgs/Header (every
-/// stamped ROS 2 message): after the 4-byte encapsulation, int32 sec and uint32 nanosec.
-/// Reading it from the bytes keeps the observer cheap at camera and lidar rates.
-std::int64_t HeaderStampNs(const svr::dds::RawMessage& message) {
-  if (message.bytes.size() < 12) return -1;
-  std::int32_t sec = 0;
-  std::uint32_t nanosec = 0;
-  std::memcpy(&sec, message.bytes.data() + 4, 4);
-  std::memcpy(&nanosec, message.bytes.data() + 8, 4);
-  return static_cast<std::int64_t>(sec) * 1'000'000'000LL + nanosec;
-}
+using svr::bench::HeaderStampNs;
+using svr::bench::Percentile;
 
 struct Stream {
   std::string topic;
@@ -57,13 +47,6 @@ struct Stream {
   std::int64_t last_stamp = -1;
   std::map<std::int64_t, std::int64_t> sent_by_stamp;  // header stamp -> writer wall time
 };
-
-double Percentile(std::vector<double> values, double p) {
-  if (values.empty()) return 0;
-  std::sort(values.begin(), values.end());
-  const std::size_t index = std::min(values.size() - 1, static_cast<std::size_t>(p * (values.size() - 1) + 0.5));
-  return values[index];
-}
 
 struct RunResult {
   std::string scenario;
@@ -105,7 +88,7 @@ RunResult RunOnce(const std::string& source_dir, const std::string& binary_dir, 
     subscriptions.push_back(node.CreateRawSubscription(
         watched[i].first, dds_type, svr::dds::TopicQos::Sensor(100),
         [&, i](const svr::dds::RawMessage& message, const svr::dds::MessageInfo& info) {
-          const std::int64_t stamp = HeaderStampNs(message);
+          const std::int64_t stamp = HeaderStampNs(message.bytes);
           std::lock_guard<std::mutex> lock(mutex);
           Stream& stream = streams[i];
           ++stream.count;
@@ -114,25 +97,15 @@ RunResult RunOnce(const std::string& source_dir, const std::string& binary_dir, 
           stream.sent_by_stamp.emplace(stamp, info.source_timestamp_ns);
         }));
   }
-  std::int64_t held_ns = -1;
-  std::int64_t clock_first_ns = -1;
-  std::int64_t clock_last_ns = -1;
-  std::int64_t wall_first_ns = 0;
+  svr::bench::HeldStartClock clock;
+  std::int64_t wall_first_ns = -1;
   std::int64_t wall_last_ns = 0;
   subscriptions.push_back(node.CreateRawSubscription(
       topics::kClock, *svr::dds::DdsTypeNameFromRos("rosgraph_msgs/msg/Clock"), svr::dds::TopicQos::Sensor(10),
       [&](const svr::dds::RawMessage& message, const svr::dds::MessageInfo&) {
-        const std::int64_t now = HeaderStampNs(message);  // Clock's first field is the time itself
         std::lock_guard<std::mutex> lock(mutex);
-        // The gateway repeats its start time until the policy's first command: measure from
-        // the first tick after it.
-        if (held_ns < 0) held_ns = now;
-        if (now <= held_ns) return;
-        if (clock_first_ns < 0) {
-          clock_first_ns = now;
-          wall_first_ns = svr::SteadyNowNs();
-        }
-        clock_last_ns = now;
+        if (!clock.Tick(HeaderStampNs(message.bytes))) return;  // still the held start
+        if (wall_first_ns < 0) wall_first_ns = svr::SteadyNowNs();
         wall_last_ns = svr::SteadyNowNs();
       }));
 
@@ -154,14 +127,14 @@ RunResult RunOnce(const std::string& source_dir, const std::string& binary_dir, 
   while (std::chrono::steady_clock::now() < give_up) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     std::lock_guard<std::mutex> lock(mutex);
-    if (clock_first_ns >= 0 && clock_last_ns - clock_first_ns >= static_cast<std::int64_t>(seconds * 1e9)) break;
+    if (clock.started() && clock.ElapsedS() >= seconds) break;
   }
   for (pid_t pid : children) svr::bench::StopChild(pid);
   subscriptions.clear();
 
   std::lock_guard<std::mutex> lock(mutex);
-  result.sim_s = static_cast<double>(clock_last_ns - clock_first_ns) * 1e-9;
-  result.wall_s = static_cast<double>(wall_last_ns - wall_first_ns) * 1e-9;
+  result.sim_s = clock.ElapsedS();
+  result.wall_s = wall_first_ns < 0 ? 0.0 : static_cast<double>(wall_last_ns - wall_first_ns) * 1e-9;
   result.streams = streams;
   auto stage = [&](const std::string& name, std::size_t from, std::size_t to) {
     for (const auto& [stamp, sent] : streams[to].sent_by_stamp) {

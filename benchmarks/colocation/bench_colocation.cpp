@@ -152,6 +152,8 @@ int main(int argc, char** argv) {
                                         "agx_cut_in", "agx_car_following", "agx_red_light"};
   double seconds = 0, lidar_rate = 50;
   bool exact_twin = false;
+  std::vector<std::string> method_filter;
+  std::vector<std::string> collision_sequences = {"cut_in", "car_following", "agx_cut_in", "agx_car_following"};
   app.add_option("--write-docs", docs, "rewrite the '## Colocation' section of this markdown file");
   app.add_option("--plot", plot, "write the error-over-time plot of the first sequence (PNG)");
   app.add_option("--sequences", sequences, "scenario names under deploy/scenarios");
@@ -159,20 +161,38 @@ int main(int argc, char** argv) {
   app.add_option("--lidar-rate", lidar_rate, "lidar rotation rate, Hz")->check(CLI::Range(1.0, 100.0));
   app.add_flag("--exact-twin", exact_twin,
                "physical worlds without per-object errors (only the calibration offset): the estimator's own error");
+  app.add_option("--methods", method_filter,
+                 "run only the methods whose name contains one of these (e.g. LIS LIO); the ground-truth reference always runs");
+  app.add_option("--collision-sequences", collision_sequences,
+                 "scenarios driven blind (the cruise driver) to compare each method's contacts with the truth's; "
+                 "none: skip");
   CLI11_PARSE(app, argc, argv);
+  if (collision_sequences.size() == 1 && collision_sequences.front() == "none") collision_sequences.clear();
   try {
     if (!docs.empty()) svr::bench::CheckDocsWritable(docs);
-    const std::vector<svr::colocation::eval::Method> methods =
+    std::vector<svr::colocation::eval::Method> methods =
         svr::colocation::eval::StandardMethods(svr::colocation::eval::RobotColocationConfig());
-    const std::string load_at_start = LoadAverage();
-    std::vector<MethodResult> all;
-    for (const std::string& name : sequences) {
+    if (!method_filter.empty()) {
+      const auto filtered_out = [&](const svr::colocation::eval::Method& m) {
+        if (m.name.rfind("reference", 0) == 0) return false;
+        return std::none_of(method_filter.begin(), method_filter.end(),
+                            [&](const std::string& f) { return m.name.find(f) != std::string::npos; });
+      };
+      methods.erase(std::remove_if(methods.begin(), methods.end(), filtered_out), methods.end());
+    }
+    const auto make_spec = [&](const std::string& name) {
       svr::colocation::eval::SequenceSpec spec;
       spec.name = name;
       spec.scenario_path = std::string(SVR_SOURCE_DIR) + "/deploy/scenarios/" + name + ".yaml";
       spec.duration_s = seconds;
       spec.lidar_rate_hz = lidar_rate;
       spec.as_built = !exact_twin;
+      return spec;
+    };
+    const std::string load_at_start = LoadAverage();
+    std::vector<MethodResult> all;
+    for (const std::string& name : sequences) {
+      const svr::colocation::eval::SequenceSpec spec = make_spec(name);
       std::fprintf(stderr, "[colocation] %s ...\n", name.c_str());
       const auto results = svr::colocation::eval::RunSequence(spec, methods, [](const std::string& line) {
         std::fprintf(stderr, "[colocation]   %s\n", line.c_str());
@@ -207,12 +227,34 @@ int main(int argc, char** argv) {
                    << Cell(Rms(s.position), 2, 100) << " | " << Cell(Rms(s.heading), 3, 180 / M_PI) << " | "
                    << r.final_status << " |\n";
     }
+    // Collisions: the blind driver hits the scenario's agents; each method's twin should meet
+    // them where and when the truth's does (the virtual world's collision test on its pose).
+    std::ostringstream contacts;
+    if (!collision_sequences.empty()) {
+      contacts << "| sequence | method | truth contacts | matched (same agent, within 0.1 s) | missed | spurious | "
+                  "max time error (s) |\n|---|---|---|---|---|---|---|\n";
+      for (const std::string& name : collision_sequences) {
+        svr::colocation::eval::SequenceSpec spec = make_spec(name);
+        spec.driver = "cruise";
+        std::fprintf(stderr, "[colocation] %s, blind driver ...\n", name.c_str());
+        const auto results = svr::colocation::eval::RunSequence(spec, methods);
+        const auto truth = std::find_if(results.begin(), results.end(),
+                                        [](const auto& r) { return r.method.rfind("reference", 0) == 0; });
+        if (truth == results.end()) throw std::runtime_error("the ground-truth reference did not run");
+        for (const auto& r : results) {
+          if (&r == &*truth) continue;
+          const auto c = svr::colocation::eval::CompareContacts(truth->contacts, r.contacts, 0.1);
+          contacts << "| " << name << " | " << r.method << " | " << c.truth << " | " << c.matched << " | " << c.missed
+                   << " | " << c.spurious << " | " << (c.matched > 0 ? Cell(c.max_time_error_s, 2, 1) : "-") << " |\n";
+        }
+      }
+    }
     const std::string machine = "Machine: " + std::to_string(std::thread::hardware_concurrency()) +
                                 " cores, 1-minute load average " + load_at_start + " at the start and " + LoadAverage() +
                                 " at the end (other work on the machine inflates the latencies).";
     std::cout << "\nAll sequences (" << sequences.size() << "), lidar " << lidar_rate << " Hz. " << machine << "\n"
               << table.str()
-              << "\nPer sequence:\n" << per_sequence.str();
+              << "\nPer sequence:\n" << per_sequence.str() << "\nCollisions (blind driver):\n" << contacts.str();
     if (!plot.empty()) Plot(plot, all, sequences.front());
     if (!docs.empty()) {
       std::ostringstream section;
@@ -228,6 +270,15 @@ int main(int argc, char** argv) {
                  "against the truth at 100 Hz. Real ATE: the odometry-frame trajectory after a rigid alignment. "
                  "Latency: wall time per processed scan on one core. " << machine << "\n\n"
               << table.str() << "\n" << per_sequence.str();
+      if (!collision_sequences.empty()) {
+        section << "\nCollisions: the same sequences driven by the cruise driver, blind to the agents, so the scenario's "
+                   "agents hit the robot. The twin's footprint at each method's published pose is tested against "
+                   "the agents' (as the virtual world does) at every policy step (20 Hz, so times are multiples of "
+                   "0.05 s); a contact is the first overlap with an agent. *Truth "
+                   "contacts* are those of the ground-truth twin (100 Hz); a method's contact *matches* one when it "
+                   "is with the same agent within 0.1 s.\n\n"
+                << contacts.str();
+      }
       if (!plot.empty()) section << "\n![virtual position error over time](" << plot.substr(plot.find("docs/") == std::string::npos ? 0 : plot.find("docs/") + 5) << ")\n";
       svr::bench::WriteDocsSection(docs, section.str());
     }

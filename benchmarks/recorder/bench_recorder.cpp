@@ -5,7 +5,8 @@
 // play` runs) into a no-op sink and into DDS raw publishers recorded by a second svr_recorder,
 // and the play lateness is reported.
 //
-//   svr_bench_recorder [--seconds 10] [--write-docs docs/benchmarks.md]
+//   svr_bench_recorder [--seconds 10] [--runs 3] [--spin-ms 0.5] [--write-docs docs/benchmarks.md]
+#include <malloc.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -13,6 +14,7 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -28,6 +30,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "child_process.h"
@@ -58,6 +61,10 @@ using Clock = std::chrono::steady_clock;
 constexpr double kTargetMBps = 100.0;
 /// And `svr bag play` hands messages over at most this late at p99.
 constexpr double kTargetPlayP99Ms = 1.0;
+/// `svr bag play`'s PlayOptions::own_thread_min_bytes (tools/svr/bag_commands.cpp).
+constexpr std::size_t kOwnThreadMinBytes = 64 * 1024;
+/// The SCHED_FIFO priority of the real-time play row (svr bag play --realtime-priority 10).
+constexpr int kRealtimePriority = 10;
 /// Lidar as the sim gateway publishes it: Spinning16-like, 28800 points of 22 bytes
 /// (svr::msgs::ToPointCloud2: x y z intensity ring time).
 constexpr std::size_t kLidarPoints = 28800;
@@ -311,13 +318,32 @@ LoadResult RecordLoad(const std::string& name, double target_mbps, std::vector<S
 
 struct Lateness {
   std::string sink;
-  std::uint64_t messages = 0;
-  std::uint64_t received = 0;  ///< by the second recorder (DDS sink only)
+  int runs = 1;
+  std::uint64_t messages = 0;  ///< over all runs
+  std::uint64_t received = 0;  ///< by the second recorder, over all runs (DDS sink only)
   std::string sink_call;       ///< p50/p99/max of the sink's own duration (DDS sink only)
-  double p50_ms = 0;
+  double p50_ms = 0;           ///< of every run's messages together
   double p99_ms = 0;
   double max_ms = 0;
+  std::vector<double> run_p99_ms;  ///< each run's own p99 (several runs only)
+  std::vector<double> load_1min;   ///< 1-minute load average when each run ended
+  /// Per topic: (topic, lateness "p50 / p99 / max" ms, sink call "p50 / p99 / max" ms) (DDS sinks only).
+  std::vector<std::tuple<std::string, std::string, std::string>> per_topic;
 };
+
+double LoadAverage1Min() {
+  double load[3] = {0, 0, 0};
+  return ::getloadavg(load, 3) < 1 ? -1 : load[0];
+}
+
+std::string Milliseconds(std::vector<std::int64_t> ns) {
+  if (ns.empty()) return "-";
+  std::sort(ns.begin(), ns.end());
+  auto at = [&](double q) { return static_cast<double>(ns[static_cast<std::size_t>(q * static_cast<double>(ns.size() - 1))]) * 1e-6; };
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(3) << at(0.5) << " / " << at(0.99) << " / " << at(1.0);
+  return out.str();
+}
 
 Lateness Summarize(const std::string& sink, std::vector<std::int64_t> lateness) {
   Lateness out;
@@ -331,49 +357,113 @@ Lateness Summarize(const std::string& sink, std::vector<std::int64_t> lateness) 
   out.p50_ms = at(0.5);
   out.p99_ms = at(0.99);
   out.max_ms = at(1.0);
+  out.load_1min = {LoadAverage1Min()};
   return out;
 }
 
-/// The machine's floor for any player: how late std::this_thread::sleep_until wakes up for
-/// @p n deadlines 5 ms apart (the IMU period), with no bag and no sink.
-Lateness TimerBaseline(int n) {
+/// One play of the bag into DDS: everything measured, in the bag's order where it matters.
+struct DdsRun {
+  std::string sink;
+  std::vector<std::int64_t> lateness_ns;
+  std::vector<std::int64_t> sink_ns;
+  std::map<std::string, std::vector<std::int64_t>> lateness_by_topic;
+  std::map<std::string, std::vector<std::int64_t>> sink_by_topic;
+  std::uint64_t received = 0;
+  double load_1min = -1;
+};
+
+/// The runs of one play mode, pooled: percentiles over all their messages, plus each run's p99.
+Lateness Pool(const std::vector<DdsRun>& runs) {
+  std::vector<std::int64_t> lateness;
+  std::vector<std::int64_t> sink;
+  std::map<std::string, std::vector<std::int64_t>> lateness_by_topic;
+  std::map<std::string, std::vector<std::int64_t>> sink_by_topic;
+  std::uint64_t received = 0;
+  for (const DdsRun& run : runs) {
+    lateness.insert(lateness.end(), run.lateness_ns.begin(), run.lateness_ns.end());
+    sink.insert(sink.end(), run.sink_ns.begin(), run.sink_ns.end());
+    for (const auto& [topic, ns] : run.lateness_by_topic) {
+      lateness_by_topic[topic].insert(lateness_by_topic[topic].end(), ns.begin(), ns.end());
+    }
+    for (const auto& [topic, ns] : run.sink_by_topic) {
+      sink_by_topic[topic].insert(sink_by_topic[topic].end(), ns.begin(), ns.end());
+    }
+    received += run.received;
+  }
+  Lateness out = Summarize(runs.front().sink, lateness);
+  out.runs = static_cast<int>(runs.size());
+  out.received = received;
+  out.sink_call = Milliseconds(sink);
+  out.load_1min.clear();
+  for (const DdsRun& run : runs) {
+    out.run_p99_ms.push_back(Summarize("", run.lateness_ns).p99_ms);
+    out.load_1min.push_back(run.load_1min);
+  }
+  for (const auto& [topic, ns] : lateness_by_topic) {
+    out.per_topic.emplace_back(topic, Milliseconds(ns), Milliseconds(sink_by_topic[topic]));
+  }
+  return out;
+}
+
+enum class Wait { kSleep, kSleepThenYield, kSleepThenBusyWait };
+
+/// The machine's floor for a player: how late a thread waiting for @p n deadlines 5 ms apart
+/// (the IMU period) is, with no bag and no sink. kSleep: std::this_thread::sleep_until;
+/// otherwise sleep until 2 ms before, then yield (the player before) or busy-wait
+/// (BagPlayer's wait, PlayOptions::spin_s = 0.002) until the deadline.
+Lateness TimerBaseline(int n, Wait wait, double spin_s) {
+  const auto spin = wait == Wait::kSleep ? Clock::duration(0)
+                                         : std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(spin_s));
   std::vector<std::int64_t> late;
   Clock::time_point due = Clock::now();
   for (int i = 0; i < n; ++i) {
     due += std::chrono::milliseconds(5);
-    std::this_thread::sleep_until(due);
+    std::this_thread::sleep_until(due - spin);
+    while (Clock::now() < due) {
+      if (wait == Wait::kSleepThenYield) std::this_thread::yield();
+    }
     late.push_back(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - due).count());
   }
-  return Summarize("timer baseline: `sleep_until` wake-up, no bag, no sink", late);
+  std::ostringstream spin_text;
+  spin_text << spin_s * 1e3 << " ms";
+  const std::string name = wait == Wait::kSleep ? "timer baseline: `sleep_until`, no bag, no sink"
+                           : wait == Wait::kSleepThenYield
+                               ? "timer baseline: sleep until " + spin_text.str() + " before, then `yield`, no bag, no sink"
+                               : "timer baseline: sleep until " + spin_text.str() +
+                                     " before, then busy-wait (the player's wait), no bag, no sink";
+  return Summarize(name, late);
 }
 
-/// Plays @p bag into nothing, then into DDS raw publishers that a second svr_recorder records.
-std::string Milliseconds(std::vector<std::int64_t> ns) {
-  if (ns.empty()) return "-";
-  std::sort(ns.begin(), ns.end());
-  auto at = [&](double q) { return static_cast<double>(ns[static_cast<std::size_t>(q * static_cast<double>(ns.size() - 1))]) * 1e-6; };
-  std::ostringstream out;
-  out << std::fixed << std::setprecision(3) << at(0.5) << " / " << at(0.99) << " / " << at(1.0);
-  return out.str();
-}
 
-std::vector<Lateness> PlayBag(const std::string& bag, const std::string& copy, svr::dds::Node& node) {
-  std::vector<Lateness> results;
-  results.push_back(TimerBaseline(1000));
-  {
-    svr::recorder::BagPlayer player(bag, {});
-    std::cerr << "play: " << bag << " into a no-op sink\n";
-    const auto stats = player.Play([](const svr::recorder::BagMessage&) {}, [] { return false; });
-    results.push_back(Summarize("no-op sink", stats.lateness_ns));
-  }
-  svr::recorder::BagPlayer player(bag, {});
+/// Plays @p bag into DDS raw publishers (as `svr bag play` does) that a second svr_recorder
+/// records into @p copy; one publishing thread, or `svr bag play`'s: a thread of its own for
+/// each topic with messages of 64 KiB or more.
+DdsRun PlayIntoDds(const std::string& bag, const std::string& copy, bool large_own_thread, double spin_s,
+                   int realtime_priority, svr::dds::Node& node) {
+  svr::recorder::PlayOptions options;
+  options.spin_s = spin_s;
+  options.realtime_priority = realtime_priority;
+  options.own_thread_min_bytes = large_own_thread ? kOwnThreadMinBytes : 0;
+  svr::recorder::BagPlayer player(bag, options);
   fs::remove_all(copy);
   std::vector<std::string> args = {std::string(SVR_BINARY_DIR) + "/services/recorder/node/svr_recorder", "-o", copy,
                                    "--log-level", "warn"};
+  // As `svr bag play` does: the large topics' writers in a participant of their own (a
+  // participant sends one message at a time, so a cloud's send would hold up the IMU's).
+  std::unique_ptr<svr::dds::Node> large_node;
+  const std::vector<std::string> own_thread = player.own_thread_topics();
   std::map<std::string, std::unique_ptr<svr::dds::Publisher<svr::dds::RawMessage>>> publishers;
   for (const auto& [topic, count] : player.info().topics) {
+    const bool large = std::find(own_thread.begin(), own_thread.end(), topic.name) != own_thread.end();
+    if (large && !large_node) {
+      svr::dds::NodeOptions options;
+      options.name = "svr_bench_recorder_large";
+      options.heartbeat_period = std::chrono::milliseconds(0);
+      large_node = std::make_unique<svr::dds::Node>(options);
+    }
     // As `svr bag play` does for a bag recorded from reliable writers.
-    publishers[topic.name] = node.CreateRawPublisher(topic.name, *svr::dds::DdsTypeNameFromRos(topic.type),
+    publishers[topic.name] = (large ? *large_node : node)
+                                 .CreateRawPublisher(topic.name, *svr::dds::DdsTypeNameFromRos(topic.type),
                                                      svr::dds::TopicQos::State().WithReliable().WithDepth(100));
     args.push_back(topic.name);
   }
@@ -387,26 +477,85 @@ std::vector<Lateness> PlayBag(const std::string& bag, const std::string& copy, s
     svr::bench::StopChild(recorder);
     throw std::runtime_error("the second svr_recorder did not subscribe within 30 s");
   }
-  std::cerr << "play: " << bag << " into DDS raw publishers, recorded by svr_recorder into " << copy << "\n";
-  std::uint64_t failed = 0;
-  svr::dds::RawMessage raw;
+  std::cerr << "play: " << bag << " into DDS raw publishers (" << (large_own_thread ? "large topics on threads of their own" : "one thread")
+            << "), recorded by svr_recorder into " << copy << "\n";
+  std::atomic<std::uint64_t> failed{0};
+  std::mutex sink_mutex;
   std::vector<std::int64_t> sink_ns;
+  std::map<std::string, std::vector<std::int64_t>> sink_ns_by_topic;
   const auto stats = player.Play(
       [&](const svr::recorder::BagMessage& message) {
         const std::int64_t begin = svr::SteadyNowNs();
+        svr::dds::RawMessage raw;  // per call: the sink runs on several threads
         raw.bytes = message.serialized;
-        if (!publishers.at(message.topic)->Publish(raw)) ++failed;
-        sink_ns.push_back(svr::SteadyNowNs() - begin);
+        if (!publishers.at(message.topic)->Publish(raw)) failed.fetch_add(1);
+        const std::int64_t took = svr::SteadyNowNs() - begin;
+        std::lock_guard<std::mutex> lock(sink_mutex);
+        sink_ns.push_back(took);
+        sink_ns_by_topic[message.topic].push_back(took);
       },
       [] { return false; });
+  const double load = LoadAverage1Min();
   std::this_thread::sleep_for(std::chrono::seconds(2));  // reliable readers acknowledge the last samples
   svr::bench::StopChild(recorder);
   publishers.clear();
-  Lateness dds = Summarize("DDS raw publishers (`svr bag play`'s sink) -> svr_recorder", stats.lateness_ns);
-  dds.received = svr::recorder::BagReader(copy).Info().message_count;
-  dds.sink_call = Milliseconds(sink_ns);
-  if (failed > 0) std::cerr << "play: " << failed << " publishes failed\n";
-  results.push_back(dds);
+  large_node.reset();
+  std::string name = large_own_thread ? "DDS raw publishers, large topics on threads of their own (`svr bag play`)"
+                                      : "DDS raw publishers, one thread";
+  if (realtime_priority > 0) {
+    name += stats.realtime ? ", SCHED_FIFO " + std::to_string(realtime_priority) + " (`--realtime-priority`)"
+                           : ", SCHED_FIFO refused: " + stats.realtime_error;
+  }
+  DdsRun run;
+  run.sink = name + " -> svr_recorder";
+  run.lateness_ns = stats.lateness_ns;
+  run.sink_ns = std::move(sink_ns);
+  run.sink_by_topic = std::move(sink_ns_by_topic);
+  run.load_1min = load;
+  run.received = svr::recorder::BagReader(copy).Info().message_count;
+  // lateness_ns is in the bag's order: the bag read again says which topic each entry is.
+  svr::recorder::BagReader reader(bag);
+  for (std::size_t i = 0; i < stats.lateness_ns.size(); ++i) {
+    const auto message = reader.ReadNext();
+    if (!message) break;
+    run.lateness_by_topic[message->topic].push_back(stats.lateness_ns[i]);
+  }
+  if (failed.load() > 0) std::cerr << "play: " << failed.load() << " publishes failed\n";
+  return run;
+}
+
+/// Plays @p bag into nothing, then into DDS raw publishers that a second svr_recorder records.
+/// The timer baselines, the no-op sink, then @p runs rounds of the three DDS modes (one thread,
+/// large topics on threads of their own, the same with SCHED_FIFO), interleaved so that a
+/// change of the machine's load affects every mode alike.
+std::vector<Lateness> PlayBag(const std::string& bag, const std::string& copy, double spin_s, int runs,
+                              svr::dds::Node& node) {
+  // As `svr bag play` does (tools/svr/bag_commands.cpp): megabyte copies stay on the heap.
+  mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
+  mallopt(M_TRIM_THRESHOLD, 256 * 1024 * 1024);
+  std::vector<Lateness> results;
+  results.push_back(TimerBaseline(1000, Wait::kSleep, spin_s));
+  results.push_back(TimerBaseline(1000, Wait::kSleepThenYield, spin_s));
+  results.push_back(TimerBaseline(1000, Wait::kSleepThenBusyWait, spin_s));
+  {
+    svr::recorder::PlayOptions options;
+    options.spin_s = spin_s;
+    svr::recorder::BagPlayer player(bag, options);
+    std::cerr << "play: " << bag << " into a no-op sink\n";
+    const auto stats = player.Play([](const svr::recorder::BagMessage&) {}, [] { return false; });
+    results.push_back(Summarize("no-op sink (one thread)", stats.lateness_ns));
+  }
+  std::vector<DdsRun> one_thread;
+  std::vector<DdsRun> own_threads;
+  std::vector<DdsRun> realtime;
+  for (int run = 0; run < runs; ++run) {
+    one_thread.push_back(PlayIntoDds(bag, copy, false, spin_s, 0, node));
+    own_threads.push_back(PlayIntoDds(bag, copy, true, spin_s, 0, node));
+    realtime.push_back(PlayIntoDds(bag, copy, true, spin_s, kRealtimePriority, node));
+  }
+  results.push_back(Pool(one_thread));
+  results.push_back(Pool(own_threads));
+  results.push_back(Pool(realtime));
   return results;
 }
 
@@ -417,7 +566,7 @@ std::string Mb(double bytes) {
 }
 
 std::string Render(const std::vector<LoadResult>& loads, const std::vector<Lateness>& play, double seconds,
-                   const std::string& command) {
+                   double spin_ms, const std::string& command) {
   std::ostringstream out;
   out << std::fixed << std::setprecision(2);
   const std::time_t now = std::time(nullptr);
@@ -485,17 +634,83 @@ std::string Render(const std::vector<LoadResult>& loads, const std::vector<Laten
   }
   out << "\nPlay timing: the recorded closed-loop bag played at rate 1 by `svr::recorder::BagPlayer` (what `svr bag "
          "play` runs); lateness is how long after its schedule each message was handed to the sink "
-         "(`PlayStats::lateness_ns`). With DDS the sink publishes every message (reliable, keep-last 100) to a "
-         "second `svr_recorder`, which records the copy; *sink call* is how long each publish took. The timer baseline "
-         "is the machine's floor for any player that sleeps until a deadline (1000 deadlines 5 ms apart): what a "
-         "play row shows above it is the player's and the sink's own cost.\n\n";
-  out << "| sink | messages | recorded copy | lateness p50 ms | p99 ms | max ms | sink call p50 / p99 / max ms | target p99 < "
-      << kTargetPlayP99Ms << " ms |\n|---|---|---|---|---|---|---|---|\n";
+         "(`PlayStats::lateness_ns`: from its scheduled time to the sink call, the same definition for every row). "
+         "With DDS the sink publishes every message (reliable, keep-last 100) to a second `svr_recorder`, which "
+         "records the copy (the process keeps megabyte buffers on the heap, as `svr bag play` does: `mallopt`); *sink "
+         "call* is how long each publish took. Each DDS mode is played once per run, the "
+         "modes interleaved (so a change of the machine's load hits all three alike); p50 / p99 / max are over every "
+         "run's messages together, *p99 of each run* is each run's own. *One thread* hands every message over in the "
+         "bag's order, so a slow publish (a 634 KB cloud) makes the messages of other topics due meanwhile late; with "
+         "*large topics on threads of their own* (`PlayOptions::own_thread_min_bytes` = 64 KiB, what `svr bag play` "
+         "uses) the cloud and the image are each published by a thread of their own, on their own copy of the "
+         "schedule from the same clock, from a second DDS participant (a participant sends one message at a time, "
+         "and a 634 KB cloud is one shared-memory message), and the small topics share the first thread, so a big "
+         "publish delays only its own topic's next message. The *SCHED_FIFO* row runs the same with the player's "
+         "threads at real-time priority 10 (`PlayOptions::realtime_priority`, `svr bag play "
+         "--realtime-priority 10`; it needs CAP_SYS_NICE, which this machine's root has), so other processes neither delay their "
+         "wake-up nor preempt them while they publish. Every thread waits by sleeping until "
+      << spin_ms << " ms before each message and busy-waiting for the rest (`PlayOptions::spin_s`, `--spin-ms`). "
+         "The timer baselines are the floor for such waits (1000 deadlines 5 ms apart, no bag, normal scheduler): "
+         "plain `sleep_until`, sleep + `yield` (the wait of the player before, there with 2 ms: a yielding thread "
+         "hands the core to any "
+         "runnable task, so it is late as soon as the machine is busy) and the player's sleep + busy-wait. What a "
+         "play row shows above the last is the player's and the sink's own cost. *load* is the 1-minute load average "
+         "when the row's run ended (the machine has "
+      << std::thread::hardware_concurrency()
+      << " cores and is shared with other engineers' builds and benchmarks, which this container does not see as "
+         "processes, only as load).\n\n";
+  out << "| sink | runs | messages | recorded copy | lateness p50 ms | p99 ms | max ms | p99 of each run ms | sink call p50 / "
+         "p99 / max ms | load (each run) | target p99 < "
+      << kTargetPlayP99Ms << " ms |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+  auto list = [](const std::vector<double>& values, int precision) {
+    if (values.empty()) return std::string("-");
+    std::ostringstream text;
+    text << std::fixed << std::setprecision(precision);
+    for (std::size_t i = 0; i < values.size(); ++i) text << (i ? ", " : "") << values[i];
+    return text.str();
+  };
   for (const Lateness& l : play) {
-    out << "| " << l.sink << " | " << l.messages << " | "
+    const auto runs_met = std::count_if(l.run_p99_ms.begin(), l.run_p99_ms.end(), [](double p99) { return p99 < kTargetPlayP99Ms; });
+    std::ostringstream target;
+    target << (l.p99_ms < kTargetPlayP99Ms ? "met" : "not met");
+    if (l.run_p99_ms.size() > 1) target << " (" << runs_met << " of " << l.run_p99_ms.size() << " runs)";
+    out << "| " << l.sink << " | " << l.runs << " | " << l.messages << " | "
         << (l.received > 0 ? std::to_string(l.received) + "/" + std::to_string(l.messages) : std::string("-")) << " | "
-        << std::setprecision(3) << l.p50_ms << " | " << l.p99_ms << " | " << l.max_ms << std::setprecision(2) << " | " << (l.sink_call.empty() ? "-" : l.sink_call) << " | "
-        << (l.p99_ms < kTargetPlayP99Ms ? "met" : "not met") << " |\n";
+        << std::setprecision(3) << l.p50_ms << " | " << l.p99_ms << " | " << l.max_ms << std::setprecision(2) << " | "
+        << list(l.run_p99_ms, 3) << " | " << (l.sink_call.empty() ? "-" : l.sink_call) << " | " << list(l.load_1min, 2)
+        << " | " << target.str() << " |\n";
+  }
+  std::vector<const Lateness*> dds;
+  for (const Lateness& l : play) {
+    if (!l.per_topic.empty()) dds.push_back(&l);
+  }
+  if (!dds.empty()) {
+    out << "\nPer topic with the DDS sink (every run together), lateness and sink call, p50 / p99 / max ms:\n\n| topic | size |";
+    for (const Lateness* l : dds) {
+      const std::string mode = l->sink.find("SCHED_FIFO") != std::string::npos ? "own threads + SCHED_FIFO"
+                               : l->sink.find("of their own") != std::string::npos ? "large topics own threads"
+                                                                                   : "one thread";
+      out << " lateness, " << mode << " | sink call, " << mode << " |";
+    }
+    out << "\n|---|---|";
+    for (std::size_t i = 0; i < dds.size(); ++i) out << "---|---|";
+    out << "\n";
+    std::map<std::string, std::size_t> sizes;
+    for (const Stream& stream : ClosedLoopSet()) sizes[stream.topic] = stream.message.bytes.size();
+    for (const auto& entry : dds.front()->per_topic) {
+      const std::string& topic = std::get<0>(entry);
+      out << "| `" << topic << "` | " << sizes[topic] << " B |";
+      for (const Lateness* l : dds) {
+        const auto found = std::find_if(l->per_topic.begin(), l->per_topic.end(),
+                                        [&](const auto& e) { return std::get<0>(e) == topic; });
+        if (found == l->per_topic.end()) {
+          out << " - | - |";
+        } else {
+          out << " " << std::get<1>(*found) << " | " << std::get<2>(*found) << " |";
+        }
+      }
+      out << "\n";
+    }
   }
   return out.str();
 }
@@ -510,10 +725,14 @@ int main(int argc, char** argv) {
   std::vector<std::string> which = {"closed-loop", "stress"};
   int runs = 3;
   app.add_option("--seconds", seconds, "publishing time per load")->check(CLI::Range(1.0, 600.0));
-  app.add_option("--runs", runs, "runs of each load (the machine is shared: runs differ)")->check(CLI::Range(1, 20));
+  app.add_option("--runs", runs, "runs of each load and of each DDS play mode (the machine is shared: runs differ)")
+      ->check(CLI::Range(1, 20));
   app.add_option("--loads", which, "closed-loop and/or stress (play timing needs closed-loop)");
   app.add_option("--scratch", scratch, "folder for the bags (deleted afterwards)");
   app.add_option("--write-docs", docs, "rewrite the '## Recorder' section of this markdown file");
+  double spin_ms = 0.5;
+  app.add_option("--spin-ms", spin_ms, "PlayOptions::spin_s of the play runs, ms (svr bag play: its default)")
+      ->check(CLI::Range(0.0, 100.0));
   CLI11_PARSE(app, argc, argv);
   const std::string stem = scratch + "/svr_bench_recorder_" + std::to_string(::getpid());
   try {
@@ -541,13 +760,13 @@ int main(int argc, char** argv) {
       fs::remove_all(stem + "_stress");  // 1.2 GB for 10 s
     }
     std::vector<Lateness> play;
-    if (wanted("closed-loop")) play = PlayBag(stem + "_closed_loop", stem + "_replayed", node);
+    if (wanted("closed-loop")) play = PlayBag(stem + "_closed_loop", stem + "_replayed", spin_ms * 1e-3, runs, node);
     for (const char* suffix : {"_closed_loop", "_closed_loop_again", "_stress", "_replayed"}) {
       fs::remove_all(stem + suffix);
       fs::remove(stem + suffix + ".log");  // the recorders' logs; kept when something failed
     }
 
-    const std::string table = Render(loads, play, seconds, svr::bench::CommandLine(argc, argv));
+    const std::string table = Render(loads, play, seconds, spin_ms, svr::bench::CommandLine(argc, argv));
     std::cout << table;
     if (!docs.empty()) svr::bench::WriteDocsSection(docs, table);
   } catch (const std::exception& error) {

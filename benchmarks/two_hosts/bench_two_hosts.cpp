@@ -1,6 +1,6 @@
 // Two-host latency benchmark (issue 8): the closed loop with the robot's services (sensor
 // gateway in sim, policy) in one network namespace and the workstation's (virtual world,
-// recorder) in another, joined by a veth pair, all on deploy/fastdds/two_hosts.xml; and, for
+// synthesis, recorder) in another, joined by a veth pair, all on deploy/fastdds/two_hosts.xml; and, for
 // comparison, the same services on one host with deploy/fastdds/single_host.xml. A probe
 // participant on each side (this program re-executed inside the namespace) logs the writer's
 // source timestamp and its own reception timestamp of every sample; one machine has one
@@ -16,7 +16,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <ctime>
 #include <memory>
 #include <fstream>
@@ -33,6 +32,7 @@
 
 #include "child_process.h"
 #include "docs_section.h"
+#include "latency.h"
 #include "svr/base/shutdown.h"
 #include "svr/dds/node.h"
 #include "svr/dds/topic_names.h"
@@ -41,6 +41,8 @@
 namespace {
 
 namespace topics = svr::dds::topics;
+using svr::bench::HeaderStampNs;
+using svr::bench::Percentile;
 
 // What the probes log; the index is the CSV's first column.
 const std::vector<std::pair<std::string, std::string>> kWatched = {
@@ -50,19 +52,9 @@ const std::vector<std::pair<std::string, std::string>> kWatched = {
     {topics::kVirtualOdom, "nav_msgs/msg/Odometry"},            // 3: workstation -> robot
     {topics::kVirtualCameraImage, "sensor_msgs/msg/Image"},     // 4: workstation -> robot
     {topics::kDriveCommand, "svr_msgs/msg/DriveCommand"},       // 5: robot (policy -> gateway)
+    {topics::kArCameraImage, "sensor_msgs/msg/Image"},          // 6: workstation -> robot (the real frame's stamp)
 };
-enum Watched { kCamera = 0, kLidar, kTruth, kPose, kVirtualCamera, kCommand };
-
-/// Header stamp of a serialized stamped message: after the 4-byte encapsulation, int32 sec
-/// and uint32 nanosec of std_msgs/Header (every watched type starts with one).
-std::int64_t HeaderStampNs(const svr::dds::RawMessage& message) {
-  if (message.bytes.size() < 12) return -1;
-  std::int32_t sec = 0;
-  std::uint32_t nanosec = 0;
-  std::memcpy(&sec, message.bytes.data() + 4, 4);
-  std::memcpy(&nanosec, message.bytes.data() + 8, 4);
-  return static_cast<std::int64_t>(sec) * 1'000'000'000LL + nanosec;
-}
+enum Watched { kCamera = 0, kLidar, kTruth, kPose, kVirtualCamera, kCommand, kAr };
 
 struct Sample {
   std::int64_t stamp = 0;     // header stamp (sim time)
@@ -87,23 +79,19 @@ int Probe(const std::string& out, double seconds) {
         kWatched[i].first, *svr::dds::DdsTypeNameFromRos(kWatched[i].second), svr::dds::TopicQos::Sensor(100),
         [&, i](const svr::dds::RawMessage& message, const svr::dds::MessageInfo& info) {
           std::lock_guard<std::mutex> lock(mutex);
-          log[i].push_back({HeaderStampNs(message), info.source_timestamp_ns, info.reception_timestamp_ns});
+          log[i].push_back({HeaderStampNs(message.bytes), info.source_timestamp_ns, info.reception_timestamp_ns});
         }));
   }
-  std::int64_t held = -1, first = -1, last = -1;
+  svr::bench::HeldStartClock clock;
   subscriptions.push_back(node.CreateRawSubscription(
       topics::kClock, *svr::dds::DdsTypeNameFromRos("rosgraph_msgs/msg/Clock"), svr::dds::TopicQos::Sensor(10),
       [&](const svr::dds::RawMessage& message, const svr::dds::MessageInfo&) {
-        const std::int64_t now = HeaderStampNs(message);  // Clock's first field is the time
         std::lock_guard<std::mutex> lock(mutex);
-        if (held < 0) held = now;
-        if (now <= held) return;
-        if (first < 0) first = now;
-        last = now;
+        clock.Tick(HeaderStampNs(message.bytes));
       }));
   while (!shutdown.WaitFor(std::chrono::milliseconds(100))) {
     std::lock_guard<std::mutex> lock(mutex);
-    if (first >= 0 && last - first >= static_cast<std::int64_t>(seconds * 1e9)) break;
+    if (clock.started() && clock.ElapsedS() >= seconds) break;
   }
   subscriptions.clear();
   std::ofstream csv(out);
@@ -131,13 +119,6 @@ Log ReadLog(const std::string& path) {
   return log;
 }
 
-double Percentile(std::vector<double> values, double p) {
-  if (values.empty()) return 0;
-  std::sort(values.begin(), values.end());
-  const std::size_t index = std::min(values.size() - 1, static_cast<std::size_t>(p * (values.size() - 1) + 0.5));
-  return values[index];
-}
-
 std::vector<double> OneWayMs(const std::vector<Sample>& samples) {
   std::vector<double> out;
   for (const Sample& s : samples) out.push_back(static_cast<double>(s.received - s.sent) * 1e-6);
@@ -149,6 +130,7 @@ struct LayoutResult {
   std::map<std::string, std::vector<double>> latencies_ms;
   std::map<std::string, std::string> counts;  // path -> "received / sent"
   double link_mb = -1;
+  std::string synthesis_summary;  // from svr_synthesis's own table at exit
 };
 
 const std::vector<std::string> kPaths = {
@@ -156,9 +138,12 @@ const std::vector<std::string> kPaths = {
     "real lidar cloud, gateway -> workstation",
     "ground truth, gateway -> virtual world's host",
     "virtual pose, virtual world -> robot",
-    "virtual camera image, virtual world -> robot (an AR image's way back)",
+    "virtual camera image, virtual world -> robot",
+    "AR image, synthesis -> robot",
     "drive command, policy -> gateway (same host)",
     "**real camera frame -> drive command** (through the workstation's pose)",
+    "**real camera frame -> AR image at the robot** (through synthesis)",
+    "real camera frame -> AR image -> next drive command at the gateway",
 };
 
 /// The end-to-end path of today's loop: a camera frame (stamp t, written at S) -> the first
@@ -180,6 +165,46 @@ std::vector<double> EndToEndMs(const Log& robot) {
     out.push_back(static_cast<double>(command->received - frame.sent) * 1e-6);
   }
   return out;
+}
+
+/// Through synthesis, per camera frame (stamp t, written at S) whose AR image (stamp t, the
+/// real frame's header) reached the robot at A: A - S (@p to_ar); and, to the first drive
+/// command the policy wrote at or after A, that command's arrival at the robot's probe - S
+/// (@p to_command). The expert does not read the image: the second is the AR image's latency
+/// plus the wait for the 20 Hz policy's next tick, what an image-driven policy would see at
+/// least, before its own inference time.
+void ArLatencyMs(const Log& robot, std::vector<double>& to_ar, std::vector<double>& to_command) {
+  std::map<std::int64_t, std::int64_t> camera_sent;  // stamp -> S
+  for (const Sample& frame : robot[kCamera]) camera_sent.emplace(frame.stamp, frame.sent);
+  std::vector<Sample> commands = robot[kCommand];
+  std::sort(commands.begin(), commands.end(), [](const Sample& a, const Sample& b) { return a.sent < b.sent; });
+  for (const Sample& ar : robot[kAr]) {
+    const auto frame = camera_sent.find(ar.stamp);
+    if (frame == camera_sent.end()) continue;
+    to_ar.push_back(static_cast<double>(ar.received - frame->second) * 1e-6);
+    const auto command = std::lower_bound(commands.begin(), commands.end(), ar.received,
+                                          [](const Sample& s, std::int64_t t) { return s.sent < t; });
+    if (command != commands.end()) to_command.push_back(static_cast<double>(command->received - frame->second) * 1e-6);
+  }
+}
+
+/// "220 AR frames (31 with a fallback transform), mean 24.10 ms per frame" from svr_synthesis's
+/// summary table in @p log ("| AR frames | 220 (31 with a fallback transform) |", "| mean time
+/// per AR frame | 24.1 ms |"), "" if it has none (e.g. the process died).
+std::string SynthesisSummary(const std::string& log) {
+  std::ifstream in(log);
+  std::string line;
+  long frames = -1, fallbacks = -1;
+  double mean_ms = -1;
+  while (std::getline(in, line)) {
+    std::sscanf(line.c_str(), "| AR frames | %ld (%ld with a fallback transform) |", &frames, &fallbacks);
+    std::sscanf(line.c_str(), "| mean time per AR frame | %lf ms |", &mean_ms);
+  }
+  if (frames < 0 || fallbacks < 0 || mean_ms < 0) return "";
+  char text[160];
+  std::snprintf(text, sizeof(text), "%ld AR frames (%ld with a fallback transform), mean %.2f ms per frame", frames,
+                fallbacks, mean_ms);
+  return text;
 }
 
 std::string Run(const std::string& command) {
@@ -270,6 +295,11 @@ LayoutResult RunLayout(bool two_hosts, double seconds, const std::string& self) 
       in(ws, {bin + "/services/virtual_world/node/svr_virtual_world", "-c", src + "/deploy/config/virtual_world.yaml",
               "--scenario", scenario}),
       tmp + "/virtual_world.log"));
+  // Synthesis on the workstation, as deployed; the probe on the robot stands in for an
+  // image-driven policy as the AR image's reader there.
+  services.push_back(svr::bench::SpawnLogged(
+      in(ws, {bin + "/services/synthesis/node/svr_synthesis", "-c", src + "/deploy/config/synthesis.yaml"}),
+      tmp + "/synthesis.log"));
   std::cerr << "svr_bench_two_hosts: " << result.name << ", " << seconds << " s of the cut-in (logs in " << tmp
             << ")\n";
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(static_cast<int>(seconds * 3 + 60));
@@ -297,9 +327,15 @@ LayoutResult RunLayout(bool two_hosts, double seconds, const std::string& self) 
   put(kPaths[2], ws_log[kTruth], robot_log[kTruth]);
   put(kPaths[3], robot_log[kPose], ws_log[kPose]);
   put(kPaths[4], robot_log[kVirtualCamera], ws_log[kVirtualCamera]);
-  put(kPaths[5], robot_log[kCommand], robot_log[kCommand]);
-  result.latencies_ms[kPaths[6]] = EndToEndMs(robot_log);
-  result.counts[kPaths[6]] = std::to_string(result.latencies_ms[kPaths[6]].size()) + " frames";
+  put(kPaths[5], robot_log[kAr], ws_log[kAr]);
+  put(kPaths[6], robot_log[kCommand], robot_log[kCommand]);
+  result.latencies_ms[kPaths[7]] = EndToEndMs(robot_log);
+  result.counts[kPaths[7]] = std::to_string(result.latencies_ms[kPaths[7]].size()) + " frames";
+  ArLatencyMs(robot_log, result.latencies_ms[kPaths[8]], result.latencies_ms[kPaths[9]]);
+  const std::string of_frames = " of " + std::to_string(robot_log[kCamera].size()) + " frames";
+  result.counts[kPaths[8]] = std::to_string(result.latencies_ms[kPaths[8]].size()) + of_frames;
+  result.counts[kPaths[9]] = std::to_string(result.latencies_ms[kPaths[9]].size()) + of_frames;
+  result.synthesis_summary = SynthesisSummary(tmp + "/synthesis.log");
   std::system(("rm -rf " + tmp + "/bag").c_str());  // hundreds of MB; the logs stay
   return result;
 }
@@ -311,7 +347,8 @@ std::string Render(const std::vector<LayoutResult>& layouts, const std::string& 
   out << "The closed loop split over two hosts on one machine: network namespaces `robot` (sensor gateway, sim "
          "source: camera 320x240 at 15 Hz, lidar Spinning16 at 20 Hz, IMU 200 Hz, ground truth 100 Hz; expert "
          "policy at 20 Hz) and `workstation` (virtual world with passthrough colocation, rendering virtual lidar "
-         "and camera at every real stamp; recorder recording every topic but the virtual renders) joined by a "
+         "and camera at every real stamp; synthesis, NC + MAAF as in `deploy/config/synthesis.yaml`; recorder "
+         "recording every topic but the virtual renders) joined by a "
          "veth pair, every process on `deploy/fastdds/two_hosts.xml` (UDPv4 only). *One host* is the same set "
          "without namespaces on `deploy/fastdds/single_host.xml` (shared memory). "
       << seconds
@@ -322,10 +359,18 @@ std::string Render(const std::vector<LayoutResult>& layouts, const std::string& 
   out << "End to end, **real camera frame -> drive command**: from the gateway writing a camera frame (stamp t) "
          "to the arrival at the robot of the first drive command the policy wrote after the first virtual pose "
          "with stamp >= t reached the robot; it includes the trip to the workstation and back, the virtual "
-         "world's tick and the policy's 20 Hz control period. Today's expert drives from that pose; the "
-         "camera's own way to the AR image and back through synthesis (real camera -> synthesis -> AR image -> "
-         "policy) comes with synthesis (issue 7), and its hops are the first and the fifth row plus "
-         "synthesis's own time.\n\n";
+         "world's tick and the policy's 20 Hz control period. Today's expert drives from that pose.\n\n";
+  out << "Through synthesis, **real camera frame -> AR image at the robot**: from the gateway writing a camera "
+         "frame to the arrival at the robot of the AR image with its stamp (the AR image carries the real "
+         "frame's header): the frame's trip to the workstation, the wait for the virtual world's render of the "
+         "same stamp, pairing, registration and compositing, and the AR image's trip back. The robot's probe "
+         "is the AR image's reader there, as an image-driven policy would be. *real camera frame -> AR image -> "
+         "next drive command* adds the wait for the first drive command the policy wrote after the AR image "
+         "arrived, and its way to the gateway: the expert does not read the image, so this is the AR image's "
+         "latency plus the 20 Hz control period's phase, a lower bound for an image-driven policy before its "
+         "own inference time. *of N frames*: camera frames the robot's probe saw written; frames without an AR "
+         "image were not rendered, not paired or superseded while synthesis was busy (its counters are in its "
+         "log).\n\n";
   out << "Command: `" << command << "` (as root, from the repository root)";
   const std::time_t now = std::time(nullptr);
   char when[64];
@@ -352,9 +397,11 @@ std::string Render(const std::vector<LayoutResult>& layouts, const std::string& 
     }
     out << "\n";
   }
-  out << "| AR image: real camera -> synthesis -> AR image -> drive command |";
-  for (std::size_t i = 0; i < layouts.size(); ++i) out << " not yet (synthesis, issue 7) | |";
-  out << "\n\n";
+  out << "\n";
+  for (const LayoutResult& layout : layouts) {
+    out << "Synthesis (" << layout.name << ", its own summary at exit): "
+        << (layout.synthesis_summary.empty() ? "no summary in its log" : layout.synthesis_summary) << ".\n";
+  }
   for (const LayoutResult& layout : layouts) {
     if (layout.link_mb >= 0) {
       out << "Link load (" << layout.name << "): the workstation's end of the veth received " << layout.link_mb

@@ -46,11 +46,14 @@ if(TARGET svr_recorder)
 endif()
 if(TARGET svr_synthesis_node)
   svr_add_test(integration_synthesis_node_test SOURCES synthesis_node_test.cpp
-               LIBS svr_synthesis_node svr_msgs opencv_imgproc GTest::gmock)
+               LIBS svr_synthesis_node svr_msgs opencv_imgproc opencv_imgcodecs GTest::gmock)
 endif()
 svr_add_test(integration_cli_bag_export_test SOURCES cli_bag_export_test.cpp
              LIBS svr_recorder_core svr_msgs svr_idl opencv_core opencv_imgcodecs)
 add_dependencies(integration_cli_bag_export_test svr)
+svr_add_test(integration_cli_plot_trajectory_test SOURCES cli_plot_trajectory_test.cpp
+             LIBS svr_recorder_core svr_dds svr_msgs opencv_core opencv_imgcodecs GTest::gmock)
+add_dependencies(integration_cli_plot_trajectory_test svr)
 # Install and package (cmake/SvrInstall.cmake): needs every installed executable built.
 set(svr_installed_services "")
 foreach(service sensor_gateway colocation virtual_world synthesis policy recorder)
@@ -67,6 +70,11 @@ foreach(service ${svr_installed_services})
 endforeach()
 # Robot and workstation in two network namespaces on the two-host profile (issue 8).
 if(TARGET svr_sensor_gateway AND TARGET svr_virtual_world AND TARGET svr_policy AND TARGET svr_recorder)
-  svr_add_test(integration_two_hosts_test SOURCES two_hosts_test.cpp LIBS svr_dds svr_msgs svr_vehicle)
+  svr_add_test(integration_two_hosts_test SOURCES two_hosts_test.cpp
+               LIBS svr_dds svr_msgs svr_vehicle svr_recorder_core)
   add_dependencies(integration_two_hosts_test svr_sensor_gateway svr_virtual_world svr_policy svr_recorder svr)
+  if(TARGET svr_synthesis)
+    add_dependencies(integration_two_hosts_test svr_synthesis)
+    target_compile_definitions(integration_two_hosts_test PRIVATE SVR_WITH_SYNTHESIS=1)
+  endif()
 endif()

@@ -65,5 +65,12 @@ TEST(RunScenario, UnknownScenarioIsAClearError) {
   EXPECT_THAT(output, HasSubstr("no scenario file"));
 }
 
+TEST(RunScenario, SavingArFramesNeedsAPositiveCount) {
+  int exit_code = -1;
+  const std::string output = RunLauncher("--scenario cut_in --save-ar 0", ::testing::TempDir() + "/run_none", &exit_code);
+  EXPECT_EQ(exit_code, 1);
+  EXPECT_THAT(output, HasSubstr("--save-ar needs a positive whole number of AR frames, got '0'"));
+}
+
 }  // namespace
 }  // namespace svr::testing

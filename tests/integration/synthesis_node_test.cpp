@@ -1,17 +1,23 @@
 // The synthesis node on a private DDS domain, fed by a test participant: a real frame and the
 // virtual frame of the same stamp give an AR image with the virtual object, stamped as the real
 // frame; a real frame without a virtual partner is counted and not composited; frames with a
-// wrong encoding or size are counted drops, not crashes.
+// wrong encoding or size are counted drops, not crashes; with a save folder every N-th AR frame
+// and its real frame are written as PNG.
+#include <unistd.h>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cstdint>
+#include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <thread>
 #include <vector>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "sensor_msgs/msg/Image.h"
@@ -243,6 +249,71 @@ TEST_F(SynthesisNodeTest, WrongEncodingsAndSizesAreCountedDrops) {
   PublishReal(kPairStampNs + 100'000'000, scene);
   ASSERT_TRUE(WaitUntil([&] { return ArCount() == 1; }, 10s));
   EXPECT_EQ(synthesis_->Stats().pairing.paired, 1U);
+}
+
+TEST_F(SynthesisNodeTest, SavesEveryNthArFrameWithItsRealFrameAsPng) {
+  const std::string dir = ::testing::TempDir() + "/svr_synthesis_saved_" + std::to_string(::getpid());
+  std::filesystem::remove_all(dir);
+  SynthesisNodeConfig config =
+      SynthesisNodeConfig::LoadFile(std::string(SVR_SOURCE_DIR) + "/deploy/config/synthesis.yaml");
+  config.objects = ObjectSource::kMinInstance;
+  config.use_camera_info = false;
+  config.save_dir = dir + "/ar";  // created by the node
+  config.save_every = 2;
+  synthesis_.reset();
+  synthesis_ = std::make_unique<SynthesisNode>(*synthesis_node_, config);
+  ASSERT_TRUE(WaitUntil([&] {
+    return real_->MatchedReaders() >= 1 && virtual_->MatchedReaders() >= 1 && instances_->MatchedReaders() >= 1;
+  })) << "the new synthesis node's readers were not discovered";
+
+  const cv::Mat scene = Scene();
+  cv::Mat virtual_rgb;
+  cv::Mat instances;
+  VirtualOf(scene, virtual_rgb, instances);
+  // Pairs 100 ms apart until four AR frames came (best effort: a pair may be lost).
+  for (int pair = 0; pair < 20 && synthesis_->Stats().composited < 4; ++pair) {
+    const std::int64_t stamp = kPairStampNs + pair * 100'000'000LL;
+    PublishVirtual(stamp, virtual_rgb, instances);
+    PublishReal(stamp, scene);
+    std::this_thread::sleep_for(150ms);  // more than the worker needs per pair: none is skipped as busy
+  }
+  ASSERT_GE(synthesis_->Stats().composited, 4U);
+  ASSERT_TRUE(WaitUntil([&] { return synthesis_->Stats().saved >= 2; }, 5s));
+  // AR frames 2 and 4 were saved, 1 and 3 were not.
+  for (const char* absent : {"ar_000001.png", "real_000001.png", "ar_000003.png"}) {
+    EXPECT_FALSE(std::filesystem::exists(config.save_dir + "/" + absent)) << absent;
+  }
+  const cv::Mat real_png = cv::imread(config.save_dir + "/real_000002.png");  // BGR
+  const cv::Mat ar_png = cv::imread(config.save_dir + "/ar_000004.png");
+  ASSERT_FALSE(real_png.empty());
+  ASSERT_FALSE(ar_png.empty());
+  cv::Mat scene_bgr;
+  cv::cvtColor(scene, scene_bgr, cv::COLOR_RGB2BGR);
+  EXPECT_EQ(cv::norm(real_png, scene_bgr, cv::NORM_INF), 0.0) << "the real frame is saved as it came";
+  const cv::Rect interior(kObjectBox.x + 4, kObjectBox.y + 4, kObjectBox.width - 8, kObjectBox.height - 8);
+  const cv::Scalar inside = cv::mean(ar_png(interior));
+  EXPECT_NEAR(inside[2], kObjectColour[0], 3);  // the virtual object, R of RGB is the third of BGR
+  EXPECT_NEAR(inside[0], kObjectColour[2], 3);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_F(SynthesisNodeTest, RefusesABadSaveRequestNamingIt) {
+  SynthesisNodeConfig config =
+      SynthesisNodeConfig::LoadFile(std::string(SVR_SOURCE_DIR) + "/deploy/config/synthesis.yaml");
+  config.save_dir = ::testing::TempDir() + "/svr_synthesis_saved_bad_" + std::to_string(::getpid());
+  config.save_every = 0;
+  synthesis_.reset();
+  EXPECT_THAT([&] { SynthesisNode node(*synthesis_node_, config); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("save_every must be >= 1, got 0")));
+  // A folder below a regular file cannot be created.
+  const std::string file = ::testing::TempDir() + "/svr_synthesis_not_a_dir_" + std::to_string(::getpid());
+  std::ofstream(file) << "x";
+  config.save_dir = file + "/ar";
+  config.save_every = 5;
+  EXPECT_THAT([&] { SynthesisNode node(*synthesis_node_, config); },
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  ::testing::HasSubstr("cannot create the folder '" + file + "/ar' for saved AR frames")));
+  std::filesystem::remove(file);
 }
 
 TEST(SynthesisNodeConfig, RejectsUnknownKeysAndBadValuesNamingThem) {

@@ -5,8 +5,10 @@
 // and passes, and the workstation's bag holds the robot's streams; it still passes with 20 ms
 // delay and 2 % loss each way; and when the link is cut mid-run the gateway's watchdog stops
 // the robot, which drives on once the link is back. Without multicast, the unicast-peers
-// profile deploy/fastdds/two_hosts_unicast.xml connects the hosts.
-// Colocation and synthesis join the workstation with their issues (6, 7).
+// profile deploy/fastdds/two_hosts_unicast.xml connects the hosts. In the first, synthesis runs
+// on the workstation too and composites the robot's camera frames; the time from a frame's
+// arrival there to its AR image is printed. (Colocation stays passthrough here: its closed loop
+// is run_scenario's and the main job's.)
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -22,9 +24,12 @@
 #include <sstream>
 
 #include "nav_msgs/msg/Odometry.h"
+#include "sensor_msgs/msg/ImagePubSubTypes.h"
+#include "svr/dds/cdr.h"
 #include "svr/dds/node.h"
 #include "svr/dds/topics.h"
 #include "svr/msgs/time.h"
+#include "svr/recorder/bag_reader.h"
 #include "svr/vehicle/bicycle.h"
 #include "svr_msgs/msg/DriveCommand.h"
 #include "svr_msgs/msg/DriveStatus.h"
@@ -38,6 +43,11 @@ namespace {
 
 using namespace std::chrono_literals;
 using ::testing::HasSubstr;
+
+#ifndef SVR_WITH_SYNTHESIS
+#define SVR_WITH_SYNTHESIS 0  // a build without the synthesis service (SVR_SERVICES)
+#endif
+constexpr bool kWithSynthesis = SVR_WITH_SYNTHESIS;
 
 const std::string kBin = SVR_BINARY_DIR;
 const std::string kSrc = SVR_SOURCE_DIR;
@@ -60,6 +70,33 @@ std::map<std::string, long> BagCounts(const std::string& bag) {
     if (std::regex_search(line, match, row)) counts[match[1]] = std::stol(match[2]);
   }
   return counts;
+}
+
+/// For every AR image in @p bag, its receive time minus that of the real camera frame with the
+/// same header stamp (the AR image carries the real frame's header), ms: both received by the
+/// recorder, so the link's trip from the robot is not in it.
+std::vector<double> CameraToArMs(const std::string& bag) {
+  recorder::BagReader reader(bag);
+  reader.SetTopicFilter({dds::topics::kRealCameraImage, dds::topics::kArCameraImage});
+  std::map<std::int64_t, std::int64_t> camera_received;  // stamp -> receive time
+  std::vector<std::pair<std::int64_t, std::int64_t>> ar;  // stamp, receive time
+  while (const auto message = reader.ReadNext()) {
+    sensor_msgs::msg::Image image;
+    if (!dds::DecodeCdr<sensor_msgs::msg::ImagePubSubType>(message->serialized, image)) continue;
+    const std::int64_t stamp = msgs::ToNanoseconds(image.header().stamp());
+    if (message->topic == dds::topics::kRealCameraImage) {
+      camera_received.emplace(stamp, message->receive_time_ns);
+    } else {
+      ar.emplace_back(stamp, message->receive_time_ns);
+    }
+  }
+  std::vector<double> ms;
+  for (const auto& [stamp, received] : ar) {
+    const auto camera = camera_received.find(stamp);
+    if (camera != camera_received.end()) ms.push_back(static_cast<double>(received - camera->second) * 1e-6);
+  }
+  std::sort(ms.begin(), ms.end());
+  return ms;
 }
 
 std::string ReadFile(const std::string& path) {
@@ -89,6 +126,7 @@ class TwoHosts : public ::testing::Test {
   void TearDown() override {
     // Processes first (they live in the namespaces), then the observer, then the namespaces.
     recorder_.reset();
+    synthesis_.reset();
     world_.reset();
     policy_.reset();
     gateway_.reset();
@@ -97,9 +135,10 @@ class TwoHosts : public ::testing::Test {
     RunCommand("rm -rf " + out_);
   }
 
-  /// The four services of today's system in their namespaces. @p bag: record to it (the
-  /// robot's streams and the workstation's poses; the virtual renders stay on the host).
-  void StartServices(const std::string& bag, bool exit_when_finished) {
+  /// The gateway and policy on the robot, the virtual world (passthrough colocation) on the
+  /// workstation. @p bag: record to it (the robot's streams and the workstation's poses and AR
+  /// images; the virtual renders stay on the host). @p synthesis: run it on the workstation.
+  void StartServices(const std::string& bag, bool exit_when_finished, bool synthesis = false) {
     const std::string quiet = "warn";
     if (!bag.empty()) {
       recorder_ = std::make_unique<ChildProcess>(net_->In(
@@ -117,13 +156,21 @@ class TwoHosts : public ::testing::Test {
                                       "--log-level", quiet, "--summary", out_ + "/summary.yaml"};
     if (exit_when_finished) world.push_back("--exit-when-finished");
     world_ = std::make_unique<ChildProcess>(net_->In(net_->workstation(), world));
+    if (synthesis) {
+      synthesis_ = std::make_unique<ChildProcess>(net_->In(
+          net_->workstation(), {kBin + "/services/synthesis/node/svr_synthesis", "-c",
+                                kSrc + "/deploy/config/synthesis.yaml", "--log-level", quiet}));
+    }
   }
 
   /// Runs the cut-in to its end across the link; the virtual world's exit code (0: passed).
-  int RunScenarioToTheEnd(const std::string& bag) {
-    StartServices(bag, true);
+  int RunScenarioToTheEnd(const std::string& bag, bool synthesis = false) {
+    StartServices(bag, true, synthesis);
     // 20 s of scenario at real time, start-up and discovery on a loaded machine.
     const int world_exit = world_->Wait(100s);
+    if (synthesis_) {
+      EXPECT_EQ(synthesis_->StopWith(SIGTERM), 0);
+    }
     if (recorder_) {
       EXPECT_EQ(recorder_->StopWith(SIGTERM, 30s), 0) << "the recorder did not close its bag";
     }
@@ -134,14 +181,14 @@ class TwoHosts : public ::testing::Test {
 
   std::unique_ptr<TwoNamespaces> net_;
   std::unique_ptr<RobotObserver> observer_;
-  std::unique_ptr<ChildProcess> recorder_, gateway_, policy_, world_;
+  std::unique_ptr<ChildProcess> recorder_, gateway_, policy_, world_, synthesis_;
   std::string out_;
 };
 
 TEST_F(TwoHosts, CutInAcrossTheLinkPassesAndTheWorkstationRecordsTheRobot) {
   net_ = std::make_unique<TwoNamespaces>();
   const std::string bag = out_ + "/bag";
-  const int world_exit = RunScenarioToTheEnd(bag);
+  const int world_exit = RunScenarioToTheEnd(bag, kWithSynthesis);
   const std::string summary = ReadFile(out_ + "/summary.yaml");
   ASSERT_EQ(world_exit, 0) << "the cut-in did not pass across the link:\n" << summary;
   EXPECT_THAT(summary, HasSubstr("passed: true"));
@@ -167,6 +214,22 @@ TEST_F(TwoHosts, CutInAcrossTheLinkPassesAndTheWorkstationRecordsTheRobot) {
   const std::uint64_t images = counts.count("/svr/real/camera/image") ? counts.at("/svr/real/camera/image") : 0;
   std::cout << "workstation link received " << rx / 1e6 << " MB\n";
   EXPECT_GE(rx, images * 320 * 240 * 3);
+
+  if (!kWithSynthesis) return;
+  // Synthesis on the workstation composited the robot's frames. Not every frame: the virtual
+  // world renders only when it is free and synthesis skips pairs while busy, so a quarter of
+  // the nominal count is the bound on this loaded machine.
+  const long ar = counts.count("/svr/ar/camera/image") ? counts.at("/svr/ar/camera/image") : 0;
+  std::cout << "/svr/ar/camera/image: " << ar << " AR images in the workstation's bag (" << images
+            << " camera frames)\n";
+  EXPECT_GE(ar, static_cast<long>(0.25 * 15 * scenario_s)) << "synthesis composited too few of the robot's frames";
+  const std::vector<double> to_ar = CameraToArMs(bag);
+  ASSERT_FALSE(to_ar.empty()) << "no AR image has the stamp of a recorded camera frame";
+  std::cout << "camera frame at the workstation -> its AR image there (recorder's receive times, " << to_ar.size()
+            << " frames): median " << to_ar[to_ar.size() / 2] << " ms, p99 "
+            << to_ar[std::min(to_ar.size() - 1, static_cast<std::size_t>(0.99 * static_cast<double>(to_ar.size())))]
+            << " ms, max " << to_ar.back() << " ms\n";
+  EXPECT_GT(to_ar.front(), 0.0) << "an AR image cannot come before its camera frame";
 }
 
 TEST_F(TwoHosts, CutInStillPassesWith20msDelayAnd2PercentLoss) {

@@ -74,7 +74,8 @@ async function main() {
   const [bagPath, expectedPath] = process.argv.slice(2);
   const expected = JSON.parse(fs.readFileSync(expectedPath, "utf8"));
   const SQL = await initSqlJs();
-  const bag = new Rosbag2([new SqlJsDb(SQL, fs.readFileSync(bagPath))]);
+  const database = new SqlJsDb(SQL, fs.readFileSync(bagPath));
+  const bag = new Rosbag2([database]);
   await bag.open();
 
   const topics = await bag.readTopics();
@@ -108,6 +109,21 @@ async function main() {
   for (const want of expected.topics) {
     if ((counts.get(want.name) || 0) !== want.count) fail(want.name + ": " + counts.get(want.name) + " messages, expected " + want.count);
     if ((seen.get(want.name) || 0) !== want.count) fail(want.name + ": read " + seen.get(want.name) + " messages");
+  }
+  // The metadata table (rosbag2 schema 3+): its newest row is what rosbag2 >= Iron decodes as the
+  // file's BagMetadata, a YAML map with the version at the top (no rosbag2_bagfile_information).
+  const total = expected.topics.reduce((sum, t) => sum + t.count, 0);
+  const rows = database.db.exec("SELECT metadata_version, metadata FROM metadata ORDER BY id DESC LIMIT 1")[0];
+  if (!rows) {
+    fail("metadata table is empty");
+  } else {
+    const [version, text] = rows.values[0];
+    if (version !== 5) fail("metadata row: metadata_version " + version + ", expected 5");
+    if (!/^version: 5$/m.test(text) || /rosbag2_bagfile_information/.test(text)) fail("metadata row is not a version 5 BagMetadata map:\n" + text);
+    if (!new RegExp("^message_count: " + total + "$", "m").test(text)) fail("metadata row does not count " + total + " messages:\n" + text);
+    for (const want of expected.topics) {
+      if (!text.includes("name: " + want.name)) fail("metadata row lacks topic " + want.name);
+    }
   }
   await bag.close();
   if (process.exitCode) return;

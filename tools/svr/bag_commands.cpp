@@ -3,6 +3,8 @@
 #include <malloc.h>
 
 #include <algorithm>
+#include <cstdlib>
+#include <atomic>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -22,6 +24,11 @@
 
 namespace svr::cli {
 namespace {
+
+/// `svr bag play`: a topic with messages this large gets its own publishing thread. Publishing
+/// a few hundred bytes takes ~0.04 ms, an image or a cloud (230-634 KB) up to milliseconds
+/// (docs/benchmarks.md, "Recorder", sink call); 64 KiB lies between the two kinds.
+constexpr std::size_t kOwnThreadMinBytes = 64 * 1024;
 
 std::string Bytes(double bytes) {
   const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};
@@ -101,11 +108,22 @@ int BagFilter(const std::string& input, const std::string& output, std::optional
 }
 
 int BagPlay(const BagPlayCommand& command, ShutdownSignal& shutdown) {
+  // Clouds and images pass through a copy or two each (bag row, sample): with glibc's defaults
+  // every one is a fresh mmap (page faults while copying) and munmap (a TLB shootdown on every
+  // core running a thread of this process). Keep them on the heap, as BagExport does.
+  mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
+  mallopt(M_TRIM_THRESHOLD, 256 * 1024 * 1024);
   recorder::PlayOptions options;
   options.rate = command.rate;
   options.start_offset_s = command.start_offset_s;
   options.loop = command.loop;
   options.topics = command.topics;
+  // A cloud's or an image's publish (up to milliseconds) must not delay the IMU due meanwhile:
+  // topics with messages of 64 KiB or more are published from threads of their own
+  // (DataWriter::write is thread-safe; each topic's messages keep their order) and from a
+  // participant of their own (below).
+  options.own_thread_min_bytes = kOwnThreadMinBytes;
+  options.realtime_priority = command.realtime_priority;
   recorder::BagPlayer player(command.path, options);
 
   std::map<std::string, std::string> remap;
@@ -121,6 +139,16 @@ int BagPlay(const BagPlayCommand& command, ShutdownSignal& shutdown) {
   node_options.name = "svr_bag_play";
   node_options.heartbeat_period = std::chrono::milliseconds{0};
   dds::Node node(node_options);
+  // The large topics' writers live in a participant of their own: a participant sends one
+  // message at a time (Fast DDS's per-participant send mutex), and with the 4 MiB shared-memory
+  // messages a 634 KB cloud is one send, so in the same participant the IMU's publish waits for it.
+  const std::vector<std::string> own_thread = player.own_thread_topics();
+  std::unique_ptr<dds::Node> large_node;
+  if (!own_thread.empty()) {
+    dds::NodeOptions large_options = node_options;
+    large_options.name = "svr_bag_play_large";
+    large_node = std::make_unique<dds::Node>(large_options);
+  }
   std::map<std::string, std::unique_ptr<dds::Publisher<dds::RawMessage>>> publishers;
   for (const auto& [topic, count] : player.info().topics) {
     if (!options.topics.empty() && std::find(options.topics.begin(), options.topics.end(), topic.name) == options.topics.end()) {
@@ -135,7 +163,8 @@ int BagPlay(const BagPlayCommand& command, ShutdownSignal& shutdown) {
     dds::TopicQos qos = transient_local ? dds::TopicQos::Static(1) : dds::TopicQos::State();
     qos = qos.WithReliable(!best_effort).WithDepth(transient_local ? 1 : 100);
     const std::string out_topic = remap.count(topic.name) != 0 ? remap[topic.name] : topic.name;
-    publishers[topic.name] = node.CreateRawPublisher(out_topic, *dds_type, qos);
+    const bool large = std::find(own_thread.begin(), own_thread.end(), topic.name) != own_thread.end();
+    publishers[topic.name] = (large ? *large_node : node).CreateRawPublisher(out_topic, *dds_type, qos);
   }
   std::unique_ptr<dds::Publisher<rosgraph_msgs::msg::Clock>> clock;
   if (command.clock) clock = node.CreatePublisher<rosgraph_msgs::msg::Clock>(dds::topics::kClock, dds::TopicQos::Sensor(1));
@@ -157,15 +186,15 @@ int BagPlay(const BagPlayCommand& command, ShutdownSignal& shutdown) {
   std::fprintf(stderr, "playing %s: %llu messages, %.1f s at rate %.2f\n", command.path.c_str(),
                static_cast<unsigned long long>(player.info().message_count),
                static_cast<double>(player.info().duration_ns) * 1e-9, options.rate);
-  std::uint64_t failed = 0;
+  std::atomic<std::uint64_t> failed{0};
   const recorder::PlayStats stats = player.Play(
       [&](const recorder::BagMessage& message) {
         dds::RawMessage raw;
         raw.bytes = message.serialized;
-        if (!publishers.at(message.topic)->Publish(raw)) ++failed;
+        if (!publishers.at(message.topic)->Publish(raw)) failed.fetch_add(1);
       },
       [&] { return shutdown.Requested(); },
-      [&](std::int64_t bag_time_ns) {
+      [&](std::int64_t bag_time_ns) {  // serialized and non-decreasing (BagPlayer::Play)
         if (!clock) return;
         rosgraph_msgs::msg::Clock tick;
         tick.clock().sec(static_cast<std::int32_t>(bag_time_ns / 1'000'000'000LL));
@@ -181,10 +210,14 @@ int BagPlay(const BagPlayCommand& command, ShutdownSignal& shutdown) {
     return lateness.empty() ? 0.0
                             : static_cast<double>(lateness[static_cast<std::size_t>(q * static_cast<double>(lateness.size() - 1))]) * 1e-6;
   };
+  if (!stats.realtime_error.empty()) {
+    std::fprintf(stderr, "svr bag play: --realtime-priority %d refused (%s): played with the normal scheduler\n",
+                 options.realtime_priority, stats.realtime_error.c_str());
+  }
   std::printf("played %llu messages (%llu failed), lateness p50 %.3f ms, p99 %.3f ms, max %.3f ms\n",
-              static_cast<unsigned long long>(stats.messages), static_cast<unsigned long long>(failed), percentile(0.5),
+              static_cast<unsigned long long>(stats.messages), static_cast<unsigned long long>(failed.load()), percentile(0.5),
               percentile(0.99), percentile(1.0));
-  return failed == 0 ? 0 : 1;
+  return failed.load() == 0 ? 0 : 1;
 }
 
 int BagExport(const BagExportCommand& command) {

@@ -26,6 +26,7 @@ struct BagPlayCommand {
   std::vector<std::string> remaps;  ///< "from:=to"
   bool clock = false;               ///< publish /clock with the bag's time
   double wait_for_subscribers_s = 0;  ///< wait until every topic has a reader (at most this long)
+  int realtime_priority = 0;          ///< > 0: the player's threads run SCHED_FIFO at this priority
 };
 
 /// Copies a time range and/or some topics of a bag into a new bag. Returns the exit code.

@@ -7,6 +7,7 @@
 #include "svr/base/shutdown.h"
 #include "svr/dds/topics.h"
 #include "bag_commands.h"
+#include "plot_commands.h"
 #include "topic_commands.h"
 #include "world_commands.h"
 
@@ -111,6 +112,10 @@ int main(int argc, char** argv) {
   bag_play->add_option("--topics", play.topics, "only these topics");
   bag_play->add_option("--remap", play.remaps, "FROM:=TO topic renames");
   bag_play->add_flag("--clock", play.clock, "publish /clock with the bag's time");
+  bag_play->add_option("--realtime-priority", play.realtime_priority,
+                       "run the player's threads SCHED_FIFO at this priority (1-99; needs CAP_SYS_NICE; "
+                       "0: the normal scheduler)")
+      ->check(CLI::Range(0, 99));
   bag_play->add_option("--wait-for-subscribers", play.wait_for_subscribers_s,
                        "wait up to this many seconds for a reader on every topic");
 
@@ -128,6 +133,15 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   bag_export->add_option("--end", export_command.end_s, "seconds from the bag's start (exclusive)");
 
+  svr::cli::PlotTrajectoryCommand plot;
+  CLI::App* bag_plot = bag->add_subcommand("plot-trajectory",
+                                           "top-down PNG: the world, the robot's true path, the twin's, the agents'");
+  bag_plot->add_option("bag", plot.bag, "bag folder or .db3 file")->required();
+  bag_plot->add_option("--world", plot.world, "the virtual world file of the run (deploy/worlds/...)")->required();
+  bag_plot->add_option("--out", plot.out, "PNG file to write")->required();
+  bag_plot->add_option("--pixels-per-metre", plot.pixels_per_metre, "resolution (default 80)");
+  bag_plot->add_option("--margin", plot.margin_m, "metres around the paths (default 1)");
+
   CLI::App* docs = app.add_subcommand("docs", "print generated documentation");
   docs->require_subcommand(1);
   CLI::App* docs_topics = docs->add_subcommand("topics", "the topic table of docs/topics.md");
@@ -136,9 +150,9 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
     const int code = app.exit(error);
-    // `bag export` promises exit 2 for bad arguments (dataset scripts test for it); the other
-    // commands keep CLI11's codes.
-    return code != 0 && bag_export->parsed() ? 2 : code;
+    // `bag export` and `bag plot-trajectory` promise exit 2 for bad arguments (dataset scripts
+    // test for it); the other commands keep CLI11's codes.
+    return code != 0 && (bag_export->parsed() || bag_plot->parsed()) ? 2 : code;
   }
   try {
     // A CLI is quiet by default; --log-level or SVR_LOG_LEVEL make it talk.
@@ -155,6 +169,7 @@ int main(int argc, char** argv) {
     if (*bag_reindex) return svr::cli::BagReindex(bag_path);
     if (*bag_play) return svr::cli::BagPlay(play, shutdown);
     if (*bag_export) return svr::cli::BagExport(export_command);
+    if (*bag_plot) return svr::cli::BagPlotTrajectory(plot);
     if (*bag_filter) return svr::cli::BagFilter(bag_path, filter_output, filter_start, filter_end, filter_topics);
     if (*world_render) return svr::cli::WorldRender(render);
     if (*world_scenario) return svr::cli::WorldScenario(scenario);

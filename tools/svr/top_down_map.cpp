@@ -125,6 +125,9 @@ cv::Mat DrawTopDown(const world::World& world, const MapOverlay& overlay, double
                cv::LINE_AA);
   }
   if (overlay.trajectory.size() >= 2) canvas.Polyline(overlay.trajectory, false, cv::Scalar(220, 120, 30), 0.02);
+  for (const MapPath& path : overlay.paths) {
+    if (path.points.size() >= 2) canvas.Polyline(path.points, false, path.bgr, path.width_m);
+  }
   for (const auto& agent : overlay.agents) canvas.Rectangle(agent, cv::Scalar(40, 40, 210), cv::Scalar(10, 10, 90));
   for (const auto& ego : overlay.egos) canvas.Rectangle(ego, cv::Scalar(230, 150, 40), cv::Scalar(100, 50, 0));
   for (const LidarPoint& point : overlay.scan) {

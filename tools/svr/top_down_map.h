@@ -14,10 +14,18 @@
 
 namespace svr::cli {
 
+/// A polyline in the world frame with its own colour (BGR) and stroke width.
+struct MapPath {
+  std::vector<Eigen::Vector2d> points;
+  cv::Scalar bgr;
+  double width_m = 0.02;
+};
+
 struct MapOverlay {
   std::vector<vehicle::Footprint> agents;       ///< drawn red
   std::vector<vehicle::Footprint> egos;         ///< drawn blue
   std::vector<Eigen::Vector2d> trajectory;      ///< ego path so far, drawn blue
+  std::vector<MapPath> paths;                   ///< drawn in order, after the trajectory, under the footprints
   std::vector<LidarPoint> scan;                 ///< in the lidar frame
   Eigen::Isometry3d X_world_lidar = Eigen::Isometry3d::Identity();
   double time_s = 0;                            ///< for traffic-light states

@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <map>
 #include <mutex>
@@ -16,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "nav_msgs/msg/Odometry.h"
@@ -242,7 +245,29 @@ struct SynthesisNode::Impl {
   void Offer(std::vector<Pairer::Pair> pairs);  // with mutex held
   void Work();
   void Process(Pairer::Pair& pair);
+  // AR frame @p number and its real frame as PNG into config.save_dir; true if both were written.
+  bool Save(std::uint64_t number, const cv::Mat& real_rgb, const cv::Mat& ar_rgb) const;
 };
+
+bool SynthesisNode::Impl::Save(std::uint64_t number, const cv::Mat& real_rgb, const cv::Mat& ar_rgb) const {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06llu.png", static_cast<unsigned long long>(number));
+  try {
+    for (const auto& [prefix, rgb] : {std::pair{"ar_", &ar_rgb}, std::pair{"real_", &real_rgb}}) {
+      cv::Mat bgr;
+      cv::cvtColor(*rgb, bgr, cv::COLOR_RGB2BGR);
+      const std::string path = config.save_dir + "/" + prefix + name;
+      if (!cv::imwrite(path, bgr)) {
+        spdlog::warn("AR frame {} not saved: cannot write {}", number, path);
+        return false;
+      }
+    }
+  } catch (const cv::Exception& e) {
+    spdlog::warn("AR frame {} not saved: {}", number, e.what());
+    return false;
+  }
+  return true;
+}
 
 void SynthesisNode::Impl::Reject(const char* what, const std::exception& e) {
   ++stats.rejected_input;
@@ -469,9 +494,10 @@ void SynthesisNode::Impl::Process(Pairer::Pair& pair) {
   message.segment_ms(static_cast<float>(r.times.segment_ms));
   message.composite_ms(static_cast<float>(r.times.composite_ms));
   message.total_ms(static_cast<float>(r.times.total_ms));
+  std::uint64_t number = 0;  // of this AR frame, from 1
   {
     std::lock_guard<std::mutex> lock(mutex);
-    ++stats.composited;
+    number = ++stats.composited;
     if (fallback) ++stats.fallbacks;
     total_ms_sum += r.times.total_ms;
     const PairingCounts& counts = pairer.counts();
@@ -484,10 +510,31 @@ void SynthesisNode::Impl::Process(Pairer::Pair& pair) {
     message.failed(stats.failed);
   }
   report->Publish(message);
+
+  // After publishing, so that saving delays no AR image (it may make the next pair a skipped one).
+  if (!config.save_dir.empty() && number % static_cast<std::uint64_t>(config.save_every) == 0) {
+    if (Save(number, pair.real.rgb, result.ar_rgb)) {
+      std::lock_guard<std::mutex> lock(mutex);
+      ++stats.saved;
+    } else {
+      node.GetCounter("AR frames not saved").fetch_add(1);
+    }
+  }
 }
 
 SynthesisNode::SynthesisNode(dds::Node& node, const SynthesisNodeConfig& config)
     : impl_(std::make_unique<Impl>(node, config)) {
+  if (!config.save_dir.empty()) {
+    if (config.save_every < 1) {
+      throw std::invalid_argument("save_every must be >= 1, got " + std::to_string(config.save_every));
+    }
+    std::error_code error;
+    std::filesystem::create_directories(config.save_dir, error);
+    if (!std::filesystem::is_directory(config.save_dir)) {
+      throw std::invalid_argument("cannot create the folder '" + config.save_dir + "' for saved AR frames" +
+                                  (error ? ": " + error.message() : std::string()));
+    }
+  }
   impl_->CreateEndpoints();
   impl_->worker = std::thread([this] { impl_->Work(); });
   spdlog::info("synthesis: matcher {}{}, pairing within {:.0f} ms, objects from {}",
@@ -495,6 +542,9 @@ SynthesisNode::SynthesisNode(dds::Node& node, const SynthesisNodeConfig& config)
                config.pairing.max_offset_s * 1e3,
                config.objects == ObjectSource::kObstacles ? "/svr/virtual/obstacles"
                                                           : "instances >= " + std::to_string(config.min_instance));
+  if (!config.save_dir.empty()) {
+    spdlog::info("saving every {}th AR frame and its real frame to {}", config.save_every, config.save_dir);
+  }
 }
 
 SynthesisNode::~SynthesisNode() {

@@ -57,6 +57,13 @@ struct SynthesisNodeConfig {
   int min_instance = 1;             ///< [1, 65535], with ObjectSource::kMinInstance
   bool use_camera_info = true;
   double progress_period_s = 5;     ///< s, > 0
+  /// From the command line (--save-dir, --save-every), not the config file. When not empty,
+  /// every save_every-th AR image and the real frame it was composited on are written into
+  /// this folder (created if missing) as ar_<n>.png and real_<n>.png, n = the AR frame's number
+  /// (from 1, six digits), after the AR image is published. For people to look at; datasets
+  /// come from bags (`svr bag export`).
+  std::string save_dir;
+  int save_every = 50;              ///< >= 1, with save_dir
 
   /// @throws svr::ConfigError naming file, key and line.
   static SynthesisNodeConfig FromConfig(const ConfigNode& root);
@@ -71,13 +78,15 @@ struct SynthesisRunStats {
   std::uint64_t rejected_input = 0;  ///< frames with a wrong encoding or size, dropped
   std::uint64_t failed = 0;          ///< pairs the core threw on
   std::uint64_t fallbacks = 0;       ///< AR frames composited with a fallback transform
+  std::uint64_t saved = 0;           ///< AR frames written to save_dir (with their real frames)
   double mean_total_ms = 0;          ///< of the composited frames
 };
 
 class SynthesisNode {
  public:
-  /// Creates every endpoint and the worker thread.
-  /// @throws std::invalid_argument, DdsError.
+  /// Creates every endpoint and the worker thread, and config.save_dir if it is set.
+  /// @throws std::invalid_argument for save_every < 1 with a save_dir, or a save_dir that
+  ///         cannot be created (naming it); DdsError.
   SynthesisNode(dds::Node& node, const SynthesisNodeConfig& config);
   ~SynthesisNode();
   SynthesisNode(const SynthesisNode&) = delete;

@@ -71,6 +71,47 @@ TEST_P(ColocationOnTheSimulatedRobot, LisFindsTheCalibrationErrorAndKeepsTheTwin
               100 * lis_position, 100 * lio_position, lis_heading * 180 / M_PI);
 }
 
+// The closed loop's collision test runs on the twin at the pose colocation published: a
+// collision the ground truth sees must be seen with LIS too, at nearly the same time. The
+// blind driver makes the scenario's cutter hit the robot.
+TEST_P(ColocationOnTheSimulatedRobot, TheColocatedTwinMeetsTheAgentsWhenTheRobotDoes) {
+  SequenceSpec spec;
+  spec.name = GetParam();
+  spec.scenario_path = std::string(SVR_SOURCE_DIR) + "/deploy/scenarios/" + GetParam() + ".yaml";
+  spec.driver = "cruise";
+  spec.duration_s = 13;  // the cutter hits at 10-12 s
+  spec.lidar_rate_hz = 20;
+  spec.lidar_columns = 1800;
+  const std::vector<Method> all = StandardMethods(RobotColocationConfig());
+  const std::vector<Method> methods = {all[0], all[2], all.back()};  // LIS, plain LIO, ground truth 100 Hz
+  ASSERT_EQ(all.back().name.rfind("reference", 0), 0u);
+  const std::vector<MethodResult> results = RunSequence(spec, methods);
+  const MethodResult& truth = results[2];
+  ASSERT_FALSE(truth.contacts.empty()) << "the blind driver should have hit an agent";
+  const ContactComparison lis = CompareContacts(truth.contacts, results[0].contacts, 0.1);
+  const ContactComparison lio = CompareContacts(truth.contacts, results[1].contacts, 0.1);
+  for (const ContactEvent& c : truth.contacts) std::printf("%s: truth contact with %s at %.2f s\n", GetParam().c_str(), c.agent.c_str(), c.t_s);
+  for (const ContactEvent& c : results[0].contacts) std::printf("%s: LIS contact with %s at %.2f s\n", GetParam().c_str(), c.agent.c_str(), c.t_s);
+  for (const ContactEvent& c : results[1].contacts) std::printf("%s: LIO contact with %s at %.2f s\n", GetParam().c_str(), c.agent.c_str(), c.t_s);
+  EXPECT_EQ(lis.missed, 0);
+  EXPECT_EQ(lis.spurious, 0);
+  EXPECT_EQ(lis.matched, lis.truth);
+  // The comparison tells a twin that is off: plain LIO keeps the calibration error (~0.3 m).
+  EXPECT_GT(lio.missed + lio.spurious, 0);
+  std::printf("%s: LIS matched %d / %d contacts (max time error %.3f s); LIO matched %d, missed %d, spurious %d\n",
+              GetParam().c_str(), lis.matched, lis.truth, lis.max_time_error_s, lio.matched, lio.missed, lio.spurious);
+}
+
+TEST(CompareContacts, MatchesByAgentWithinTheTolerance) {
+  const std::vector<ContactEvent> truth = {{"cutter", 5.0}, {"walker", 8.0}};
+  const ContactComparison c = CompareContacts(truth, {{"walker", 8.05}, {"cutter", 5.5}, {"parked", 3.0}}, 0.1);
+  EXPECT_EQ(c.truth, 2);
+  EXPECT_EQ(c.matched, 1);
+  EXPECT_EQ(c.missed, 1);    // the cutter 0.5 s late is not the same contact
+  EXPECT_EQ(c.spurious, 2);  // ... nor is the late cutter, and the parked car was never hit
+  EXPECT_NEAR(c.max_time_error_s, 0.05, 1e-12);
+}
+
 INSTANTIATE_TEST_SUITE_P(BothWorlds, ColocationOnTheSimulatedRobot, ::testing::Values("cut_in", "agx_cut_in"));
 
 }  // namespace

@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "metadata_test_util.h"
 #include "recorder_test_util.h"
 #include "svr/recorder/bag_reader.h"
 #include "svr/recorder/bag_writer.h"
@@ -94,8 +95,19 @@ TEST(BagCrash, ReindexAfterSigkillKeepsEveryMessageOlderThanTwoFlushIntervals) {
     ASSERT_TRUE(WIFSIGNALED(status)) << "child exited early with status " << WEXITSTATUS(status);
     EXPECT_FALSE(fs::exists(dir + "/metadata.yaml")) << "a killed writer cannot have written it";
 
+    // The killed writer left only the row written when it opened the file (no messages yet).
+    const auto rows_before = test::MetadataRows(dir + "/crashed_bag_0.db3");
+    ASSERT_EQ(rows_before.size(), 1U);
+    EXPECT_EQ(YAML::Load(rows_before[0].second)["message_count"].as<std::uint64_t>(), 0U);
+
     const BagInfo info = Reindex(dir);
     EXPECT_FALSE(fs::exists(dir + "/crashed_bag_0.db3-wal")) << "Reindex folds the WAL into the .db3";
+    // ... and Reindex adds the rebuilt metadata as the newest row.
+    const auto rows_after = test::MetadataRows(dir + "/crashed_bag_0.db3");
+    ASSERT_EQ(rows_after.size(), 2U);
+    EXPECT_EQ(test::YamlDifference(YAML::Load(rows_after.back().second),
+                                   YAML::LoadFile(dir + "/metadata.yaml")["rosbag2_bagfile_information"]),
+              "");
 
     // metadata.yaml exists and its counts equal the databases'.
     const YAML::Node m = YAML::LoadFile(dir + "/metadata.yaml")["rosbag2_bagfile_information"];

@@ -2,9 +2,18 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sched.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <filesystem>
+#include <map>
+#include <mutex>
+#include <set>
+#include <stdexcept>
+#include <thread>
 
 #include "recorder_test_util.h"
 #include "svr/recorder/bag_writer.h"
@@ -93,6 +102,49 @@ TEST(PlayOptions, RejectsNonPositiveRateAndNegativeOffset) {
   options.start_offset_s = 0;
   options.spin_s = 0.5;
   EXPECT_THAT([&] { options.Validate(); }, ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("spin must be")));
+  options.spin_s = 0.001;
+  for (int priority : {-1, 100}) {
+    options.realtime_priority = priority;
+    EXPECT_THAT([&] { options.Validate(); },
+                ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("realtime priority must be in [0, 99]")));
+  }
+}
+
+TEST(BagPlayerRealtime, AppliesSchedFifoOrSaysWhyNotAndRestoresTheCallersPolicy) {
+  // Whether the priority is granted depends on the machine (CAP_SYS_NICE, RLIMIT_RTPRIO); either
+  // way every message is played, the outcome is reported, and the caller's policy comes back.
+  const int policy_before = sched_getscheduler(0);
+  PlayOptions options = PlayOptions{};
+  options.realtime_priority = 1;
+  options.own_thread_min_bytes = 1;  // threads of their own too
+  BagPlayer player(MakeBag("player_realtime"), options);
+  std::atomic<int> fifo_calls{0};
+  const PlayStats stats = player.Play(
+      [&](const BagMessage&) {
+        if (sched_getscheduler(0) == SCHED_FIFO) ++fifo_calls;
+      },
+      [] { return false; });
+  EXPECT_EQ(stats.messages, 10U);
+  if (stats.realtime) {
+    EXPECT_EQ(stats.realtime_error, "");
+    EXPECT_EQ(fifo_calls.load(), 10);
+  } else {
+    EXPECT_THAT(stats.realtime_error, HasSubstr("SCHED_FIFO priority 1: "));
+  }
+  EXPECT_EQ(sched_getscheduler(0), policy_before);
+}
+
+TEST(BagPlayerRealtime, OffByDefault) {
+  BagPlayer player(MakeBag("player_realtime_off"), PlayOptions{});
+  std::atomic<int> fifo_calls{0};
+  const PlayStats stats = player.Play(
+      [&](const BagMessage&) {
+        if (sched_getscheduler(0) == SCHED_FIFO) ++fifo_calls;
+      },
+      [] { return false; });
+  EXPECT_FALSE(stats.realtime);
+  EXPECT_EQ(stats.realtime_error, "");
+  EXPECT_EQ(fifo_calls.load(), 0);
 }
 
 TEST(BagPlayer, SleepOnlyAndSpinningPlayTheSameScheduleNeverEarly) {
@@ -104,6 +156,182 @@ TEST(BagPlayer, SleepOnlyAndSpinningPlayTheSameScheduleNeverEarly) {
     ASSERT_EQ(stats.lateness_ns.size(), 10U);
     for (std::int64_t late : stats.lateness_ns) EXPECT_GE(late, 0) << "spin " << spin;
   }
+}
+
+
+// ---- threads of their own for large topics ---------------------------------------------------
+
+/// Every topic of MakeBag() (64-byte messages) on a thread of its own.
+PlayOptions PerTopic() {
+  PlayOptions options;
+  options.own_thread_min_bytes = 1;
+  return options;
+}
+
+TEST(BagPlayerOwnThreads, HandsOverAnotherTopicWhileOneTopicsSinkCallIsStillRunning) {
+  // /a's first sink call (at 0 ms) returns only once /b's first message (due at 20 ms) was
+  // handed over. One thread for both topics could not do that: the call would wait out its
+  // 10 s guard and the test would fail.
+  {
+    BagPlayer player(MakeBag("player_per_topic_block"), PerTopic());
+    std::mutex mutex;
+    std::condition_variable changed;
+    std::map<std::string, std::vector<std::uint64_t>> played;
+    bool b_while_a_blocked = false;
+    player.Play(
+        [&](const BagMessage& m) {
+          std::unique_lock<std::mutex> lock(mutex);
+          played[m.topic].push_back(CheckPayload(m.serialized).value());
+          changed.notify_all();
+          if (m.topic == "/a" && played["/a"].size() == 1) {
+            b_while_a_blocked = changed.wait_for(lock, std::chrono::seconds(10), [&] { return !played["/b"].empty(); });
+          }
+        },
+        [] { return false; });
+    EXPECT_TRUE(b_while_a_blocked);
+    EXPECT_THAT(played["/a"], ElementsAre(0, 2, 4, 6, 8));  // each topic in the bag's order
+    EXPECT_THAT(played["/b"], ElementsAre(1, 3, 5, 7, 9));
+  }
+}
+
+TEST(BagPlayerOwnThreads, OneSinkCallPerTopicAtATimeAndOnTimeSerializedNonDecreasing) {
+  PlayOptions options = PerTopic();
+  options.rate = 4;
+  BagPlayer player(MakeBag("player_per_topic_overlap"), options);
+  std::mutex mutex;
+  std::map<std::string, int> in_flight;
+  std::map<std::string, int> most_in_flight;
+  std::atomic<int> on_time_in_flight{0};
+  int most_on_time_in_flight = 0;
+  std::vector<std::int64_t> times;
+  const PlayStats stats = player.Play(
+      [&](const BagMessage& m) {
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          most_in_flight[m.topic] = std::max(most_in_flight[m.topic], ++in_flight[m.topic]);
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));  // gives overlapping calls a chance
+        std::lock_guard<std::mutex> lock(mutex);
+        --in_flight[m.topic];
+      },
+      [] { return false; },
+      [&](std::int64_t t) {
+        const int now_in = ++on_time_in_flight;
+        std::this_thread::sleep_for(std::chrono::microseconds(500));
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          most_on_time_in_flight = std::max(most_on_time_in_flight, now_in);
+          times.push_back(t);
+        }
+        --on_time_in_flight;
+      });
+  EXPECT_EQ(stats.messages, 10U);
+  ASSERT_EQ(stats.lateness_ns.size(), 10U);
+  for (std::int64_t late : stats.lateness_ns) EXPECT_GE(late, 0);
+  EXPECT_EQ(most_in_flight["/a"], 1);
+  EXPECT_EQ(most_in_flight["/b"], 1);
+  EXPECT_EQ(most_on_time_in_flight, 1);
+  EXPECT_TRUE(std::is_sorted(times.begin(), times.end()));
+  EXPECT_FALSE(times.empty());
+}
+
+TEST(BagPlayerOwnThreads, RethrowsASinkErrorOnceEveryThreadStopped) {
+  BagPlayer player(MakeBag("player_per_topic_throw"), PerTopic());
+  std::atomic<int> calls_after_throw{0};
+  std::atomic<bool> thrown{false};
+  EXPECT_THAT(
+      [&] {
+        player.Play(
+            [&](const BagMessage& m) {
+              if (thrown) ++calls_after_throw;
+              if (m.topic == "/b") {
+                thrown = true;
+                throw std::runtime_error("publish failed on /b");
+              }
+            },
+            [] { return false; });
+      },
+      ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("publish failed on /b")));
+  // /b's first message is at 20 ms; /a's next one at 40 ms is not handed over after the throw.
+  EXPECT_EQ(calls_after_throw.load(), 0);
+}
+
+TEST(BagPlayerOwnThreads, StopEndsEveryThreadAndTheLoop) {
+  PlayOptions options = PerTopic();
+  options.loop = true;
+  options.rate = 100;
+  BagPlayer player(MakeBag("player_per_topic_stop"), options);
+  std::atomic<std::uint64_t> played{0};
+  const PlayStats stats = player.Play([&](const BagMessage&) { ++played; }, [&] { return played.load() >= 23; });
+  // stop() is asked before every message: once it said yes, each of the two threads hands
+  // over at most the one message it had already passed the check for.
+  EXPECT_GE(played.load(), 23U);
+  EXPECT_LE(played.load(), 24U);
+  EXPECT_EQ(stats.messages, played.load());
+  EXPECT_EQ(stats.loops, 2U);  // 10 per pass: passes 1 and 2 completed, the third stopped
+}
+
+TEST(BagPlayerOwnThreads, LatenessIsInTheBagsOrderNotTheHandOverOrder) {
+  // /a's first sink call takes 100 ms, so /a's messages due at 40 and 80 ms go out at >= 100 ms,
+  // after /b's at 20 and 60 ms. lateness_ns follows the bag (0, 20, 40, ... ms), so its entry 2
+  // is /a's 40 ms message (>= 60 ms late) and entry 4 /a's 80 ms one (>= 20 ms late).
+  BagPlayer player(MakeBag("player_per_topic_order"), PerTopic());
+  std::atomic<bool> first_a{true};
+  const PlayStats stats = player.Play(
+      [&](const BagMessage& m) {
+        if (m.topic == "/a" && first_a.exchange(false)) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      },
+      [] { return false; });
+  ASSERT_EQ(stats.lateness_ns.size(), 10U);
+  EXPECT_GE(stats.lateness_ns[2], 60'000'000);
+  EXPECT_GE(stats.lateness_ns[4], 20'000'000);
+  EXPECT_EQ(stats.loops, 1U);
+}
+
+TEST(BagPlayerOwnThreads, SmallTopicsShareTheCallersThreadInBagOrderALargeOneHasItsOwn) {
+  // /a and /b: 64 B; /big: 100 kB; own_thread_min_bytes 50 kB.
+  const std::string directory = ::testing::TempDir() + "player_size_classes";
+  std::filesystem::remove_all(directory);
+  {
+    BagWriterConfig config;
+    config.directory = directory;
+    BagWriter writer(config);
+    for (const char* topic : {"/a", "/b", "/big"}) writer.AddTopic({topic, "std_msgs/msg/Header", "cdr", ""});
+    for (int i = 0; i < 12; ++i) {
+      const char* topic = i % 3 == 0 ? "/a" : (i % 3 == 1 ? "/b" : "/big");
+      writer.Write(topic, kT0 + i * 5'000'000LL, MakePayload(i, i % 3 == 2 ? 100'000 : 64));
+    }
+    writer.Close();
+  }
+  PlayOptions options;
+  options.own_thread_min_bytes = 50'000;
+  BagPlayer player(directory, options);
+  EXPECT_EQ(player.own_thread_topics(), std::vector<std::string>{"/big"});
+  std::mutex mutex;
+  std::vector<std::uint64_t> on_caller;  // in hand-over order
+  std::vector<std::uint64_t> elsewhere;
+  std::set<std::thread::id> big_threads;
+  const std::thread::id caller = std::this_thread::get_id();
+  player.Play(
+      [&](const BagMessage& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        const bool here = std::this_thread::get_id() == caller;
+        (here ? on_caller : elsewhere).push_back(CheckPayload(m.serialized).value());
+        if (m.topic == "/big") big_threads.insert(std::this_thread::get_id());
+      },
+      [] { return false; });
+  EXPECT_THAT(on_caller, ElementsAre(0, 1, 3, 4, 6, 7, 9, 10));  // /a and /b interleaved as in the bag
+  EXPECT_THAT(elsewhere, ElementsAre(2, 5, 8, 11));                // /big, in order, on one other thread
+  EXPECT_EQ(big_threads.size(), 1U);
+}
+
+TEST(BagPlayerOwnThreads, OneThreadForEveryTopicByDefault) {
+  BagPlayer player(MakeBag("player_default_one_thread"), PlayOptions{});
+  EXPECT_TRUE(player.own_thread_topics().empty());
+  const std::thread::id caller = std::this_thread::get_id();
+  std::size_t elsewhere = 0;
+  player.Play([&](const BagMessage&) { elsewhere += std::this_thread::get_id() == caller ? 0 : 1; }, [] { return false; });
+  EXPECT_EQ(elsewhere, 0U);
 }
 
 }  // namespace

@@ -9,6 +9,9 @@
 #include <stdexcept>
 #include <string>
 
+#include <sqlite3.h>
+
+#include "metadata_test_util.h"
 #include "recorder_test_util.h"
 
 namespace svr::recorder {
@@ -16,6 +19,8 @@ namespace {
 
 using test::CheckPayload;
 using test::MakePayload;
+using test::MetadataRows;
+using test::YamlDifference;
 using test::ScratchDir;
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
@@ -124,6 +129,73 @@ TEST(Reindex, RebuildsTheMetadataTheWriterWrote) {
   const BagInfo info = Reindex(dir);
   EXPECT_EQ(info.message_count, 90U);
   EXPECT_EQ(YAML::Dump(YAML::LoadFile(dir + "/metadata.yaml")), written);
+}
+
+/// Runs @p sql on @p db3 (read-write), failing the test with SQLite's message.
+void Exec(const std::string& db3, const std::string& sql) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(db3.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr), SQLITE_OK) << db3;
+  char* error = nullptr;
+  const int rc = sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &error);
+  EXPECT_EQ(rc, SQLITE_OK) << sql << ": " << (error != nullptr ? error : "");
+  sqlite3_free(error);
+  sqlite3_close(db);
+}
+
+TEST(Reindex, GivesEveryFileTheRebuiltMetadataAsItsNewestRow) {
+  ScratchDir scratch("reindex_rows");
+  const std::string dir = WriteSplitBag(scratch);
+  // As a killed writer leaves a bag: no metadata.yaml, no closing rows (here: none at all).
+  fs::remove(dir + "/metadata.yaml");
+  const auto files = BagReader(dir).Info().files;
+  ASSERT_EQ(files.size(), 4U);
+  for (const auto& f : files) {
+    Exec(dir + "/" + f.relative_path, "DELETE FROM metadata;");
+    ASSERT_TRUE(MetadataRows(dir + "/" + f.relative_path).empty());
+  }
+  Reindex(dir);
+  const YAML::Node rebuilt = YAML::LoadFile(dir + "/metadata.yaml")["rosbag2_bagfile_information"];
+  ASSERT_TRUE(rebuilt.IsMap());
+  for (const auto& f : files) {
+    SCOPED_TRACE(f.relative_path);
+    const auto rows = MetadataRows(dir + "/" + f.relative_path);
+    ASSERT_EQ(rows.size(), 1U);
+    EXPECT_EQ(rows.back().first, 5);
+    EXPECT_EQ(YamlDifference(YAML::Load(rows.back().second), rebuilt), "");
+  }
+  // Reindexing again appends another row; the newest one still equals metadata.yaml.
+  Reindex(dir);
+  const auto rows = MetadataRows(dir + "/" + files.back().relative_path);
+  ASSERT_EQ(rows.size(), 2U);
+  EXPECT_EQ(YamlDifference(YAML::Load(rows.back().second), rebuilt), "");
+}
+
+TEST(Reindex, LeavesTheMetadataTableOfAnotherSchemaVersionAlone) {
+  // A Jazzy bag (schema 4): its topics' QoS text follows metadata version 9, which a version 5
+  // row would make rosbag2 misread. Reindex rebuilds metadata.yaml but adds no row.
+  ScratchDir scratch("reindex_schema4");
+  const std::string dir = scratch.Path("jazzy");
+  fs::create_directories(dir);
+  const std::string db3 = dir + "/jazzy_0.db3";
+  Exec(db3,
+       "CREATE TABLE schema(schema_version INTEGER PRIMARY KEY, ros_distro TEXT NOT NULL);"
+       "CREATE TABLE metadata(id INTEGER PRIMARY KEY, metadata_version INTEGER NOT NULL, metadata TEXT NOT NULL);"
+       "CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT NOT NULL, type TEXT NOT NULL,"
+       " serialization_format TEXT NOT NULL, offered_qos_profiles TEXT NOT NULL, type_description_hash TEXT NOT NULL);"
+       "CREATE TABLE message_definitions(id INTEGER PRIMARY KEY, topic_type TEXT NOT NULL, encoding TEXT NOT NULL,"
+       " encoded_message_definition TEXT NOT NULL, type_description_hash TEXT NOT NULL);"
+       "CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER NOT NULL, timestamp INTEGER NOT NULL,"
+       " data BLOB NOT NULL);"
+       "INSERT INTO schema VALUES (4, 'jazzy');"
+       "INSERT INTO metadata (metadata_version, metadata) VALUES (9, 'written by rosbag2');"
+       "INSERT INTO topics VALUES (1, '/imu', 'sensor_msgs/msg/Imu', 'cdr', '- reliability: reliable', '');"
+       "INSERT INTO messages (topic_id, timestamp, data) VALUES (1, 1700000000000000000, x'00010000');");
+  const BagInfo info = Reindex(dir);
+  EXPECT_EQ(info.message_count, 1U);
+  EXPECT_TRUE(fs::exists(dir + "/metadata.yaml"));
+  const auto rows = MetadataRows(db3);
+  ASSERT_EQ(rows.size(), 1U);
+  EXPECT_EQ(rows[0], (std::pair<int, std::string>{9, "written by rosbag2"}));
 }
 
 }  // namespace

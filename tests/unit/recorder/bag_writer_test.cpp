@@ -14,6 +14,7 @@
 #include <tuple>
 #include <vector>
 
+#include "metadata_test_util.h"
 #include "recorder_test_util.h"
 #include "svr/recorder/bag_reader.h"
 
@@ -22,6 +23,8 @@ namespace {
 
 using test::CheckPayload;
 using test::MakePayload;
+using test::MetadataRows;
+using test::YamlDifference;
 using test::ScratchDir;
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
@@ -364,6 +367,82 @@ TEST(BagWriterSplit, SplitsByDurationAndTheReaderMergesFilesByTime) {
   EXPECT_EQ(m["message_count"].as<std::uint64_t>(), 36U);
   EXPECT_EQ(m["files"][3]["starting_time"]["nanoseconds_since_epoch"].as<std::int64_t>(), kT0 + 5'000'000);
   EXPECT_EQ(m["duration"]["nanoseconds"].as<std::int64_t>(), 340'000'000);
+}
+
+// ---- the metadata table ---------------------------------------------------------------------
+
+TEST(BagWriterMetadataTable, NewestRowIsMetadataYamlWithoutItsRootKey) {
+  ScratchDir scratch("mdtable");
+  const std::string dir = scratch.Path("md");
+  const std::string qos = "- history: 3\n  depth: 0\n  reliability: 1\n  durability: 2\n";
+  {
+    BagWriter writer(Config(dir));
+    writer.AddTopic(TopicInfo{"/svr/real/imu", "sensor_msgs/msg/Imu", "cdr", qos});
+    writer.AddTopic(Imu("/svr/virtual/imu"));
+    ASSERT_TRUE(writer.Write("/svr/real/imu", kT0, MakePayload(0, 64)));
+    ASSERT_TRUE(writer.Write("/svr/virtual/imu", kT0 + 2'000'000, MakePayload(1, 64)));
+    ASSERT_TRUE(writer.Write("/svr/real/imu", kT0 + 5'000'000, MakePayload(2, 64)));
+    writer.Close();
+  }
+  const auto rows = MetadataRows(dir + "/md_0.db3");
+  // One row when the file was opened, one at Close() (as rosbag2's writer does).
+  ASSERT_EQ(rows.size(), 2U);
+  for (const auto& [version, text] : rows) EXPECT_EQ(version, 5);
+  const YAML::Node newest = YAML::Load(rows.back().second);
+  const YAML::Node file = YAML::LoadFile(dir + "/metadata.yaml")["rosbag2_bagfile_information"];
+  ASSERT_TRUE(file.IsMap());
+  EXPECT_EQ(YamlDifference(newest, file), "");
+  // rosbag2 decodes the row as a BagMetadata map itself: version at the top, no root key.
+  EXPECT_FALSE(newest["rosbag2_bagfile_information"]);
+  EXPECT_EQ(newest["version"].as<int>(), 5);
+  EXPECT_EQ(newest["message_count"].as<std::uint64_t>(), 3U);
+  EXPECT_EQ(newest["topics_with_message_count"][0]["topic_metadata"]["offered_qos_profiles"].as<std::string>(), qos);
+
+  // The row written when the file was opened: the bag before any topic or message.
+  const YAML::Node opening = YAML::Load(rows.front().second);
+  EXPECT_EQ(opening["version"].as<int>(), 5);
+  EXPECT_EQ(opening["message_count"].as<std::uint64_t>(), 0U);
+  EXPECT_EQ(opening["topics_with_message_count"].size(), 0U);
+  EXPECT_EQ(opening["relative_file_paths"].as<std::vector<std::string>>(), std::vector<std::string>{"md_0.db3"});
+  EXPECT_EQ(opening["files"][0]["message_count"].as<std::uint64_t>(), 0U);
+}
+
+TEST(BagWriterMetadataTable, EachSplitFileEndsWithTheBagAsItWasWhenTheFileWasClosed) {
+  ScratchDir scratch("mdsplit");
+  const std::string dir = scratch.Path("d");
+  BagWriterConfig c = Config(dir);
+  c.max_file_duration = std::chrono::milliseconds(100);
+  {
+    BagWriter writer(c);
+    writer.AddTopic(Imu("/imu"));
+    // 0, 10, ..., 340 ms: files of 10, 10, 10, 5 messages (as in SplitsByDuration...).
+    for (int i = 0; i < 35; ++i) {
+      ASSERT_TRUE(writer.Write("/imu", kT0 + i * 10'000'000LL, MakePayload(static_cast<std::uint64_t>(i), 100)));
+    }
+    writer.Close();
+  }
+  const YAML::Node final_md = YAML::LoadFile(dir + "/metadata.yaml")["rosbag2_bagfile_information"];
+  ASSERT_EQ(final_md["files"].size(), 4U);
+  for (std::size_t i = 0; i < 4; ++i) {
+    SCOPED_TRACE("file " + std::to_string(i));
+    const auto rows = MetadataRows(dir + "/d_" + std::to_string(i) + ".db3");
+    ASSERT_EQ(rows.size(), 2U);  // opened, closed (split off, or Close() for the last)
+    const YAML::Node opened = YAML::Load(rows.front().second);
+    const YAML::Node closed = YAML::Load(rows.back().second);
+    // Opened: files 0..i, this one still empty; closed: files 0..i as final, counts summed.
+    ASSERT_EQ(opened["files"].size(), i + 1);
+    EXPECT_EQ(opened["files"][i]["message_count"].as<std::uint64_t>(), 0U);
+    EXPECT_EQ(opened["message_count"].as<std::uint64_t>(), 10U * i);
+    ASSERT_EQ(closed["files"].size(), i + 1);
+    std::uint64_t sum = 0;
+    for (std::size_t j = 0; j <= i; ++j) {
+      EXPECT_EQ(YamlDifference(closed["files"][j], final_md["files"][j]), "") << "entry " << j;
+      sum += final_md["files"][j]["message_count"].as<std::uint64_t>();
+    }
+    EXPECT_EQ(closed["message_count"].as<std::uint64_t>(), sum);
+    EXPECT_EQ(closed["topics_with_message_count"][0]["message_count"].as<std::uint64_t>(), sum);
+    if (i == 3) EXPECT_EQ(YamlDifference(closed, final_md), "");
+  }
 }
 
 // ---- refusals are counted -------------------------------------------------------------------

@@ -260,6 +260,7 @@ void Colocation::Reinitialise(const std::string& why) {
   if (status_ != FilterStatus::kInitialising) last_virtual_base_ = MakeOutput(output_, false).X_virtual_base;
   status_ = FilterStatus::kInitialising;
   real_map_.Clear();
+  real_map_pruned_at_.reset();
   aligned_ = false;
   pending_.clear();
   imu_buffer_.clear();
@@ -460,7 +461,11 @@ ScanReport Colocation::ProcessScan(PendingScan& scan) {
     const Eigen::Isometry3d X_odom_imu = filter_.state().X_odom_imu();
     for (const Eigen::Vector3d& p : downsampled) points_odom.push_back(X_odom_imu * p);
     real_map_.Insert(points_odom);
-    real_map_.RemoveFarFrom(X_odom_imu.translation(), config_.real_map_radius_m);
+    if (!real_map_pruned_at_ ||
+        (X_odom_imu.translation() - *real_map_pruned_at_).norm() > 0.05 * config_.real_map_radius_m) {
+      real_map_.RemoveFarFrom(X_odom_imu.translation(), config_.real_map_radius_m);
+      real_map_pruned_at_ = X_odom_imu.translation();
+    }
     if (alignment_ && alignment_->has_target() &&
         (!last_alignment_ns_ || scan.end_ns - *last_alignment_ns_ >= ToNs(1.0 / config_.map_alignment.rate_hz))) {
       last_alignment_ns_ = scan.end_ns;

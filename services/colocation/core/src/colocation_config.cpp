@@ -40,6 +40,12 @@ void ReadMatching(const ConfigNode& node, PlaneMatching& m) {
   m.max_residual_m = node.GetInRange<double>("max_residual_m", 1e-3, 10.0, m.max_residual_m);
   m.sigma_m = node.GetInRange<double>("sigma_m", 1e-4, 1.0, m.sigma_m);
   m.huber_m = node.GetInRange<double>("huber_m", 1e-4, 1.0, m.huber_m);
+  if (node.Has("neighbour_search")) {
+    const std::string search = node.Get<std::string>("neighbour_search");
+    if (search == "block8") m.search = NeighbourSearch::kBlock8;
+    else if (search == "cube27") m.search = NeighbourSearch::kCube27;
+    else throw node.Error("neighbour_search", "must be block8 or cube27, got '" + search + "'");
+  }
 }
 
 }  // namespace

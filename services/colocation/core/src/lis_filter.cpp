@@ -1,6 +1,7 @@
 #include "svr/colocation/lis_filter.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -32,6 +33,49 @@ double HuberWeight(double residual, double huber) {
 StateMatrix SymmetricInverse(const StateMatrix& M) {
   StateMatrix inverse = M.ldlt().solve(StateMatrix::Identity());
   return 0.5 * (inverse + inverse.transpose());
+}
+
+// A point's residual depends only on a few 3-blocks of the error state: the sums over points
+// are taken in that compact space (6 or 12 columns instead of 18 or 24, 9x fewer products
+// for the real points) and scattered into the full matrices once.
+using RealCompact = Eigen::Matrix<double, 1, 6>;    // [dp, dtheta]
+using DriftCompact = Eigen::Matrix<double, 1, 12>;  // [dp, dtheta, tau, phi]
+constexpr std::array<int, 2> kRealBlocks = {kPos, kRot};
+constexpr std::array<int, 4> kDriftBlocks = {kPos, kRot, kStateDim, kStateDim + 3};
+
+RealCompact RealCompactJacobian(const Eigen::Matrix3d& R, const PlaneResidual& residual) {
+  RealCompact J;
+  const Eigen::RowVector3d n = residual.plane.normal.transpose();
+  J << n, -n * R * Hat(residual.point_imu);
+  return J;
+}
+
+DriftCompact DriftCompactJacobian(const Eigen::Matrix3d& R, const Eigen::Vector3d& p, const Eigen::Isometry3d& X_virtual_odom,
+                                  const PlaneResidual& residual) {
+  DriftCompact J;
+  const Eigen::RowVector3d n = residual.plane.normal.transpose();
+  const Eigen::Matrix3d& R_T = X_virtual_odom.linear();
+  const Eigen::Vector3d p_odom = R * residual.point_imu + p;
+  J << n * R_T, -n * R_T * R * Hat(residual.point_imu), n, -n * Hat(R_T * p_odom);
+  return J;
+}
+
+/// Adds the compact 3B x 3B matrix @p h and vector @p g into @p H and @p G at the blocks'
+/// positions @p starts.
+template <std::size_t B, int N>
+void Scatter(const Eigen::Matrix<double, 3 * B, 3 * B>& h, const Eigen::Matrix<double, 3 * B, 1>& g,
+             const std::array<int, B>& starts, Eigen::Matrix<double, N, N>& H, Eigen::Matrix<double, N, 1>& G) {
+  for (std::size_t i = 0; i < B; ++i) {
+    G.template segment<3>(starts[i]) += g.template segment<3>(3 * i);
+    for (std::size_t j = 0; j < B; ++j) H.template block<3, 3>(starts[i], starts[j]) += h.template block<3, 3>(3 * i, 3 * j);
+  }
+}
+
+template <std::size_t B, int N>
+Eigen::Matrix<double, 3 * B, 1> Gather(const Eigen::Matrix<double, N, 1>& v, const std::array<int, B>& starts) {
+  Eigen::Matrix<double, 3 * B, 1> out;
+  for (std::size_t i = 0; i < B; ++i) out.template segment<3>(3 * i) = v.template segment<3>(starts[i]);
+  return out;
 }
 
 std::vector<Eigen::Vector3d> Transform(const Eigen::Isometry3d& X, const std::vector<Eigen::Vector3d>& points) {
@@ -94,7 +138,8 @@ std::vector<PlaneResidual> AssociatePlanes(const std::vector<Eigen::Vector3d>& p
   VoxelHashMap::Neighbours neighbours;
   const double sigma2 = matching.sigma_m * matching.sigma_m;
   for (std::size_t i = 0; i < points_imu.size(); ++i) {
-    const int found = map.Nearest(points_map[i], matching.neighbours, matching.max_neighbour_m, neighbours);
+    const int found =
+        map.Nearest(points_map[i], matching.neighbours, matching.max_neighbour_m, neighbours, matching.search);
     if (found < matching.neighbours) continue;
     const std::optional<Plane> plane = FitPlane(neighbours.data(), found, matching.max_thickness_m);
     if (!plane) continue;
@@ -122,9 +167,8 @@ std::vector<PlaneResidual> Reevaluate(const std::vector<PlaneResidual>& associat
 
 Eigen::Matrix<double, 1, kStateDim> RealResidualJacobian(const NavState& x, const PlaneResidual& residual) {
   Eigen::Matrix<double, 1, kStateDim> J = Eigen::Matrix<double, 1, kStateDim>::Zero();
-  const Eigen::RowVector3d n = residual.plane.normal.transpose();
-  J.segment<3>(kPos) = n;
-  J.segment<3>(kRot) = -n * x.q.toRotationMatrix() * Hat(residual.point_imu);
+  const RealCompact compact = RealCompactJacobian(x.q.toRotationMatrix(), residual);
+  for (std::size_t b = 0; b < kRealBlocks.size(); ++b) J.segment<3>(kRealBlocks[b]) = compact.segment<3>(3 * b);
   return J;
 }
 
@@ -139,14 +183,8 @@ Eigen::Matrix<double, 3, kStateDim> BodyVelocityJacobian(const NavState& x) {
 Eigen::Matrix<double, 1, kStateDim + 6> DriftResidualJacobian(const NavState& x, const Eigen::Isometry3d& X_virtual_odom,
                                                               const PlaneResidual& residual) {
   Eigen::Matrix<double, 1, kStateDim + 6> J = Eigen::Matrix<double, 1, kStateDim + 6>::Zero();
-  const Eigen::RowVector3d n = residual.plane.normal.transpose();
-  const Eigen::Matrix3d& R_T = X_virtual_odom.linear();
-  const Eigen::Matrix3d R = x.q.toRotationMatrix();
-  const Eigen::Vector3d p_odom = R * residual.point_imu + x.p;
-  J.segment<3>(kPos) = n * R_T;
-  J.segment<3>(kRot) = -n * R_T * R * Hat(residual.point_imu);
-  J.segment<3>(kStateDim) = n;
-  J.segment<3>(kStateDim + 3) = -n * Hat(R_T * p_odom);
+  const DriftCompact compact = DriftCompactJacobian(x.q.toRotationMatrix(), x.p, X_virtual_odom, residual);
+  for (std::size_t b = 0; b < kDriftBlocks.size(); ++b) J.segment<3>(kDriftBlocks[b]) = compact.segment<3>(3 * b);
   return J;
 }
 
@@ -162,11 +200,17 @@ DriftStep SolveDriftStep(const DriftProblem& problem, const ErrorVector& dy, con
 
   JointVector gradient = JointVector::Zero();
   double sum_abs = 0;
-  for (const PlaneResidual& r : residuals) {
-    const Eigen::Matrix<double, 1, kStateDim + 6> J = DriftResidualJacobian(x, X_virtual_odom, r);
-    step.information.noalias() += r.weight * J.transpose() * J;
-    gradient.noalias() += r.weight * r.residual * J.transpose();
-    sum_abs += std::abs(r.residual);
+  {
+    const Eigen::Matrix3d R = x.q.toRotationMatrix();
+    Eigen::Matrix<double, 12, 12> h = Eigen::Matrix<double, 12, 12>::Zero();
+    Eigen::Matrix<double, 12, 1> g = Eigen::Matrix<double, 12, 1>::Zero();
+    for (const PlaneResidual& r : residuals) {
+      const DriftCompact J = DriftCompactJacobian(R, x.p, X_virtual_odom, r);
+      h.noalias() += r.weight * J.transpose() * J;
+      g.noalias() += r.weight * r.residual * J.transpose();
+      sum_abs += std::abs(r.residual);
+    }
+    Scatter(h, g, kDriftBlocks, step.information, gradient);
   }
   step.effective_points = static_cast<int>(residuals.size());
   step.mean_abs_residual_m = residuals.empty() ? 0 : sum_abs / static_cast<double>(residuals.size());
@@ -307,11 +351,18 @@ LisUpdateReport LisFilter::Update(const std::vector<Eigen::Vector3d>& points_imu
       real_information.setZero();
       ErrorVector rhs = ErrorVector::Zero();
       double sum_abs = 0;
-      for (const PlaneResidual& r : residuals) {
-        const Eigen::Matrix<double, 1, kStateDim> J = RealResidualJacobian(x, r);
-        real_information.noalias() += r.weight * J.transpose() * J;
-        rhs.noalias() += r.weight * (J.dot(dx) - r.residual) * J.transpose();
-        sum_abs += std::abs(r.residual);
+      {
+        const Eigen::Matrix3d R = x.q.toRotationMatrix();
+        const Eigen::Matrix<double, 6, 1> dx_pose = Gather(dx, kRealBlocks);
+        Eigen::Matrix<double, 6, 6> h = Eigen::Matrix<double, 6, 6>::Zero();
+        Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+        for (const PlaneResidual& r : residuals) {
+          const RealCompact J = RealCompactJacobian(R, r);
+          h.noalias() += r.weight * J.transpose() * J;
+          g.noalias() += r.weight * (J.dot(dx_pose) - r.residual) * J.transpose();
+          sum_abs += std::abs(r.residual);
+        }
+        Scatter(h, g, kRealBlocks, real_information, rhs);
       }
       report.real_mean_residual_m = sum_abs / static_cast<double>(residuals.size());
       if (velocity) {

@@ -1,5 +1,6 @@
 #include "svr/colocation/evaluation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <memory>
@@ -16,6 +17,7 @@
 #include "svr/scenario/scenario_runner.h"
 #include "svr/sim/robot_sensors.h"
 #include "svr/sim/scene.h"
+#include "svr/vehicle/footprint.h"
 #include "svr/vehicle/imu_model.h"
 #include "svr/virtual_world/passthrough_colocation.h"
 #include "svr/virtual_world/static_map_sampler.h"
@@ -224,6 +226,27 @@ std::vector<Method> StandardMethods(const ColocationConfig& base) {
   return methods;
 }
 
+ContactComparison CompareContacts(const std::vector<ContactEvent>& truth, const std::vector<ContactEvent>& method,
+                                  double tolerance_s) {
+  ContactComparison c;
+  c.truth = static_cast<int>(truth.size());
+  std::vector<bool> used(method.size(), false);
+  for (const ContactEvent& t : truth) {
+    bool found = false;
+    for (std::size_t i = 0; i < method.size(); ++i) {
+      if (used[i] || method[i].agent != t.agent || std::abs(method[i].t_s - t.t_s) > tolerance_s) continue;
+      used[i] = true;
+      found = true;
+      c.max_time_error_s = std::max(c.max_time_error_s, std::abs(method[i].t_s - t.t_s));
+      break;
+    }
+    if (found) ++c.matched;
+    else ++c.missed;
+  }
+  c.spurious = static_cast<int>(std::count(used.begin(), used.end(), false));
+  return c;
+}
+
 std::vector<MethodResult> RunSequence(const SequenceSpec& spec, const std::vector<Method>& methods,
                                       const std::function<void(const std::string&)>& progress) {
   const auto [world_path, physical_path] = scenario::ScenarioWorldPaths(spec.scenario_path);
@@ -301,7 +324,7 @@ std::vector<MethodResult> RunSequence(const SequenceSpec& spec, const std::vecto
   context.route = &route;
   context.params = params;
   context.target_speed_mps = twin_scenario.ego.target_speed_mps;
-  const std::unique_ptr<policy::Policy> expert = policy::MakePolicy("expert", context);
+  const std::unique_ptr<policy::Policy> driver = policy::MakePolicy(spec.driver, context);
 
   EvaluationSink sink(runs, twin_scene, virtual_lidar, spec);
   const double duration_s = spec.rest_s + (spec.duration_s > 0 ? spec.duration_s : twin_scenario.duration_s);
@@ -327,7 +350,22 @@ std::vector<MethodResult> RunSequence(const SequenceSpec& spec, const std::vecto
     input.ego_speed_mps = ego.speed;
     input.obstacles = policy::ObstaclesFrom(runner.agents());
     for (const world::TrafficLight& light : twin.traffic_lights) input.lights[light.id] = runner.LightStateOf(light.id);
-    sim.SetCommand(expert->Decide(input).actuators);
+    sim.SetCommand(driver->Decide(input).actuators);
+    // Where each method's twin is now, against the agents (the virtual world's collision test).
+    for (MethodRun& run : runs) {
+      const std::optional<Eigen::Isometry3d> X_twin = run.published.At(sim.now());
+      if (!X_twin) continue;
+      vehicle::VehicleState twin_ego;
+      twin_ego.x = X_twin->translation().x();
+      twin_ego.y = X_twin->translation().y();
+      twin_ego.yaw = geometry::YawOf(X_twin->linear());
+      const vehicle::Footprint footprint = vehicle::FootprintOf(twin_ego, params);
+      for (const scenario::AgentState& agent : runner.agents()) {
+        std::vector<ContactEvent>& contacts = run.result.contacts;
+        const bool known = std::any_of(contacts.begin(), contacts.end(), [&](const auto& c) { return c.agent == agent.id; });
+        if (!known && vehicle::Overlaps(footprint, agent.footprint)) contacts.push_back({agent.id, t_s});
+      }
+    }
     if (progress && t_s >= next_progress_s) {
       std::ostringstream line;
       line << spec.name << ": " << static_cast<int>(t_s) << " / " << static_cast<int>(duration_s) << " s";

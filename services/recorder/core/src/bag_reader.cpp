@@ -143,6 +143,21 @@ BagInfo BagReader::Info() const {
   return info;
 }
 
+std::map<std::string, std::uint64_t> BagReader::LargestMessageBytes() const {
+  std::map<std::string, std::uint64_t> largest;
+  for (const auto& f : impl_->files) {
+    // length() of a BLOB comes from the record header: the payload is not loaded.
+    Stmt s(*f.db, "SELECT topic_id, MAX(length(data)) FROM messages GROUP BY topic_id;");
+    while (s.Step()) {
+      const auto name = f.topic_names.find(s.Int64(0));
+      if (name == f.topic_names.end()) continue;
+      std::uint64_t& bytes = largest[name->second];
+      bytes = std::max(bytes, static_cast<std::uint64_t>(s.Int64(1)));
+    }
+  }
+  return largest;
+}
+
 void BagReader::SetTopicFilter(std::vector<std::string> topics) {
   impl_->filter = std::set<std::string>(std::make_move_iterator(topics.begin()),
                                         std::make_move_iterator(topics.end()));

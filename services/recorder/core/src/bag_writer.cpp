@@ -11,6 +11,7 @@
 #include <thread>
 #include <utility>
 
+#include "metadata_text.h"
 #include "sqlite_util.h"
 #include "svr/recorder/bag_reader.h"
 
@@ -22,7 +23,7 @@ using detail::Stmt;
 
 namespace {
 
-constexpr int kSchemaVersion = 3;  // rosbag2 sqlite3 schema that Humble writes and Jazzy reads
+using detail::kSchemaVersion;  // rosbag2 sqlite3 schema 3: Humble writes it, Jazzy reads it
 constexpr const char* kUnknownTopic = "<unknown topic>";
 
 // The rosbag2 sqlite3 schema version 3 (rosbag2_storage_sqlite3 on Humble), column for column.
@@ -153,11 +154,16 @@ struct BagWriter::Impl {
     return (fs::path(config.directory) / (stem + "_" + std::to_string(n) + ".db3")).string();
   }
 
-  /// Creates "<stem>_<n>.db3" complete (schema, schema row, all known topics) under a
-  /// temporary name and renames it, so a crash never leaves a half-initialised .db3 behind.
+  /// Creates "<stem>_<n>.db3" complete (schema, schema row, a first metadata row, all known
+  /// topics) under a temporary name and renames it, so a crash never leaves a half-initialised
+  /// .db3 behind. The first metadata row is the bag as known now, with this file still empty
+  /// (what rosbag2 writes when it opens a file): a crashed file then still says which
+  /// metadata version its QoS text follows.
   void OpenNextFile() {
     const std::string path = FilePath(files.size());
     const std::string tmp = path + ".tmp";
+    BagInfo opening = WrittenInfo();
+    opening.files.push_back(BagFileInfo{fs::path(path).filename().string(), 0, 0, 0});
     {
       Db db(tmp, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
       db.Exec("PRAGMA journal_mode=WAL;");  // persistent in the file header
@@ -167,6 +173,7 @@ struct BagWriter::Impl {
       schema.BindInt64(1, kSchemaVersion);
       schema.BindText(2, config.ros_distro);
       schema.Step();
+      detail::InsertMetadataRow(db, opening);
       db.Exec("COMMIT;");
     }  // closing the last connection checkpoints and removes tmp-wal
     std::error_code ec;
@@ -192,6 +199,13 @@ struct BagWriter::Impl {
            t_ns - f.starting_time_ns >= config.max_file_duration.count();
   }
 
+  /// The last metadata row of the open file, when the writer closes (in its own transaction).
+  void FinishFile() {
+    file->db.Exec("BEGIN;");
+    detail::InsertMetadataRow(file->db, WrittenInfo());
+    Commit();
+  }
+
   void Commit() {
     file->db.Exec("COMMIT;");
     std::lock_guard<std::mutex> lock(mu);
@@ -206,9 +220,11 @@ struct BagWriter::Impl {
     for (auto& t : new_topics) {
       file->InsertTopic(db_topics.size(), t);
       db_topics.push_back(std::move(t));
+      db_topic_messages.push_back(0);
     }
     for (const Pending& m : batch) {
       if (SplitDue(m.t_ns)) {
+        detail::InsertMetadataRow(file->db, WrittenInfo());  // the closing file's final row
         Commit();
         file.reset();
         OpenNextFile();
@@ -233,6 +249,7 @@ struct BagWriter::Impl {
         f.duration_ns = last - first;
       }
       ++f.message_count;
+      ++db_topic_messages[m.topic];
       Count(committed[m.topic], m.t_ns, m.data.size());
     }
     Commit();
@@ -261,6 +278,7 @@ struct BagWriter::Impl {
       if (!skip) {
         try {
           Flush(batch, new_topics);
+          if (last) FinishFile();
         } catch (const std::exception& e) {
           lock.lock();
           failed = true;
@@ -274,7 +292,10 @@ struct BagWriter::Impl {
     }
   }
 
-  BagInfo MakeInfo() const {
+  /// The bag as written so far (files, topics in the files, messages inserted, including those
+  /// of a transaction still open): what the metadata rows and metadata.yaml state. Writer
+  /// thread only. size_bytes is left 0 (metadata.yaml does not state it).
+  BagInfo WrittenInfo() const {
     BagInfo info;
     info.files = files;
     bool any = false;
@@ -282,9 +303,6 @@ struct BagWriter::Impl {
     std::int64_t last = 0;
     for (const BagFileInfo& f : files) {
       info.message_count += f.message_count;
-      std::error_code ec;
-      const auto size = fs::file_size(fs::path(config.directory) / f.relative_path, ec);
-      if (!ec) info.size_bytes += size;
       if (f.message_count == 0) continue;
       first = any ? std::min(first, f.starting_time_ns) : f.starting_time_ns;
       last = any ? std::max(last, f.starting_time_ns + f.duration_ns) : f.starting_time_ns + f.duration_ns;
@@ -292,10 +310,7 @@ struct BagWriter::Impl {
     }
     info.starting_time_ns = first;
     info.duration_ns = last - first;
-    for (const TopicInfo& t : topics) {
-      const auto it = stats.topics.find(t.name);
-      info.topics.emplace_back(t, it == stats.topics.end() ? 0 : it->second.messages);
-    }
+    for (std::size_t i = 0; i < db_topics.size(); ++i) info.topics.emplace_back(db_topics[i], db_topic_messages[i]);
     return info;
   }
 
@@ -319,6 +334,7 @@ struct BagWriter::Impl {
   // Writer thread only (the constructor before it starts, Close() after it joined).
   std::unique_ptr<OpenFile> file;
   std::vector<TopicInfo> db_topics;  // in every open file's topics table
+  std::vector<std::uint64_t> db_topic_messages;  // per db_topics entry: messages inserted into any file
   std::vector<BagFileInfo> files;
   std::uint64_t file_bytes = 0;
 
@@ -392,7 +408,7 @@ void BagWriter::Close() {
     throw std::runtime_error("BagWriter: writing '" + d.config.directory + "' failed: " + d.error +
                              " (metadata.yaml not written; run Reindex)");
   }
-  WriteMetadata(d.config.directory, d.MakeInfo());
+  WriteMetadata(d.config.directory, d.WrittenInfo());  // the same info as the last file's last metadata row
 }
 
 WriterStats BagWriter::stats() const {

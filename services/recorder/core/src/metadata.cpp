@@ -1,4 +1,4 @@
-// metadata.yaml (rosbag2 metadata version 5) and Reindex.
+// metadata.yaml and the `metadata` table rows (rosbag2 metadata version 5), and Reindex.
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -11,6 +11,7 @@
 #include <string>
 #include <system_error>
 
+#include "metadata_text.h"
 #include "sqlite_util.h"
 #include "svr/recorder/bag_reader.h"
 
@@ -19,10 +20,6 @@ namespace svr::recorder {
 namespace fs = std::filesystem;
 
 namespace {
-
-// Version 5 is the newest layout both Humble (reads <= 5) and Jazzy read. It adds `files`
-// to version 4; `custom_data` (6), `type_description_hash` (7) and `ros_distro` (8) are later.
-constexpr int kMetadataVersion = 5;
 
 void EmitDuration(YAML::Emitter& out, std::int64_t ns) {
   out << YAML::BeginMap << YAML::Key << "nanoseconds" << YAML::Value << ns << YAML::EndMap;
@@ -35,12 +32,10 @@ void EmitTime(YAML::Emitter& out, std::int64_t ns) {
   throw std::runtime_error(what + " '" + path + "': " + std::strerror(errno));
 }
 
-}  // namespace
-
-void WriteMetadata(const std::string& bag_directory, const BagInfo& info) {
-  YAML::Emitter out;
-  out << YAML::BeginMap << YAML::Key << "rosbag2_bagfile_information" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "version" << YAML::Value << kMetadataVersion;
+/// The BagMetadata map (rosbag2's YAML::convert<BagMetadata>::encode, version 5 fields).
+void EmitBagMetadata(YAML::Emitter& out, const BagInfo& info) {
+  out << YAML::BeginMap;
+  out << YAML::Key << "version" << YAML::Value << detail::kMetadataVersion;
   out << YAML::Key << "storage_identifier" << YAML::Value << info.storage_identifier;
   out << YAML::Key << "duration" << YAML::Value;
   EmitDuration(out, info.duration_ns);
@@ -74,7 +69,48 @@ void WriteMetadata(const std::string& bag_directory, const BagInfo& info) {
     out << YAML::Key << "message_count" << YAML::Value << f.message_count;
     out << YAML::EndMap;
   }
-  out << YAML::EndSeq << YAML::EndMap << YAML::EndMap;
+  out << YAML::EndSeq << YAML::EndMap;
+}
+
+bool HasTable(const detail::Db& db, const std::string& table) {
+  detail::Stmt s(db, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?;");
+  s.BindText(1, table);
+  return s.Step();
+}
+
+/// The `schema` table's version; -1 if the file has none (written before rosbag2 0.15.4).
+int SchemaVersion(const detail::Db& db) {
+  if (!HasTable(db, "schema")) return -1;
+  detail::Stmt s(db, "SELECT schema_version FROM schema;");
+  return s.Step() ? static_cast<int>(s.Int64(0)) : -1;
+}
+
+}  // namespace
+
+namespace detail {
+
+std::string BagMetadataYaml(const BagInfo& info) {
+  YAML::Emitter out;
+  EmitBagMetadata(out, info);
+  if (!out.good()) throw std::runtime_error("BagMetadataYaml: YAML emitter failed: " + out.GetLastError());
+  return std::string(out.c_str()) + "\n";
+}
+
+void InsertMetadataRow(const Db& db, const BagInfo& info) {
+  const std::string text = BagMetadataYaml(info);
+  Stmt insert(db, "INSERT INTO metadata (metadata_version, metadata) VALUES (?, ?);");
+  insert.BindInt64(1, kMetadataVersion);
+  insert.BindText(2, text);
+  insert.Step();
+}
+
+}  // namespace detail
+
+void WriteMetadata(const std::string& bag_directory, const BagInfo& info) {
+  YAML::Emitter out;
+  out << YAML::BeginMap << YAML::Key << "rosbag2_bagfile_information" << YAML::Value;
+  EmitBagMetadata(out, info);
+  out << YAML::EndMap;
   if (!out.good()) throw std::runtime_error("WriteMetadata: YAML emitter failed: " + out.GetLastError());
 
   // Atomic replace: a reader sees the old metadata.yaml or the new one, never half a file.
@@ -109,8 +145,16 @@ BagInfo Reindex(const std::string& bag_directory) {
   // Fold the -wal files into the .db3 files, so that the .db3 files alone hold every committed
   // message and can be copied without their -wal. Done after the read-only reader is gone: the
   // last connection, if read-write, removes the emptied -wal and -shm files when it closes.
+  // Each file of our schema also gets the rebuilt metadata as its newest `metadata` row, as a
+  // closed writer leaves it; a file of another schema (a Jazzy bag: schema 4, its QoS text
+  // possibly of a later metadata version) is left as it is.
   for (const auto& f : files) {
     detail::Db db(f.string(), SQLITE_OPEN_READWRITE);
+    if (SchemaVersion(db) == detail::kSchemaVersion && HasTable(db, "metadata")) {
+      db.Exec("BEGIN;");
+      detail::InsertMetadataRow(db, info);
+      db.Exec("COMMIT;");
+    }
     db.Exec("PRAGMA wal_checkpoint(TRUNCATE);");
   }
   WriteMetadata(bag_directory, info);

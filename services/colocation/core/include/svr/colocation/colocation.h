@@ -61,7 +61,9 @@ struct ColocationConfig {
   // Maps.
   double real_map_voxel_m = 0.1;
   int real_map_points_per_voxel = 5;
-  double real_map_radius_m = 15;  ///< voxels farther from the robot are forgotten
+  /// Voxels farther from the robot are forgotten (checked each time it has moved 5 % of this:
+  /// forgetting walks the whole map).
+  double real_map_radius_m = 15;
   /// The virtual map twice: coarse (reaching ~1.5 voxels, for the first alignment from the
   /// calibration) and fine (cheaper and sharper once T is known to a few cm).
   double virtual_map_voxel_m = 0.1;
@@ -215,6 +217,7 @@ class Colocation {
   LisFilter filter_;   // at its last update (or the last reading it was advanced through)
   LisFilter output_;   // filter_ propagated through the readings after it
   VoxelHashMap real_map_;
+  std::optional<Eigen::Vector3d> real_map_pruned_at_;  // where far voxels were last forgotten
   VoxelHashMap virtual_map_;
   VoxelHashMap coarse_virtual_map_;
   bool aligned_ = false;  // T converged on the coarse map: the fine one is used

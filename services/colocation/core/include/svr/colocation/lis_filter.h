@@ -48,6 +48,7 @@ struct PlaneMatching {
   double max_residual_m = 0.3;       ///< |point-to-plane distance| above this: no association
   double sigma_m = 0.02;             ///< std dev of a residual
   double huber_m = 0.05;             ///< residuals beyond this are down-weighted (Huber)
+  NeighbourSearch search = NeighbourSearch::kBlock8;  ///< the map voxels a k-NN query looks at
 
   /// @throws std::invalid_argument naming the first bad field.
   void Validate(const char* name) const;

@@ -10,7 +10,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
-#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Core>
@@ -44,6 +43,16 @@ struct VoxelKeyHash {
   }
 };
 
+/// Which voxels a nearest-neighbour query looks at.
+enum class NeighbourSearch {
+  /// The 27 voxels around the query's: exact within one voxel side.
+  kCube27,
+  /// The 8 voxels of the 2x2x2 block whose centre is nearest the query (as Faster-LIO's iVox
+  /// does with its small neighbourhoods): exact within half a voxel side, about 3x cheaper;
+  /// enough for a plane fit among a dense map's nearest points.
+  kBlock8,
+};
+
 class VoxelHashMap {
  public:
   static constexpr int kMaxNeighbours = 8;
@@ -52,7 +61,7 @@ class VoxelHashMap {
   /// @throws std::invalid_argument if voxel_m <= 0 or max_points_per_voxel < 1.
   VoxelHashMap(double voxel_m, int max_points_per_voxel);
 
-  /// Adds points; a full voxel ignores further points (it already holds enough to fit a
+  /// Adds points (kept in single precision); a full voxel ignores further points (it already holds enough to fit a
   /// plane, and the map's first points are the best aligned ones).
   void Insert(const std::vector<Eigen::Vector3d>& points);
   /// Forgets every voxel whose first point is farther than @p max_distance_m from @p center.
@@ -60,20 +69,38 @@ class VoxelHashMap {
   void Clear();
 
   /// The up to @p k (<= kMaxNeighbours) nearest points within @p max_distance_m of @p query
-  /// among the 27 voxels around it, nearest first; returns how many were found.
-  int Nearest(const Eigen::Vector3d& query, int k, double max_distance_m, Neighbours& out) const;
+  /// among the voxels @p search looks at, nearest first; returns how many were found.
+  int Nearest(const Eigen::Vector3d& query, int k, double max_distance_m, Neighbours& out,
+              NeighbourSearch search = NeighbourSearch::kCube27) const;
 
   std::size_t points() const { return points_; }
-  std::size_t voxels() const { return voxels_.size(); }
+  std::size_t voxels() const { return voxel_count_; }
   bool empty() const { return points_ == 0; }
   double voxel_m() const { return voxel_m_; }
 
  private:
+  // Open addressing with linear probing in a power-of-two table: a query looks up 27 voxels,
+  // and a node-based std::unordered_map spent most of its time on bucket arithmetic and
+  // pointer chasing. Each occupied slot owns a block of max_points_per_voxel_ points.
+  struct Slot {
+    Eigen::Vector3i key = Eigen::Vector3i::Zero();
+    std::int32_t count = -1;  ///< points in the voxel; -1: the slot is free
+    std::uint32_t block = 0;  ///< the voxel's points start at block * max_points_per_voxel_
+  };
+
   Eigen::Vector3i VoxelOf(const Eigen::Vector3d& p) const;
+  std::size_t Home(const Eigen::Vector3i& key) const;
+  const Slot* Find(const Eigen::Vector3i& key) const;
+  Slot& FindOrAdd(const Eigen::Vector3i& key);
+  void Rehash(std::size_t capacity);
 
   double voxel_m_;
+  double inverse_voxel_m_;
   int max_points_per_voxel_;
-  std::unordered_map<Eigen::Vector3i, std::vector<Eigen::Vector3d>, VoxelKeyHash> voxels_;
+  std::vector<Slot> slots_;
+  std::vector<Eigen::Vector3f> storage_;  ///< single precision: ~4 um at 30 m, half the memory traffic
+  int shift_ = 0;  ///< 64 - log2(slots_.size())
+  std::size_t voxel_count_ = 0;
   std::size_t points_ = 0;
 };
 

@@ -43,6 +43,15 @@ struct SequenceSpec {
   /// false: the physical world is the twin moved by the calibration offset only, without
   /// its per-object errors, removed or added objects (isolates the estimator's own error).
   bool as_built = true;
+  /// The policy that drives: "expert" (avoids the agents) or "cruise" (blind to them: the
+  /// scenario's collisions happen, and each method's twin must meet the agents too).
+  std::string driver = "expert";
+};
+
+/// The first contact of the twin's footprint (at the method's published pose) with an agent.
+struct ContactEvent {
+  std::string agent;
+  double t_s = 0;  ///< since the sequence start
 };
 
 struct TimedError {
@@ -61,7 +70,20 @@ struct MethodResult {
   std::size_t scans_processed = 0;
   double seconds = 0;                      ///< simulated time evaluated (after the rest)
   std::string final_status;
+  std::vector<ContactEvent> contacts;      ///< first contact per agent, in time order
 };
+
+/// How a method's contacts compare with the ground truth's: a truth contact is matched when
+/// the method touched the same agent within @p tolerance_s of it.
+struct ContactComparison {
+  int truth = 0;
+  int matched = 0;
+  int missed = 0;     ///< truth contacts without a match
+  int spurious = 0;   ///< the method's contacts without a truth contact
+  double max_time_error_s = 0;  ///< over the matched ones
+};
+ContactComparison CompareContacts(const std::vector<ContactEvent>& truth, const std::vector<ContactEvent>& method,
+                                  double tolerance_s);
 
 /// The robot's colocation config: extrinsics from svr::sim::RobotLidar(), IMU noise of the
 /// sim's consumer MEMS model, defaults elsewhere.

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -45,6 +46,9 @@ class BagReader {
 
   /// From the databases (not metadata.yaml, which a crash may have left absent or stale).
   BagInfo Info() const;
+  /// The size of each topic's largest message, bytes, by topic name (topics without messages
+  /// are absent). Scans the messages tables without reading the payloads.
+  std::map<std::string, std::uint64_t> LargestMessageBytes() const;
   /// Restricts ReadNext() to these topic names (empty = all).
   void SetTopicFilter(std::vector<std::string> topics);
   /// The next message in time order, or nullopt at the end.
@@ -59,7 +63,9 @@ class BagReader {
 void WriteMetadata(const std::string& bag_directory, const BagInfo& info);
 
 /// Rebuilds metadata.yaml from the .db3 files in @p bag_directory (`svr bag reindex`), e.g.
-/// after the recorder was killed. Returns what it wrote.
+/// after the recorder was killed, and appends the same metadata as the newest row of the
+/// `metadata` table of every file of schema version 3 (ours and Humble's; a file of another
+/// schema keeps its table as it is). Folds each file's -wal into it. Returns what it wrote.
 /// @throws std::runtime_error if the folder holds no readable .db3 file.
 BagInfo Reindex(const std::string& bag_directory);
 

@@ -63,7 +63,10 @@ struct WriterStats {
 
 /// Thread-safe: AddTopic and Write may be called from any thread (DDS callbacks); one writer
 /// thread owns the database and commits a transaction every flush_interval (WAL journal).
-/// metadata.yaml is written at Close() (and by Reindex() after a crash).
+/// metadata.yaml is written at Close() (and by Reindex() after a crash). Like rosbag2 (Iron and
+/// later), each .db3 file's `metadata` table gets a row (metadata_version 5, the metadata.yaml
+/// map without its `rosbag2_bagfile_information` key) when the file is opened, when it is split
+/// off and at Close(); the newest row of the last file equals metadata.yaml.
 class BagWriter {
  public:
   /// Creates the folder and the first .db3 file.
@@ -85,7 +88,8 @@ class BagWriter {
   ///         was not added (counted as well, under the name "<unknown topic>" in stats().topics).
   bool Write(const std::string& topic, std::int64_t receive_time_ns, std::vector<std::uint8_t> serialized);
 
-  /// Commits everything queued, writes metadata.yaml, closes the files. Idempotent.
+  /// Commits everything queued, writes the last metadata row and metadata.yaml, closes the
+  /// files. Idempotent.
   /// @throws std::runtime_error if the writer thread failed (e.g. disk full): the message
   ///         names the file and sqlite3_errmsg(); metadata.yaml is then not written (Reindex).
   void Close();
