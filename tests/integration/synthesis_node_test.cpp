@@ -218,9 +218,14 @@ TEST_F(SynthesisNodeTest, RealFrameWithoutVirtualPartnerIsCountedNotComposited) 
   VirtualOf(scene, virtual_rgb, instances);
   // A real frame, then the virtual frame of an instant 0.5 s later: farther than
   // pairing.max_offset_s (33 ms), so the real frame has no partner.
-  PublishReal(kPairStampNs, scene);
-  PublishVirtual(kPairStampNs + 500'000'000, virtual_rgb, instances);
-  ASSERT_TRUE(WaitUntil([&] { return synthesis_->Stats().pairing.unpaired_real == 1; }, 10s))
+  // Best effort: sent again (a second later each time) until a real frame was judged.
+  for (int attempt = 0; attempt < 5 && synthesis_->Stats().pairing.unpaired_real == 0; ++attempt) {
+    const std::int64_t t_ns = kPairStampNs + attempt * 1'000'000'000LL;
+    PublishReal(t_ns, scene);
+    PublishVirtual(t_ns + 500'000'000, virtual_rgb, instances);
+    WaitUntil([&] { return synthesis_->Stats().pairing.unpaired_real >= 1; }, 2s);
+  }
+  ASSERT_GE(synthesis_->Stats().pairing.unpaired_real, 1U)
       << "unpaired real frames: " << synthesis_->Stats().pairing.unpaired_real;
   std::this_thread::sleep_for(300ms);  // time for a (wrong) AR image to arrive
   EXPECT_EQ(ArCount(), 0U);
@@ -232,23 +237,39 @@ TEST_F(SynthesisNodeTest, RealFrameWithoutVirtualPartnerIsCountedNotComposited) 
 TEST_F(SynthesisNodeTest, WrongEncodingsAndSizesAreCountedDrops) {
   const cv::Mat scene = Scene();
   cv::Mat gray(240, 320, CV_8UC1, cv::Scalar(90));
-  PublishReal(kPairStampNs, gray, "mono8");  // not a colour image
   cv::Mat small_rgb(120, 160, CV_8UC3, cv::Scalar(1, 2, 3));
   cv::Mat small_instances = cv::Mat::zeros(120, 160, CV_16UC1);
-  PublishVirtual(kPairStampNs, small_rgb, small_instances);  // not the camera's size
-  ASSERT_TRUE(WaitUntil([&] { return synthesis_->Stats().rejected_input == 3; }, 10s))
-      << "rejected: " << synthesis_->Stats().rejected_input;
-  EXPECT_EQ(synthesis_node_->GetCounter("real image rejected").load(), 1U);
-  EXPECT_EQ(synthesis_node_->GetCounter("virtual image rejected").load(), 1U);
-  EXPECT_EQ(synthesis_node_->GetCounter("virtual instances rejected").load(), 1U);
+  const auto count = [&](const char* name) { return synthesis_node_->GetCounter(name).load(); };
+  const auto each_counted = [&] {
+    return count("real image rejected") >= 1 && count("virtual image rejected") >= 1 &&
+           count("virtual instances rejected") >= 1;
+  };
+  // Camera topics are best effort: a sample written right after discovery may be lost, so
+  // the bad frames are sent again until each kind has been counted.
+  for (int attempt = 0; attempt < 5 && !each_counted(); ++attempt) {
+    PublishReal(kPairStampNs, gray, "mono8");                    // not a colour image
+    PublishVirtual(kPairStampNs, small_rgb, small_instances);  // not the camera's size
+    WaitUntil(each_counted, 2s);
+  }
+  ASSERT_TRUE(each_counted()) << "rejected: " << synthesis_->Stats().rejected_input;
+  std::this_thread::sleep_for(200ms);  // let any duplicate still on its way arrive
+  // Every rejected sample is counted once, under its reason, and nothing is composited.
+  EXPECT_EQ(synthesis_->Stats().rejected_input,
+            count("real image rejected") + count("virtual image rejected") + count("virtual instances rejected"));
+  EXPECT_EQ(ArCount(), 0U);
+  EXPECT_EQ(synthesis_->Stats().pairing.paired, 0U);
   // The node still works: a good pair afterwards is composited.
   cv::Mat virtual_rgb;
   cv::Mat instances;
   VirtualOf(scene, virtual_rgb, instances);
-  PublishVirtual(kPairStampNs + 100'000'000, virtual_rgb, instances);
-  PublishReal(kPairStampNs + 100'000'000, scene);
-  ASSERT_TRUE(WaitUntil([&] { return ArCount() == 1; }, 10s));
-  EXPECT_EQ(synthesis_->Stats().pairing.paired, 1U);
+  bool arrived = false;
+  for (int attempt = 0; attempt < 3 && !arrived; ++attempt) {
+    PublishVirtual(kPairStampNs + 100'000'000, virtual_rgb, instances);
+    PublishReal(kPairStampNs + 100'000'000, scene);
+    arrived = WaitUntil([&] { return ArCount() >= 1; }, 4s);
+  }
+  ASSERT_TRUE(arrived) << "no AR image after the bad frames";
+  EXPECT_GE(synthesis_->Stats().pairing.paired, 1U);
 }
 
 TEST_F(SynthesisNodeTest, SavesEveryNthArFrameWithItsRealFrameAsPng) {
