@@ -77,4 +77,8 @@ if(TARGET svr_sensor_gateway AND TARGET svr_virtual_world AND TARGET svr_policy 
     add_dependencies(integration_two_hosts_test svr_synthesis)
     target_compile_definitions(integration_two_hosts_test PRIVATE SVR_WITH_SYNTHESIS=1)
   endif()
+  if(TARGET svr_colocation)
+    add_dependencies(integration_two_hosts_test svr_colocation)
+    target_compile_definitions(integration_two_hosts_test PRIVATE SVR_WITH_COLOCATION=1)
+  endif()
 endif()

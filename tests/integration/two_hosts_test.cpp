@@ -7,8 +7,10 @@
 // the robot, which drives on once the link is back. Without multicast, the unicast-peers
 // profile deploy/fastdds/two_hosts_unicast.xml connects the hosts. In the first, synthesis runs
 // on the workstation too and composites the robot's camera frames; the time from a frame's
-// arrival there to its AR image is printed. (Colocation stays passthrough here: its closed loop
-// is run_scenario's and the main job's.)
+// arrival there to its AR image is printed, and colocation (LIS) on the workstation places the
+// twin from the robot's lidar and IMU, the robot starting at rest. The impaired and cut-link
+// cases keep the virtual world's ground-truth passthrough: under 2 % loss no 600 KB lidar cloud
+// (a few hundred IP fragments, best effort) crosses the link whole.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -48,6 +50,10 @@ using ::testing::HasSubstr;
 #define SVR_WITH_SYNTHESIS 0  // a build without the synthesis service (SVR_SERVICES)
 #endif
 constexpr bool kWithSynthesis = SVR_WITH_SYNTHESIS;
+#ifndef SVR_WITH_COLOCATION
+#define SVR_WITH_COLOCATION 0  // a build without the colocation service
+#endif
+constexpr bool kWithColocation = SVR_WITH_COLOCATION;
 
 const std::string kBin = SVR_BINARY_DIR;
 const std::string kSrc = SVR_SOURCE_DIR;
@@ -127,6 +133,7 @@ class TwoHosts : public ::testing::Test {
     // Processes first (they live in the namespaces), then the observer, then the namespaces.
     recorder_.reset();
     synthesis_.reset();
+    colocation_.reset();
     world_.reset();
     policy_.reset();
     gateway_.reset();
@@ -135,26 +142,38 @@ class TwoHosts : public ::testing::Test {
     RunCommand("rm -rf " + out_);
   }
 
-  /// The gateway and policy on the robot, the virtual world (passthrough colocation) on the
-  /// workstation. @p bag: record to it (the robot's streams and the workstation's poses and AR
-  /// images; the virtual renders stay on the host). @p synthesis: run it on the workstation.
-  void StartServices(const std::string& bag, bool exit_when_finished, bool synthesis = false) {
+  /// The gateway and policy on the robot, the virtual world on the workstation. @p bag: record
+  /// to it (the robot's streams and the workstation's poses and AR images; the virtual renders
+  /// stay on the host). @p synthesis: run it on the workstation. @p colocation: run LIS on the
+  /// workstation (the robot starts at rest, the policy waits for a pose) instead of the virtual
+  /// world's ground-truth passthrough.
+  void StartServices(const std::string& bag, bool exit_when_finished, bool synthesis = false, bool colocation = false) {
     const std::string quiet = "warn";
     if (!bag.empty()) {
       recorder_ = std::make_unique<ChildProcess>(net_->In(
           net_->workstation(), {kBin + "/services/recorder/node/svr_recorder", "--all", "--exclude",
                                 "^/svr/virtual/.*", "-o", bag, "--log-level", quiet}));
     }
-    gateway_ = std::make_unique<ChildProcess>(net_->In(
-        net_->robot(), {kBin + "/services/sensor_gateway/node/svr_sensor_gateway", "-c",
-                        kSrc + "/deploy/config/sensor_gateway.yaml", "--scenario", kScenario, "--log-level", quiet}));
-    policy_ = std::make_unique<ChildProcess>(net_->In(
-        net_->robot(), {kBin + "/services/policy/node/svr_policy", "-c", kSrc + "/deploy/config/policy.yaml",
-                        "--scenario", kScenario, "--log-level", quiet}));
+    std::vector<std::string> gateway = {kBin + "/services/sensor_gateway/node/svr_sensor_gateway", "-c",
+                                        kSrc + "/deploy/config/sensor_gateway.yaml", "--scenario", kScenario,
+                                        "--log-level", quiet};
+    std::vector<std::string> policy = {kBin + "/services/policy/node/svr_policy", "-c", kSrc + "/deploy/config/policy.yaml",
+                                       "--scenario", kScenario, "--log-level", quiet};
     std::vector<std::string> world = {kBin + "/services/virtual_world/node/svr_virtual_world", "-c",
                                       kSrc + "/deploy/config/virtual_world.yaml", "--scenario", kScenario,
                                       "--log-level", quiet, "--summary", out_ + "/summary.yaml"};
     if (exit_when_finished) world.push_back("--exit-when-finished");
+    if (colocation) {
+      // As deploy/run_scenario.sh runs it.
+      gateway.push_back("--start-at-rest");
+      policy.push_back("--hold-without-pose");
+      world.insert(world.end(), {"--ego-pose", "colocation"});
+      colocation_ = std::make_unique<ChildProcess>(net_->In(
+          net_->workstation(), {kBin + "/services/colocation/node/svr_colocation", "-c",
+                                kSrc + "/deploy/config/colocation.yaml", "--scenario", kScenario, "--log-level", quiet}));
+    }
+    gateway_ = std::make_unique<ChildProcess>(net_->In(net_->robot(), gateway));
+    policy_ = std::make_unique<ChildProcess>(net_->In(net_->robot(), policy));
     world_ = std::make_unique<ChildProcess>(net_->In(net_->workstation(), world));
     if (synthesis) {
       synthesis_ = std::make_unique<ChildProcess>(net_->In(
@@ -164,12 +183,15 @@ class TwoHosts : public ::testing::Test {
   }
 
   /// Runs the cut-in to its end across the link; the virtual world's exit code (0: passed).
-  int RunScenarioToTheEnd(const std::string& bag, bool synthesis = false) {
-    StartServices(bag, true, synthesis);
+  int RunScenarioToTheEnd(const std::string& bag, bool synthesis = false, bool colocation = false) {
+    StartServices(bag, true, synthesis, colocation);
     // 20 s of scenario at real time, start-up and discovery on a loaded machine.
     const int world_exit = world_->Wait(100s);
     if (synthesis_) {
       EXPECT_EQ(synthesis_->StopWith(SIGTERM), 0);
+    }
+    if (colocation_) {
+      EXPECT_EQ(colocation_->StopWith(SIGTERM), 0);
     }
     if (recorder_) {
       EXPECT_EQ(recorder_->StopWith(SIGTERM, 30s), 0) << "the recorder did not close its bag";
@@ -181,14 +203,14 @@ class TwoHosts : public ::testing::Test {
 
   std::unique_ptr<TwoNamespaces> net_;
   std::unique_ptr<RobotObserver> observer_;
-  std::unique_ptr<ChildProcess> recorder_, gateway_, policy_, world_, synthesis_;
+  std::unique_ptr<ChildProcess> recorder_, gateway_, policy_, world_, synthesis_, colocation_;
   std::string out_;
 };
 
 TEST_F(TwoHosts, CutInAcrossTheLinkPassesAndTheWorkstationRecordsTheRobot) {
   net_ = std::make_unique<TwoNamespaces>();
   const std::string bag = out_ + "/bag";
-  const int world_exit = RunScenarioToTheEnd(bag, kWithSynthesis);
+  const int world_exit = RunScenarioToTheEnd(bag, kWithSynthesis, kWithColocation);
   const std::string summary = ReadFile(out_ + "/summary.yaml");
   ASSERT_EQ(world_exit, 0) << "the cut-in did not pass across the link:\n" << summary;
   EXPECT_THAT(summary, HasSubstr("passed: true"));
@@ -208,6 +230,10 @@ TEST_F(TwoHosts, CutInAcrossTheLinkPassesAndTheWorkstationRecordsTheRobot) {
     EXPECT_GE(count, static_cast<long>(0.5 * rate * scenario_s)) << topic << " did not cross the link";
   }
   EXPECT_GT(counts.count("/svr/coloc/virtual_odom") ? counts.at("/svr/coloc/virtual_odom") : 0, 0);
+  if (kWithColocation) {
+    EXPECT_GT(counts.count("/svr/coloc/status") ? counts.at("/svr/coloc/status") : 0, 0)
+        << "colocation on the workstation published no status";
+  }
 
   // Every recorded camera image (320 x 240 RGB) came through the link, not shared memory.
   const std::uint64_t rx = net_->WorkstationRxBytes();
