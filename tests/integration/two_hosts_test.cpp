@@ -277,12 +277,19 @@ TEST_F(TwoHosts, CutInStillPassesWith20msDelayAnd2PercentLoss) {
       {"/usr/bin/python3", "-c",
        "import socket\ns=socket.socket(socket.AF_INET,socket.SOCK_DGRAM)\ns.bind(('10.77.0.2',47000))\n"
        "while True:\n d,a=s.recvfrom(64)\n s.sendto(d,a)"}));
+  // Each ping carries its number and only its own echo counts: on a loaded machine an echo can
+  // come after its ping timed out, and would otherwise pass for the next ping's (a ~0 ms
+  // "round trip"). Pings start once the server answers at all (its start-up is not the link).
   const CommandResult echo = RunCommand(
       "ip netns exec " + net_->robot() +
       " python3 -c \"import socket,time,statistics\ns=socket.socket(socket.AF_INET,socket.SOCK_DGRAM)\n"
-      "s.settimeout(0.5)\nr=[]\nfor i in range(40):\n t=time.monotonic()\n s.sendto(b'x',('10.77.0.2',47000))\n"
-      " try:\n  s.recvfrom(64); r.append(time.monotonic()-t)\n except socket.timeout: pass\n"
-      "print('%.1f %d' % (statistics.median(r)*1e3, 40-len(r)))\"");
+      "def ping(i, timeout):\n t=time.monotonic()\n s.sendto(str(i).encode(),('10.77.0.2',47000))\n"
+      " while True:\n  left=t+timeout-time.monotonic()\n  if left<=0: return None\n  s.settimeout(left)\n"
+      "  try: d,a=s.recvfrom(64)\n  except socket.timeout: return None\n"
+      "  if d==str(i).encode(): return time.monotonic()-t\n"
+      "up=False\nfor i in range(100):\n if ping(-1-i,0.1) is not None: up=True; break\n"
+      "r=[x for x in (ping(i,0.5) for i in range(40)) if x is not None]\n"
+      "print('%.1f %d' % (statistics.median(r)*1e3 if r else 0, 40-len(r)) if up else 'server-down')\"");
   echo_server.reset();
   double rtt_ms = 0;
   int lost = -1;
