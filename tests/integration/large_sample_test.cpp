@@ -2,6 +2,7 @@
 // arrive complete and in order (the shared-memory transport is sized for them).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <csignal>
 #include <unistd.h>
 
 #include <atomic>
@@ -28,10 +29,15 @@ NodeOptions Options(const std::string& name) {
 }
 
 /// The publisher side; runs in the forked child and returns its exit code.
-int RunPublisher() {
+/// @p reader_ready: a pipe the parent writes a byte to once its reader has matched this writer
+/// (discovery is not symmetric: the writer may match first, and a volatile reader that has not
+/// matched yet never gets the samples written before).
+int RunPublisher(int reader_ready) {
   Node node(Options("large_publisher"));
   auto publisher = node.CreatePublisher<sensor_msgs::msg::PointCloud2>("/test/large", TopicQos::Sensor().WithReliable());
   if (!svr::testing::WaitUntil([&] { return publisher->MatchedReaders() == 1; }, 10s)) return 10;
+  char byte = 0;
+  if (::read(reader_ready, &byte, 1) != 1) return 12;
   sensor_msgs::msg::PointCloud2 cloud;
   cloud.height(1);
   cloud.width(static_cast<std::uint32_t>(kPayloadBytes / 16));
@@ -55,9 +61,15 @@ int RunPublisher() {
 
 TEST(LargeSamples, OneMegabyteCloudsAt50HzArriveWithoutLossBetweenProcesses) {
   svr::testing::UsePrivateDomain();
+  int ready[2];
+  ASSERT_EQ(::pipe(ready), 0);
   const pid_t child = ::fork();
   ASSERT_GE(child, 0);
-  if (child == 0) ::_exit(RunPublisher());
+  if (child == 0) {
+    ::close(ready[1]);
+    ::_exit(RunPublisher(ready[0]));
+  }
+  ::close(ready[0]);
 
   std::atomic<int> received{0};
   std::atomic<int> out_of_order{0};
@@ -75,13 +87,18 @@ TEST(LargeSamples, OneMegabyteCloudsAt50HzArriveWithoutLossBetweenProcesses) {
           }
           ++received;
         });
+    EXPECT_TRUE(svr::testing::WaitUntil([&] { return subscription->MatchedWriters() >= 1; }, 10s));
+    const char byte = 1;
+    ::signal(SIGPIPE, SIG_IGN);  // a publisher that already gave up must fail the test, not kill it
+    EXPECT_EQ(::write(ready[1], &byte, 1), 1);
+    ::close(ready[1]);
     svr::testing::WaitUntil([&] { return received.load() == kSamples; }, 30s);
     EXPECT_EQ(subscription->lost(), 0U);
   }
   int status = 0;
   ASSERT_EQ(::waitpid(child, &status, 0), child);
   ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0) << "publisher failed (10: no match, 11: write failed)";
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "publisher failed (10: no match, 11: write failed, 12: no ready signal)";
   EXPECT_EQ(received.load(), kSamples);
   EXPECT_EQ(out_of_order.load(), 0);
   EXPECT_EQ(corrupted.load(), 0);
