@@ -7,9 +7,6 @@
   and EDIT THE ADDRESS below to the server's (the workstation's LAN address); the port and the
   server id (the 00 in the prefix) must match /etc/svr/discovery_server.env.
 
-  NOTE: the Fast DDS 2.9.1 server crashes once SVR writers connect (docs/deployment.md,
-  "Discovery server"); use two_hosts_unicast.xml until that is resolved.
-
   SUPER_CLIENT, not CLIENT: a client learns only of endpoints that match its own, but the
   recorder (record --all) and the svr topic tools must see every topic of the domain.
   Transports as in two_hosts.xml (UDPv4, 8 MiB socket buffers; see the sysctl drop-in).

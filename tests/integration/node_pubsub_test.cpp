@@ -113,9 +113,10 @@ TEST_F(NodePubSubTest, ReaderKnowingOnlyRos2NamesInteroperates) {
 }
 
 // The fastddsgen 2.3 defect: type objects registered under "sensor_msgs::msg::Imu" only.
-// With the registry's fix our writers announce type information for the ROS 2 name, and a
-// remote participant can build the type from what was announced.
-TEST_F(NodePubSubTest, WritersAnnounceTypeInformationUnderTheRos2Name) {
+// With the registry's fix our writers announce type information for the ROS 2 name. They
+// announce no type object: building one crashes Fast DDS 2.9 participants that lack our
+// types (discovery_server_test.cpp).
+TEST_F(NodePubSubTest, WritersAnnounceTypeInformationButNoTypeObject) {
   Node writer_node(Options("writer"));
   Node observer(Options("observer"));
   auto publisher = writer_node.CreatePublisher<sensor_msgs::msg::Imu>("/test/typed", TopicQos::Sensor());
@@ -129,7 +130,7 @@ TEST_F(NodePubSubTest, WritersAnnounceTypeInformationUnderTheRos2Name) {
     return found != nullptr;
   }));
   EXPECT_TRUE(found->has_type_information);
-  EXPECT_TRUE(found->has_type_object);
+  EXPECT_FALSE(found->has_type_object);
   EXPECT_EQ(graph.ParticipantName(found->participant), "writer");
 }
 

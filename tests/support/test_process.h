@@ -58,20 +58,29 @@ class ChildProcess {
 
   /// Sends @p signal and returns the exit code, or -1 if it died of a signal or hung.
   int StopWith(int signal, std::chrono::seconds timeout = std::chrono::seconds(10)) {
-    ::kill(pid_, signal);
+    if (!exited_) ::kill(pid_, signal);  // a reaped pid may already be another process's
     return Wait(timeout);
   }
-  /// Waits for the exit; the exit code, or -1 on a signal or a timeout.
   pid_t pid() const { return pid_; }
+
+  /// Whether it has exited, without waiting; @p status receives the wait status if so.
+  bool HasExited(int* status = nullptr) {
+    int raw = 0;
+    if (!exited_ && ::waitpid(pid_, &raw, WNOHANG) == pid_) {
+      exited_ = true;
+      status_ = raw;
+    }
+    if (exited_ && status != nullptr) *status = status_;
+    return exited_;
+  }
+
+  /// Waits for the exit; the exit code, or -1 on a signal or a timeout.
 
   int Wait(std::chrono::seconds timeout) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     int status = 0;
     while (std::chrono::steady_clock::now() < deadline) {
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        exited_ = true;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      }
+      if (HasExited(&status)) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     return -1;
@@ -80,6 +89,7 @@ class ChildProcess {
  private:
   pid_t pid_ = -1;
   bool exited_ = false;
+  int status_ = 0;
 };
 
 /// Writes a Fast DDS participant profile "svr_participant" with UDPv4 only to @p path and

@@ -66,7 +66,14 @@ const RegisteredType* TypeRegistry::FindByCppType(std::type_index cpp_type) cons
 }
 
 std::unique_ptr<eprosima::fastdds::dds::TopicDataType> TypeRegistry::MakeTypeSupport(const RegisteredType& type) const {
-  return Compiled(type).make_type_support();
+  std::unique_ptr<eprosima::fastdds::dds::TopicDataType> support = Compiled(type).make_type_support();
+  // Type information yes, type object no: a Fast DDS 2.9 participant that has not registered
+  // our types (any plain application, the `fastdds discovery` server) builds a dynamic type
+  // from an announced type object and dies of SIGSEGV in TypeObjectFactory on its sequence
+  // members (tests/integration/discovery_server_test.cpp). rmw_fastrtps announces none either.
+  support->auto_fill_type_object(false);
+  support->auto_fill_type_information(true);
+  return support;
 }
 
 types::DynamicType_ptr TypeRegistry::MakeDynamicType(const RegisteredType& type) const {

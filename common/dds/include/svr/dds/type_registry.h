@@ -35,7 +35,8 @@ class TypeRegistry {
   const RegisteredType* FindByRosName(const std::string& ros_name) const;
   const RegisteredType* FindByCppType(std::type_index cpp_type) const;
 
-  /// A fresh fastddsgen type support (named with the ROS 2 DDS name) for @p type.
+  /// A fresh fastddsgen type support (named with the ROS 2 DDS name) for @p type. Its
+  /// endpoints announce XTypes type information but no type object (see the .cpp).
   std::unique_ptr<eprosima::fastdds::dds::TopicDataType> MakeTypeSupport(const RegisteredType& type) const;
 
   /// The dynamic type built from the compiled-in type object, named with the DDS name, for
