@@ -5,9 +5,11 @@
 # policy and recorder as separate processes, inspected with the svr topic tools while it runs;
 # then a handful of AR images with their real camera frames, a top-down plot of the true, the
 # twin's and the agents' paths from the bag, and the world engine's pictures of the twin and
-# physical worlds. Output in out/main. Exit code: the scenario's (0 passed, 3 failed), 1 if
-# synthesis composited nothing or the plot failed. (The learned policy comes with its issue;
-# the expert drives from the twin's pose, not from the AR image: docs/architecture.md.)
+# physical worlds, and the AR images' object deviation from the ground truth (svr bag
+# synthesis-deviation). Output in out/main. Exit code: the scenario's (0 passed, 3 failed), 1
+# if synthesis composited nothing or the plot or the deviation failed. (The learned policy
+# comes with its issue; the expert drives from the twin's pose, not from the AR image:
+# docs/architecture.md.)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${SVR_BUILD_DIR:-$root/build}"
@@ -62,6 +64,10 @@ world_file="$(dirname "$root/deploy/scenarios/$scenario.yaml")/$(awk '/^world:/ 
 set +e
 "$svr" bag plot-trajectory "$bag" --world "$world_file" --out "$out/$scenario/trajectory.png"
 plot_exit=$?
+echo "== main: svr bag synthesis-deviation (where the AR images put the agents vs the ground truth)"
+"$svr" bag synthesis-deviation "$bag" > "$out/$scenario/synthesis_deviation.md"
+deviation_exit=$?
+cat "$out/$scenario/synthesis_deviation.md"
 set -e
 
 summary="$out/$scenario/summary.yaml"
@@ -82,8 +88,7 @@ coloc_log="$out/$scenario/colocation.log"
 echo "| colocation: final state | $(awk -F'|' '/final state/ {gsub(/ /, "", $3); print $3}' "$coloc_log" 2>/dev/null) |"
 echo "| colocation: VR matching error (mean) | $(awk -F'|' '/mean VR matching error/ {print $3}' "$coloc_log" 2>/dev/null | sed 's/^ *//; s/ *$//') |"
 # Synthesis as measured by svr_synthesis itself (its summary table at exit) against the real
-# camera frames the recorder got; the object deviation of Table I needs renders from the true
-# pose and is measured offline only (docs/benchmarks.md, "Synthesis").
+# camera frames the recorder got, and its object deviation (OD, docs/synthesis.md) from the bag.
 syn_log="$out/$scenario/synthesis.log"
 syn() { awk -F'|' -v k="$1" '$2 == " " k " " {print $3}' "$syn_log" 2>/dev/null | sed 's/^ *//; s/ *$//'; }
 ar_frames="$(syn "AR frames" | awk '{print $1}' || true)"
@@ -92,7 +97,8 @@ camera_frames="$("$svr" bag info "$bag" | awk '$1 == "/svr/real/camera/image" {p
 echo "| synthesis ($(syn synthesis)): AR frames / real camera frames in the bag | ${ar_frames:-0} / ${camera_frames:-0} |"
 echo "| synthesis: AR frames with a fallback transform | ${ar_fallbacks:-?} ($(awk -v f="${ar_fallbacks:-0}" -v n="${ar_frames:-0}" 'BEGIN { printf "%.0f", (n > 0 ? 100 * f / n : 0) }') %) |"
 echo "| synthesis: mean time per AR frame | $(syn "mean time per AR frame" | awk '{ printf "%.1f %s", $1, $2 }') |"
-echo "| synthesis: object deviation vs ground truth | not measured in closed loop (offline: docs/benchmarks.md, Synthesis) |"
+deviation() { awk -F'|' -v k="$1" '$2 == " " k " " {print $3}' "$out/$scenario/synthesis_deviation.md" 2>/dev/null | sed 's/^ *//; s/ *$//'; }
+echo "| synthesis: object deviation vs ground truth, mean (OD < 5 %) | $(deviation "mean OD") ($(deviation "OD < 5 % / OD > 10 %" | awk '{print $1, $2}')) over $(deviation "objects evaluated (>= 50 px in the virtual image)") |"
 echo "| AR images with their real frames | $(syn "AR frames saved") |"
 echo "| top-down trajectory plot | $out/$scenario/trajectory.png |"
 echo "| logs, bag and pictures | $out |"
@@ -101,6 +107,10 @@ if [[ "$scenario_exit" -ne 0 ]]; then
 fi
 if [[ "${ar_frames:-0}" -eq 0 ]]; then
   echo "== main: synthesis composited no AR frame (see $syn_log)" >&2
+  exit 1
+fi
+if [[ "$deviation_exit" -ne 0 ]]; then
+  echo "== main: svr bag synthesis-deviation failed with $deviation_exit" >&2
   exit 1
 fi
 if [[ "$plot_exit" -ne 0 ]]; then

@@ -56,6 +56,9 @@ add_dependencies(integration_cli_bag_export_test svr)
 svr_add_test(integration_cli_plot_trajectory_test SOURCES cli_plot_trajectory_test.cpp
              LIBS svr_recorder_core svr_dds svr_msgs opencv_core opencv_imgcodecs GTest::gmock)
 add_dependencies(integration_cli_plot_trajectory_test svr)
+svr_add_test(integration_cli_synthesis_deviation_test SOURCES cli_synthesis_deviation_test.cpp
+             LIBS svr_recorder_core svr_dds svr_msgs opencv_core GTest::gmock)
+add_dependencies(integration_cli_synthesis_deviation_test svr)
 # Install and package (cmake/SvrInstall.cmake): needs every installed executable built.
 set(svr_installed_services "")
 foreach(service sensor_gateway colocation virtual_world synthesis policy recorder)

@@ -8,6 +8,7 @@
 #include "svr/dds/topics.h"
 #include "bag_commands.h"
 #include "plot_commands.h"
+#include "synthesis_commands.h"
 #include "topic_commands.h"
 #include "world_commands.h"
 
@@ -142,6 +143,13 @@ int main(int argc, char** argv) {
   bag_plot->add_option("--pixels-per-metre", plot.pixels_per_metre, "resolution (default 80)");
   bag_plot->add_option("--margin", plot.margin_m, "metres around the paths (default 1)");
 
+  svr::cli::SynthesisDeviationCommand deviation;
+  CLI::App* bag_deviation = bag->add_subcommand(
+      "synthesis-deviation", "object deviation (OD) of the AR images vs the ground truth, in a simulated run");
+  bag_deviation->add_option("bag", deviation.bag, "bag folder or .db3 file")->required();
+  bag_deviation->add_option("--min-object-pixels", deviation.min_object_pixels,
+                            "an object counts where the virtual image shows this many of its pixels (default 50)");
+
   CLI::App* docs = app.add_subcommand("docs", "print generated documentation");
   docs->require_subcommand(1);
   CLI::App* docs_topics = docs->add_subcommand("topics", "the topic table of docs/topics.md");
@@ -150,9 +158,9 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
     const int code = app.exit(error);
-    // `bag export` and `bag plot-trajectory` promise exit 2 for bad arguments (dataset scripts
-    // test for it); the other commands keep CLI11's codes.
-    return code != 0 && (bag_export->parsed() || bag_plot->parsed()) ? 2 : code;
+    // `bag export`, `bag plot-trajectory` and `bag synthesis-deviation` promise exit 2 for bad
+    // arguments (dataset scripts test for it); the other commands keep CLI11's codes.
+    return code != 0 && (bag_export->parsed() || bag_plot->parsed() || bag_deviation->parsed()) ? 2 : code;
   }
   try {
     // A CLI is quiet by default; --log-level or SVR_LOG_LEVEL make it talk.
@@ -170,6 +178,7 @@ int main(int argc, char** argv) {
     if (*bag_play) return svr::cli::BagPlay(play, shutdown);
     if (*bag_export) return svr::cli::BagExport(export_command);
     if (*bag_plot) return svr::cli::BagPlotTrajectory(plot);
+    if (*bag_deviation) return svr::cli::BagSynthesisDeviation(deviation);
     if (*bag_filter) return svr::cli::BagFilter(bag_path, filter_output, filter_start, filter_end, filter_topics);
     if (*world_render) return svr::cli::WorldRender(render);
     if (*world_scenario) return svr::cli::WorldScenario(scenario);

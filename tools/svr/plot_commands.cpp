@@ -27,6 +27,7 @@
 #include "svr/world/world_loader.h"
 #include "svr_msgs/msg/ObstacleArrayPubSubTypes.h"
 #include "svr_msgs/msg/ScenarioStatePubSubTypes.h"
+#include "bag_poses.h"
 #include "top_down_map.h"
 
 namespace svr::cli {
@@ -46,11 +47,6 @@ const cv::Scalar kTruthBgr(60, 170, 60);
 const cv::Scalar kTwinBgr(220, 120, 30);
 const cv::Scalar kAgentBgr(40, 40, 210);
 
-struct StampedPose {
-  std::int64_t t_ns = 0;
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-};
-
 struct AgentTrack {
   std::vector<Eigen::Vector2d> path;  ///< box centre, virtual world frame
   vehicle::Footprint last;
@@ -69,23 +65,6 @@ struct Recorded {
   double scenario_time_s = 0;
 };
 
-void CheckTypes(const recorder::BagInfo& info, const std::map<std::string, std::string>& expected) {
-  for (const auto& [topic, count] : info.topics) {
-    (void)count;
-    const auto type = expected.find(topic.name);
-    if (type != expected.end() && topic.type != type->second) {
-      throw std::runtime_error("the bag has " + topic.name + " as " + topic.type + ", expected " + type->second);
-    }
-  }
-}
-
-void AppendPose(std::vector<StampedPose>& poses, const nav_msgs::msg::Odometry& odom) {
-  const std::int64_t t_ns = msgs::ToNanoseconds(odom.header().stamp());
-  // The gateway repeats its start pose while it holds the start: keep the first.
-  if (!poses.empty() && t_ns <= poses.back().t_ns) return;
-  poses.push_back({t_ns, msgs::ToEigen(odom.pose().pose())});  // throws ConversionError for a bad quaternion
-}
-
 Recorded ReadBag(const std::string& path) {
   const std::map<std::string, std::string> types = {
       {topics::kSimGroundTruthOdom, "nav_msgs/msg/Odometry"},
@@ -95,7 +74,7 @@ Recorded ReadBag(const std::string& path) {
       {topics::kScenarioState, "svr_msgs/msg/ScenarioState"},
   };
   recorder::BagReader reader(path);
-  CheckTypes(reader.Info(), types);
+  CheckTopicTypes(reader.Info(), types);
   std::vector<std::string> wanted;
   for (const auto& [topic, type] : types) wanted.push_back(topic);
   reader.SetTopicFilter(wanted);
