@@ -8,14 +8,31 @@
 
 namespace svr::cli {
 
-void CheckTopicTypes(const recorder::BagInfo& info, const std::map<std::string, std::string>& expected) {
-  for (const auto& [topic, count] : info.topics) {
+std::map<std::string, std::uint64_t> ReadTopics(const std::string& bag,
+                                                const std::map<std::string, std::string>& types,
+                                                const std::function<bool(const recorder::BagMessage&)>& decode) {
+  recorder::BagReader reader(bag);
+  std::vector<std::string> wanted;
+  for (const auto& [topic, count] : reader.Info().topics) {
     (void)count;
-    const auto type = expected.find(topic.name);
-    if (type != expected.end() && topic.type != type->second) {
+    const auto type = types.find(topic.name);
+    if (type != types.end() && topic.type != type->second) {
       throw std::runtime_error("the bag has " + topic.name + " as " + topic.type + ", expected " + type->second);
     }
   }
+  for (const auto& [topic, type] : types) wanted.push_back(topic);
+  reader.SetTopicFilter(wanted);
+  std::map<std::string, std::uint64_t> failures;
+  while (const std::optional<recorder::BagMessage> message = reader.ReadNext()) {
+    bool decoded = false;
+    try {
+      decoded = decode(*message);
+    } catch (const std::exception&) {
+      decoded = false;
+    }
+    if (!decoded) ++failures[message->topic];
+  }
+  return failures;
 }
 
 void AppendPose(std::vector<StampedPose>& poses, const nav_msgs::msg::Odometry& odom) {

@@ -1,8 +1,9 @@
 // What the `svr bag` analyses (plot-trajectory, synthesis-deviation) share when they read a
-// recorded run: type checks of the topics they decode and stamped pose series.
+// recorded run: one pass over the topics they decode, and stamped pose series.
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -20,9 +21,15 @@ struct StampedPose {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
 };
 
-/// @throws std::runtime_error if the bag records one of @p expected's topics (name -> ROS
-/// type) under another type.
-void CheckTopicTypes(const recorder::BagInfo& info, const std::map<std::string, std::string>& expected);
+/// Passes every message of @p types' topics (name -> ROS type) to @p decode in the bag's
+/// order. @p decode returns whether it decoded the message; one that returns false or throws
+/// (msgs::ConversionError: an invalid quaternion, say) is counted and skipped.
+/// @return the messages that did not decode, per topic.
+/// @throws std::runtime_error if the bag cannot be read or records one of the topics under
+///         another type.
+std::map<std::string, std::uint64_t> ReadTopics(const std::string& bag,
+                                                const std::map<std::string, std::string>& types,
+                                                const std::function<bool(const recorder::BagMessage&)>& decode);
 
 /// Appends @p odom's pose unless its stamp is not after the last one (the gateway repeats its
 /// start pose while it holds the start: the first is kept).

@@ -73,56 +73,46 @@ Recorded ReadBag(const std::string& path) {
       {topics::kVirtualObstacles, "svr_msgs/msg/ObstacleArray"},
       {topics::kScenarioState, "svr_msgs/msg/ScenarioState"},
   };
-  recorder::BagReader reader(path);
-  CheckTopicTypes(reader.Info(), types);
-  std::vector<std::string> wanted;
-  for (const auto& [topic, type] : types) wanted.push_back(topic);
-  reader.SetTopicFilter(wanted);
-
   Recorded recorded;
-  while (const std::optional<recorder::BagMessage> message = reader.ReadNext()) {
-    const std::string& topic = message->topic;
+  recorded.decode_failures = ReadTopics(path, types, [&recorded](const recorder::BagMessage& message) {
+    const std::string& topic = message.topic;
     bool decoded = false;
-    try {
-      if (topic == topics::kSimGroundTruthOdom || topic == topics::kVirtualOdom) {
-        nav_msgs::msg::Odometry odom;
-        if ((decoded = dds::DecodeCdr<nav_msgs::msg::OdometryPubSubType>(message->serialized, odom))) {
-          AppendPose(topic == topics::kVirtualOdom ? recorded.twin : recorded.truth, odom);
-        }
-      } else if (topic == topics::kSimVirtualFromReal) {
-        geometry_msgs::msg::TransformStamped offset;
-        if ((decoded = dds::DecodeCdr<geometry_msgs::msg::TransformStampedPubSubType>(message->serialized, offset))) {
-          // header.frame_id virtual_world, child physical_world: X_virtual_physical.
-          recorded.X_virtual_physical = msgs::ToEigen(offset.transform());
-        }
-      } else if (topic == topics::kVirtualObstacles) {
-        svr_msgs::msg::ObstacleArray array;
-        if ((decoded = dds::DecodeCdr<svr_msgs::msg::ObstacleArrayPubSubType>(message->serialized, array))) {
-          ++recorded.obstacle_messages;
-          for (const svr_msgs::msg::Obstacle& obstacle : array.obstacles()) {
-            const Eigen::Isometry3d X_virtual_box = msgs::ToEigen(obstacle.pose());
-            AgentTrack& track = recorded.agents[obstacle.id()];
-            const Eigen::Vector2d center = X_virtual_box.translation().head<2>();
-            if (track.path.empty() || (center - track.path.back()).norm() > 1e-4) track.path.push_back(center);
-            track.last.center = center;
-            track.last.yaw = geometry::YawOf(X_virtual_box.linear());
-            track.last.half_length = obstacle.size().x() / 2;
-            track.last.half_width = obstacle.size().y() / 2;
-          }
-        }
-      } else if (topic == topics::kScenarioState) {
-        svr_msgs::msg::ScenarioState state;
-        if ((decoded = dds::DecodeCdr<svr_msgs::msg::ScenarioStatePubSubType>(message->serialized, state))) {
-          recorded.scenario = state.scenario();
-          recorded.world = state.world();
-          recorded.scenario_time_s = state.scenario_time();
+    if (topic == topics::kSimGroundTruthOdom || topic == topics::kVirtualOdom) {
+      nav_msgs::msg::Odometry odom;
+      if ((decoded = dds::DecodeCdr<nav_msgs::msg::OdometryPubSubType>(message.serialized, odom))) {
+        AppendPose(topic == topics::kVirtualOdom ? recorded.twin : recorded.truth, odom);
+      }
+    } else if (topic == topics::kSimVirtualFromReal) {
+      geometry_msgs::msg::TransformStamped offset;
+      if ((decoded = dds::DecodeCdr<geometry_msgs::msg::TransformStampedPubSubType>(message.serialized, offset))) {
+        // header.frame_id virtual_world, child physical_world: X_virtual_physical.
+        recorded.X_virtual_physical = msgs::ToEigen(offset.transform());
+      }
+    } else if (topic == topics::kVirtualObstacles) {
+      svr_msgs::msg::ObstacleArray array;
+      if ((decoded = dds::DecodeCdr<svr_msgs::msg::ObstacleArrayPubSubType>(message.serialized, array))) {
+        ++recorded.obstacle_messages;
+        for (const svr_msgs::msg::Obstacle& obstacle : array.obstacles()) {
+          const Eigen::Isometry3d X_virtual_box = msgs::ToEigen(obstacle.pose());
+          AgentTrack& track = recorded.agents[obstacle.id()];
+          const Eigen::Vector2d center = X_virtual_box.translation().head<2>();
+          if (track.path.empty() || (center - track.path.back()).norm() > 1e-4) track.path.push_back(center);
+          track.last.center = center;
+          track.last.yaw = geometry::YawOf(X_virtual_box.linear());
+          track.last.half_length = obstacle.size().x() / 2;
+          track.last.half_width = obstacle.size().y() / 2;
         }
       }
-    } catch (const std::exception&) {  // msgs::ConversionError: a pose with an invalid quaternion
-      decoded = false;
+    } else if (topic == topics::kScenarioState) {
+      svr_msgs::msg::ScenarioState state;
+      if ((decoded = dds::DecodeCdr<svr_msgs::msg::ScenarioStatePubSubType>(message.serialized, state))) {
+        recorded.scenario = state.scenario();
+        recorded.world = state.world();
+        recorded.scenario_time_s = state.scenario_time();
+      }
     }
-    if (!decoded) ++recorded.decode_failures[topic];
-  }
+    return decoded;
+  });
   return recorded;
 }
 

@@ -96,71 +96,65 @@ Recorded ReadBag(const std::string& path) {
       {topics::kSynthesisReport, "svr_msgs/msg/SynthesisReport"},
       {topics::kRealCameraInfo, "sensor_msgs/msg/CameraInfo"},
   };
-  recorder::BagReader reader(path);
-  CheckTopicTypes(reader.Info(), types);
-  std::vector<std::string> wanted;
-  for (const auto& [topic, type] : types) wanted.push_back(topic);
-  reader.SetTopicFilter(wanted);
-
   Recorded recorded;
-  while (const std::optional<recorder::BagMessage> message = reader.ReadNext()) {
-    const std::string& topic = message->topic;
+  recorded.decode_failures = ReadTopics(path, types, [&recorded](const recorder::BagMessage& message) {
+    const std::string& topic = message.topic;
     bool decoded = false;
-    try {
-      if (topic == topics::kSimGroundTruthOdom) {
-        nav_msgs::msg::Odometry odom;
-        if ((decoded = dds::DecodeCdr<nav_msgs::msg::OdometryPubSubType>(message->serialized, odom))) {
-          AppendPose(recorded.truth, odom);
-        }
-      } else if (topic == topics::kSimVirtualFromReal) {
-        geometry_msgs::msg::TransformStamped offset;
-        if ((decoded = dds::DecodeCdr<geometry_msgs::msg::TransformStampedPubSubType>(message->serialized, offset))) {
-          recorded.X_virtual_physical = msgs::ToEigen(offset.transform());
-        }
-      } else if (topic == topics::kVirtualCameraPose) {
-        geometry_msgs::msg::PoseStamped pose;
-        if ((decoded = dds::DecodeCdr<geometry_msgs::msg::PoseStampedPubSubType>(message->serialized, pose))) {
-          recorded.render_poses[msgs::ToNanoseconds(pose.header().stamp())] = msgs::ToEigen(pose.pose());
-        }
-      } else if (topic == topics::kVirtualCameraInstances) {
-        sensor_msgs::msg::Image image;
-        if (dds::DecodeCdr<sensor_msgs::msg::ImagePubSubType>(message->serialized, image)) {
-          if (auto counts = CountInstances(image)) {
-            recorded.instance_pixels[msgs::ToNanoseconds(image.header().stamp())] = std::move(*counts);
-            decoded = true;
-          }
-        }
-      } else if (topic == topics::kVirtualObstacles) {
-        svr_msgs::msg::ObstacleArray array;
-        if ((decoded = dds::DecodeCdr<svr_msgs::msg::ObstacleArrayPubSubType>(message->serialized, array))) {
-          std::vector<Box> boxes;
-          for (const svr_msgs::msg::Obstacle& obstacle : array.obstacles()) {
-            boxes.push_back({obstacle.instance(), msgs::ToEigen(obstacle.pose()), msgs::ToEigen(obstacle.size())});
-          }
-          recorded.obstacles[msgs::ToNanoseconds(array.header().stamp())] = std::move(boxes);
-        }
-      } else if (topic == topics::kSynthesisReport) {
-        svr_msgs::msg::SynthesisReport report;
-        if ((decoded = dds::DecodeCdr<svr_msgs::msg::SynthesisReportPubSubType>(message->serialized, report))) {
-          Report r;
-          r.real_ns = msgs::ToNanoseconds(report.header().stamp());
-          r.virtual_ns = r.real_ns + std::llround(report.virtual_stamp_offset_ms() * 1e6);
-          for (int i = 0; i < 9; ++i) r.H_real_virtual(i / 3, i % 3) = report.H_real_virtual()[i];
-          r.source = report.transform_source();
-          decoded = r.H_real_virtual.allFinite();
-          if (decoded) recorded.reports.push_back(r);
-        }
-      } else if (topic == topics::kRealCameraInfo && !recorded.camera_info) {
-        sensor_msgs::msg::CameraInfo info;
-        if ((decoded = dds::DecodeCdr<sensor_msgs::msg::CameraInfoPubSubType>(message->serialized, info))) {
-          recorded.camera_info = msgs::FromCameraInfo(info);  // throws ConversionError for a bad K
+    if (topic == topics::kSimGroundTruthOdom) {
+      nav_msgs::msg::Odometry odom;
+      if ((decoded = dds::DecodeCdr<nav_msgs::msg::OdometryPubSubType>(message.serialized, odom))) {
+        AppendPose(recorded.truth, odom);
+      }
+    } else if (topic == topics::kSimVirtualFromReal) {
+      geometry_msgs::msg::TransformStamped offset;
+      if ((decoded = dds::DecodeCdr<geometry_msgs::msg::TransformStampedPubSubType>(message.serialized, offset))) {
+        recorded.X_virtual_physical = msgs::ToEigen(offset.transform());
+      }
+    } else if (topic == topics::kVirtualCameraPose) {
+      geometry_msgs::msg::PoseStamped pose;
+      if ((decoded = dds::DecodeCdr<geometry_msgs::msg::PoseStampedPubSubType>(message.serialized, pose))) {
+        recorded.render_poses[msgs::ToNanoseconds(pose.header().stamp())] = msgs::ToEigen(pose.pose());
+      }
+    } else if (topic == topics::kVirtualCameraInstances) {
+      sensor_msgs::msg::Image image;
+      if (dds::DecodeCdr<sensor_msgs::msg::ImagePubSubType>(message.serialized, image)) {
+        if (auto counts = CountInstances(image)) {
+          recorded.instance_pixels[msgs::ToNanoseconds(image.header().stamp())] = std::move(*counts);
+          decoded = true;
         }
       }
-    } catch (const std::exception&) {  // msgs::ConversionError: an invalid quaternion or K
-      decoded = false;
+    } else if (topic == topics::kVirtualObstacles) {
+      svr_msgs::msg::ObstacleArray array;
+      if ((decoded = dds::DecodeCdr<svr_msgs::msg::ObstacleArrayPubSubType>(message.serialized, array))) {
+        std::vector<Box> boxes;
+        for (const svr_msgs::msg::Obstacle& obstacle : array.obstacles()) {
+          boxes.push_back({obstacle.instance(), msgs::ToEigen(obstacle.pose()), msgs::ToEigen(obstacle.size())});
+        }
+        recorded.obstacles[msgs::ToNanoseconds(array.header().stamp())] = std::move(boxes);
+      }
+    } else if (topic == topics::kSynthesisReport) {
+      svr_msgs::msg::SynthesisReport report;
+      if ((decoded = dds::DecodeCdr<svr_msgs::msg::SynthesisReportPubSubType>(message.serialized, report))) {
+        Report r;
+        r.real_ns = msgs::ToNanoseconds(report.header().stamp());
+        for (int i = 0; i < 9; ++i) r.H_real_virtual(i / 3, i % 3) = report.H_real_virtual()[i];
+        r.source = report.transform_source();
+        const double offset_ms = report.virtual_stamp_offset_ms();
+        decoded = r.H_real_virtual.allFinite() && std::isfinite(offset_ms) && std::abs(offset_ms) < 1e6;
+        if (decoded) {
+          r.virtual_ns = r.real_ns + std::llround(offset_ms * 1e6);
+          recorded.reports.push_back(r);
+        }
+      }
+    } else if (topic == topics::kRealCameraInfo) {
+      sensor_msgs::msg::CameraInfo info;
+      if ((decoded = dds::DecodeCdr<sensor_msgs::msg::CameraInfoPubSubType>(message.serialized, info)) &&
+          !recorded.camera_info) {
+        recorded.camera_info = msgs::FromCameraInfo(info);  // throws ConversionError for a bad K
+      }
     }
-    if (!decoded) ++recorded.decode_failures[topic];
-  }
+    return decoded;
+  });
   return recorded;
 }
 
