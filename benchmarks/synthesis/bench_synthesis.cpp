@@ -16,9 +16,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -34,6 +36,7 @@
 #include "svr/sim/camera.h"
 #include "svr/sim/robot_sensors.h"
 #include "svr/sim/scene.h"
+#include "svr/synthesis/object_deviation.h"
 #include "svr/synthesis/synthesizer.h"
 #include "svr/vehicle/bicycle.h"
 #include "svr/world/perturbation.h"
@@ -67,21 +70,53 @@ constexpr double kTargetRRate = 0.99;
 constexpr double kTargetFrameMs = 33.0;
 
 struct Method {
+  std::string key;  // --methods
   std::string label;
   syn::MatcherKind kind;
   bool maaf;
+  // Ablations of NC + MAAF (and NC) with one setting changed from the shipped default; they
+  // have their own table, not Table I's rows.
+  bool ablation = false;
+  std::optional<syn::TransformModel> model;      // TransformConfig::model
+  std::optional<syn::TransformModel> roi_model;  // TransformConfig::roi_model
+  std::optional<double> roi_area_fraction;       // MotionFilterConfig::roi_area_fraction
 };
 
-const std::vector<Method>& Methods() {
+const std::vector<Method>& AllMethods() {
+  using syn::TransformModel;
   static const std::vector<Method> methods = {
-      {"No registration", syn::MatcherKind::kNone, false},
-      {"SIFT + BF", syn::MatcherKind::kSiftBf, false},
-      {"KAZE + BF", syn::MatcherKind::kKazeBf, false},
-      {"ECC (homography)", syn::MatcherKind::kEcc, false},
-      {"NC", syn::MatcherKind::kNc, false},
-      {"NC + MAAF", syn::MatcherKind::kNc, true},
+      {"none", "No registration", syn::MatcherKind::kNone, false, false, std::nullopt, std::nullopt, std::nullopt},
+      {"sift_bf", "SIFT + BF", syn::MatcherKind::kSiftBf, false, false, std::nullopt, std::nullopt, std::nullopt},
+      {"kaze_bf", "KAZE + BF", syn::MatcherKind::kKazeBf, false, false, std::nullopt, std::nullopt, std::nullopt},
+      {"ecc", "ECC (homography)", syn::MatcherKind::kEcc, false, false, std::nullopt, std::nullopt, std::nullopt},
+      {"nc", "NC", syn::MatcherKind::kNc, false, false, std::nullopt, std::nullopt, std::nullopt},
+      {"nc_maaf", "NC + MAAF", syn::MatcherKind::kNc, true, false, std::nullopt, std::nullopt, std::nullopt},
+      {"nc_maaf_roi_homography", "NC + MAAF, homography in the RoI", syn::MatcherKind::kNc, true, true,
+       std::nullopt, TransformModel::kHomography, std::nullopt},
+      {"nc_maaf_area_30", "NC + MAAF, RoI 30 % of the image", syn::MatcherKind::kNc, true, true,
+       std::nullopt, std::nullopt, 0.3},
+      {"nc_maaf_before", "NC + MAAF, homography and RoI 30 % (the former defaults)",
+       syn::MatcherKind::kNc, true, true, std::nullopt, TransformModel::kHomography, 0.3},
+      {"nc_similarity", "NC, similarity (whole image)", syn::MatcherKind::kNc, false, true,
+       TransformModel::kSimilarity, std::nullopt, std::nullopt},
   };
   return methods;
+}
+
+// The methods this run scores (--methods; all by default), in AllMethods' order. The data
+// do not depend on the selection: the random draws happen before any method runs.
+std::vector<Method>& SelectedMethods() {
+  static std::vector<Method> methods = AllMethods();
+  return methods;
+}
+const std::vector<Method>& Methods() { return SelectedMethods(); }
+
+// Index of the method with @p key in Methods(), or -1 when it is not selected.
+int MethodIndex(const std::string& key) {
+  for (std::size_t m = 0; m < Methods().size(); ++m) {
+    if (Methods()[m].key == key) return static_cast<int>(m);
+  }
+  return -1;
 }
 
 struct FrameScore {
@@ -90,6 +125,7 @@ struct FrameScore {
   double od = 0;
   bool od_valid = false;
   double ms = 0;
+  syn::StageTimes times;
   syn::TransformSource source = syn::TransformSource::kNotRequested;
   int inliers = 0;
   bool pedestrian = false;
@@ -123,17 +159,6 @@ Eigen::Isometry3d PlanarPose(double x, double y, double yaw) {
 
 double WrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
-// Corners of the agent box in its frame A (the centre of its bottom face).
-std::vector<Eigen::Vector3d> BoxCorners(const Eigen::Vector3d& size) {
-  std::vector<Eigen::Vector3d> corners;
-  for (double sx : {-0.5, 0.5}) {
-    for (double sy : {-0.5, 0.5}) {
-      for (double z : {0.0, 1.0}) corners.emplace_back(sx * size.x(), sy * size.y(), z * size.z());
-    }
-  }
-  return corners;
-}
-
 double IoU(const cv::Mat& a, const cv::Mat& b) {
   cv::Mat both;
   cv::Mat either;
@@ -141,27 +166,6 @@ double IoU(const cv::Mat& a, const cv::Mat& b) {
   cv::bitwise_or(a, b, either);
   const int u = cv::countNonZero(either);
   return u == 0 ? 0.0 : static_cast<double>(cv::countNonZero(both)) / u;
-}
-
-// OD of docs/synthesis.md: labelled points q_j on a 4 x 3 grid of the real image, landmarks
-// = the object's box corners; d1 from the ground-truth positions g_k, d2 from the synthesized
-// ones s_k = H v_k, per pair: OD = sum |d1_jk - d2_jk| / sum d1_jk.
-double ObjectDeviation(const std::vector<cv::Point2d>& truth, const std::vector<cv::Point2d>& synthesized,
-                       cv::Size image) {
-  double d1 = 0;
-  double difference = 0;
-  for (int i = 1; i <= 4; ++i) {
-    for (int j = 1; j <= 3; ++j) {
-      const cv::Point2d q(image.width * i / 5.0, image.height * j / 4.0);
-      for (std::size_t k = 0; k < truth.size(); ++k) {
-        const double a = cv::norm(truth[k] - q);
-        const double b = cv::norm(synthesized[k] - q);
-        d1 += a;
-        difference += std::abs(a - b);
-      }
-    }
-  }
-  return d1 > 0 ? difference / d1 : 0.0;
 }
 
 std::string Percent(double v, int digits = 1) {
@@ -237,6 +241,9 @@ class WorldBench {
       config.matcher.kind = m.kind;
       config.use_motion_filter = m.maaf;
       config.motion_filter = motion_filter;
+      if (m.roi_area_fraction) config.motion_filter.roi_area_fraction = *m.roi_area_fraction;
+      if (m.model) config.transform.model = *m.model;
+      if (m.roi_model) config.transform.roi_model = *m.roi_model;
       config.camera = intrinsics_;
       synthesizers.emplace_back(config);
     }
@@ -312,9 +319,10 @@ class WorldBench {
         const Eigen::Isometry3d X_virtualcam_object =
             (X_V_base_colocated * intrinsics_.X_base_camera).inverse() * X_V_object;
         const Eigen::Isometry3d X_realcam_object = (X_P_base * intrinsics_.X_base_camera).inverse() * X_P_object;
-        std::vector<cv::Point2d> virtual_landmarks;
-        std::vector<cv::Point2d> truth_landmarks;
-        for (const Eigen::Vector3d& corner : BoxCorners(object.size)) {
+        std::vector<Eigen::Vector2d> virtual_landmarks;
+        std::vector<Eigen::Vector2d> truth_landmarks;
+        // The agent's frame A is the centre of its bottom face.
+        for (const Eigen::Vector3d& corner : syn::BoxCorners(object.size, 0.0)) {
           const auto v = intrinsics_.Project(X_virtualcam_object * corner);
           const auto g = intrinsics_.Project(X_realcam_object * corner);
           if (v && g) {
@@ -337,8 +345,10 @@ class WorldBench {
           std::vector<cv::Point2f> from;
           std::vector<cv::Point2f> to;
           for (std::size_t k = 0; k < virtual_landmarks.size(); ++k) {
-            from.emplace_back(virtual_landmarks[k]);
-            to.emplace_back(truth_landmarks[k]);
+            from.emplace_back(cv::Point2f(static_cast<float>(virtual_landmarks[k].x()),
+                                          static_cast<float>(virtual_landmarks[k].y())));
+            to.emplace_back(cv::Point2f(static_cast<float>(truth_landmarks[k].x()),
+                                        static_cast<float>(truth_landmarks[k].y())));
           }
           const cv::Mat H = cv::findHomography(from, to, 0);
           if (!H.empty()) {
@@ -357,22 +367,25 @@ class WorldBench {
           score.iou = IoU(result.object_mask, truth_mask);
           score.recognizable = score.iou >= kRecognizableIoU;
           score.ms = result.report.times.total_ms;
+          score.times = result.report.times;
           score.source = result.report.transform_source;
           score.inliers = result.report.inliers;
           score.pedestrian = !vehicle_object;
           score.rejection = result.report.rejection;
           score.matches_after_filter = result.report.matches_after_filter;
           if (virtual_landmarks.size() >= 4) {
-            std::vector<cv::Point2d> synthesized;
-            for (const cv::Point2d& v : virtual_landmarks) {
-              const cv::Vec3d q = result.report.H_real_virtual * cv::Vec3d(v.x, v.y, 1);
+            std::vector<Eigen::Vector2d> synthesized;
+            for (const Eigen::Vector2d& v : virtual_landmarks) {
+              const cv::Vec3d q = result.report.H_real_virtual * cv::Vec3d(v.x(), v.y(), 1);
               synthesized.emplace_back(q[0] / q[2], q[1] / q[2]);
             }
-            score.od = ObjectDeviation(truth_landmarks, synthesized, real_frame.rgb.size());
+            score.od = syn::ObjectDeviation(truth_landmarks, synthesized, real_frame.rgb.cols, real_frame.rgb.rows);
             score.od_valid = true;
           }
           run.scores[m].push_back(score);
-          if (!strip_written) composites.push_back(Labelled(result.ar_rgb, Methods()[m].label));
+          if (!strip_written && !Methods()[m].ablation) {
+            composites.push_back(Labelled(result.ar_rgb, Methods()[m].label));
+          }
         }
         ++run.frames;
         if (!strip_written && frame == frames_per_sequence / 2) {
@@ -484,7 +497,30 @@ int main(int argc, char** argv) {
   app.add_option("--maaf-min-lookahead-m", motion_filter.min_lookahead_m,
                  "MotionFilterConfig::min_lookahead_m (default 1 m)")
       ->check(CLI::PositiveNumber);
+  app.add_option("--maaf-roi-area-fraction", motion_filter.roi_area_fraction,
+                 "MotionFilterConfig::roi_area_fraction (default 0.45)")
+      ->check(CLI::Range(0.01, 1.0));
+  std::vector<std::string> method_keys;
+  std::vector<std::string> known_keys;
+  for (const Method& m : AllMethods()) known_keys.push_back(m.key);
+  app.add_option("--methods", method_keys,
+                 "score only these methods on the same frames (none, sift_bf, kaze_bf, ecc, nc, nc_maaf "
+                 "and the ablations nc_maaf_roi_homography, nc_maaf_area_30, nc_maaf_before, "
+                 "nc_similarity; default all)")
+      ->delimiter(',')
+      ->check(CLI::IsMember(known_keys));
+  std::string frames_csv;
+  app.add_option("--frames-csv", frames_csv,
+                 "write one row per frame and method (world, frame, object, OD, IoU, transform, ms)");
   CLI11_PARSE(app, argc, argv);
+  if (!method_keys.empty()) {
+    SelectedMethods().clear();
+    for (const Method& m : AllMethods()) {
+      if (std::find(method_keys.begin(), method_keys.end(), m.key) != method_keys.end()) {
+        SelectedMethods().push_back(m);
+      }
+    }
+  }
   const std::string command = svr::bench::CommandLine(argc, argv);
   if (!docs.empty()) svr::bench::CheckDocsWritable(docs);
   // Time per frame on one core, as the issue's target says.
@@ -509,6 +545,25 @@ int main(int argc, char** argv) {
     }
   }
 
+  if (!frames_csv.empty()) {
+    std::ofstream csv(frames_csv);
+    if (!csv) throw std::runtime_error("cannot write " + frames_csv);
+    csv << "world,frame,method,object,od_valid,od,iou,source,rejection,inliers,correspondences,ms,match_ms,filter_ms,transform_ms,segment_ms,composite_ms\n";
+    for (const WorldRun& run : runs) {
+      for (std::size_t m = 0; m < Methods().size(); ++m) {
+        for (std::size_t i = 0; i < run.scores[m].size(); ++i) {
+          const FrameScore& f = run.scores[m][i];
+          csv << run.name << "," << i << "," << Methods()[m].key << ","
+              << (f.pedestrian ? "pedestrian" : "vehicle") << "," << f.od_valid << "," << f.od << ","
+              << f.iou << "," << syn::ToString(f.source) << "," << syn::ToString(f.rejection) << ","
+              << f.inliers << "," << f.matches_after_filter << "," << f.ms << "," << f.times.match_ms << ","
+              << f.times.filter_ms << "," << f.times.transform_ms << "," << f.times.segment_ms << ","
+              << f.times.composite_ms << "\n";
+        }
+      }
+    }
+  }
+
   std::ostringstream out;
   out << kSectionHeading << "\n\n"
       << "The paper's Table I (Experiment 2) on the shipped worlds, " << total_frames
@@ -518,22 +573,38 @@ int main(int argc, char** argv) {
       << kSigmaXYM * 100 << " cm (x, y), " << kSigmaZM * 100 << " cm (z), "
       << kSigmaYawRad * 180 / M_PI << " deg (yaw), " << kSigmaRollPitchRad * 180 / M_PI
       << " deg (roll, pitch); MAAF looks at least " << motion_filter.min_lookahead_m
-      << " m ahead. Definitions of R-rate and OD (d1, d2): docs/synthesis.md. "
+      << " m ahead, its RoI covers " << Percent(motion_filter.roi_area_fraction, 0)
+      << " of the image and the matches in it are fitted with a similarity (docs/synthesis.md). Definitions of R-rate and OD (d1, d2): docs/synthesis.md. "
       << "Time: the whole Synthesizer::Synthesize per frame (registration, segmentation, "
       << "compositing) on one core (cv::setNumThreads(1)).\n\n"
       << "```\n" << command << "\n```\n\n"
       << "| method | R-rate | mean OD | OD < 5 % | OD > 10 % | transform: estimated / previous / identity | median ms | p99 ms |\n"
       << "|---|---|---|---|---|---|---|---|\n";
   std::vector<Summary> summaries;
-  for (std::size_t m = 0; m < Methods().size(); ++m) {
-    const Summary s = Summarise(all[m]);
-    summaries.push_back(s);
+  for (std::size_t m = 0; m < Methods().size(); ++m) summaries.push_back(Summarise(all[m]));
+  const auto table_row = [&](std::size_t m) {
+    const Summary& s = summaries[m];
     const bool none = Methods()[m].kind == syn::MatcherKind::kNone;
     out << "| " << Methods()[m].label << " | " << Percent(s.r_rate) << " | " << Percent(s.mean_od, 2) << " | "
         << Percent(s.od_under_5) << " | " << Percent(s.od_over_10) << " | "
         << (none ? std::string("(none requested)")
                  : Percent(s.estimated, 0) + " / " + Percent(s.previous, 0) + " / " + Percent(s.identity, 0))
         << " | " << Fixed(s.median_ms, 2) << " | " << Fixed(s.p99_ms, 2) << " |\n";
+  };
+  for (std::size_t m = 0; m < Methods().size(); ++m) {
+    if (!Methods()[m].ablation) table_row(m);
+  }
+  bool any_ablation = false;
+  for (const Method& m : Methods()) any_ablation = any_ablation || m.ablation;
+  if (any_ablation) {
+    out << "\nAblations of NC + MAAF (one setting changed from the shipped one: RoI "
+        << Percent(motion_filter.roi_area_fraction, 0) << " of the image, a similarity fitted to the "
+        << "matches in the RoI, a homography to the whole image's), on the same frames:\n\n"
+        << "| method | R-rate | mean OD | OD < 5 % | OD > 10 % | transform: estimated / previous / identity | median ms | p99 ms |\n"
+        << "|---|---|---|---|---|---|---|---|\n";
+    for (std::size_t m = 0; m < Methods().size(); ++m) {
+      if (Methods()[m].ablation || Methods()[m].key == "nc" || Methods()[m].key == "nc_maaf") table_row(m);
+    }
   }
   out << "\nPer world (R-rate / mean OD):\n\n| method |";
   for (const WorldRun& run : runs) out << " " << run.name << " |";
@@ -541,6 +612,7 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < runs.size(); ++i) out << "---|";
   out << "\n";
   for (std::size_t m = 0; m < Methods().size(); ++m) {
+    if (Methods()[m].ablation) continue;
     out << "| " << Methods()[m].label << " |";
     for (const WorldRun& run : runs) {
       const Summary s = Summarise(run.scores[m]);
@@ -579,6 +651,7 @@ int main(int argc, char** argv) {
   bound_row("oracle homography",
             [&](std::size_t i) { return bounds[i].oracle_valid && bounds[i].oracle_iou >= kRecognizableIoU; });
   for (std::size_t m = 0; m < Methods().size(); ++m) {
+    if (Methods()[m].ablation) continue;
     bound_row(Methods()[m].label, [&](std::size_t i) { return all[m][i].recognizable; });
   }
   // Why estimates were rejected (the fallbacks above), per method.
@@ -606,9 +679,9 @@ int main(int argc, char** argv) {
   }
   // Is MAAF's region worse or better where it gives its own estimate? Compare NC + MAAF with
   // NC on the frames where NC + MAAF's estimate was accepted, and on the others.
-  {
-    const std::size_t nc = Methods().size() - 2;
-    const std::size_t maaf = Methods().size() - 1;
+  if (MethodIndex("nc") >= 0 && MethodIndex("nc_maaf") >= 0) {
+    const auto nc = static_cast<std::size_t>(MethodIndex("nc"));
+    const auto maaf = static_cast<std::size_t>(MethodIndex("nc_maaf"));
     double od_maaf[2] = {0, 0};
     double od_nc[2] = {0, 0};
     int n[2] = {0, 0};
@@ -627,13 +700,15 @@ int main(int argc, char** argv) {
           << Percent(od_nc[k] / std::max(1, n[k]), 2) << " |\n";
     }
   }
-  const Summary& ours = summaries.back();
   const auto verdict = [](bool ok) { return ok ? "met" : "NOT met"; };
-  out << "\nTargets for NC + MAAF (issue 7): mean OD <= " << Percent(kTargetMeanOd, 0) << ": "
-      << verdict(ours.mean_od <= kTargetMeanOd) << "; OD < 5 % in >= " << Percent(kTargetOdUnder5, 0)
-      << ": " << verdict(ours.od_under_5 >= kTargetOdUnder5) << "; R-rate >= " << Percent(kTargetRRate, 0)
-      << ": " << verdict(ours.r_rate >= kTargetRRate) << "; <= " << kTargetFrameMs << " ms per frame (p99): "
-      << verdict(ours.p99_ms <= kTargetFrameMs) << ".\n";
+  if (MethodIndex("nc_maaf") >= 0) {
+    const Summary& ours = summaries[static_cast<std::size_t>(MethodIndex("nc_maaf"))];
+    out << "\nTargets for NC + MAAF (issue 7): mean OD <= " << Percent(kTargetMeanOd, 0) << ": "
+        << verdict(ours.mean_od <= kTargetMeanOd) << "; OD < 5 % in >= " << Percent(kTargetOdUnder5, 0)
+        << ": " << verdict(ours.od_under_5 >= kTargetOdUnder5) << "; R-rate >= " << Percent(kTargetRRate, 0)
+        << ": " << verdict(ours.r_rate >= kTargetRRate) << "; <= " << kTargetFrameMs << " ms per frame (p99): "
+        << verdict(ours.p99_ms <= kTargetFrameMs) << ".\n";
+  }
   std::cout << out.str();
   if (!docs.empty()) svr::bench::WriteDocsSection(docs, out.str());
   return 0;

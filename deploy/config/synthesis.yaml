@@ -23,10 +23,12 @@ synthesis:
     min_lookahead_m: 1.0
     start_ahead_m: 0.4
     wheelbase_m: 0.2
-    roi_area_fraction: 0.3
+    roi_area_fraction: 0.45   # the RoI's constant area over the image's
     roi_aspect: 1.0
     max_shear_rad: 0.9
   transform:
+    model: homography         # homography | similarity: for matches from the whole image
+    roi_model: similarity     # for matches MAAF confined to its RoI (docs/synthesis.md)
     reprojection_threshold_px: 2.0
     min_inliers: 15
     max_fallback_age_frames: 10

@@ -197,6 +197,7 @@ TEST_F(SynthesisNodeTest, ReportDescribesThePairWithTheRealHeader) {
   EXPECT_EQ(msgs::ToNanoseconds(report.header().stamp()), kPairStampNs);
   EXPECT_EQ(report.matcher(), "nc");
   EXPECT_TRUE(report.motion_filter_applied());
+  EXPECT_EQ(report.transform_model(), "similarity");  // the RoI model (deploy/config/synthesis.yaml)
   EXPECT_GE(report.paired(), 1U);
   EXPECT_EQ(report.unpaired_real(), 0U);
   EXPECT_DOUBLE_EQ(report.virtual_stamp_offset_ms(), 0.0);
@@ -350,9 +351,26 @@ TEST(SynthesisNodeConfig, RejectsUnknownKeysAndBadValuesNamingThem) {
         ConfigNode::FromString("synthesis:\n  motion_filter:\n    roi_area_fraction: 2\n", "test"));
   },
               ::testing::ThrowsMessage<ConfigError>(::testing::HasSubstr("roi_area_fraction must be in (0, 1]")));
+  EXPECT_THAT([] {
+    SynthesisNodeConfig::FromConfig(ConfigNode::FromString("synthesis:\n  transform:\n    roi_model: affine\n", "test"));
+  },
+              ::testing::ThrowsMessage<ConfigError>(::testing::HasSubstr("must be homography or similarity, got 'affine'")));
+  const SynthesisNodeConfig swapped = SynthesisNodeConfig::FromConfig(ConfigNode::FromString(
+      "synthesis:\n  transform:\n    model: similarity\n    roi_model: homography\n", "test"));
+  EXPECT_EQ(swapped.synthesis.transform.model, TransformModel::kSimilarity);
+  EXPECT_EQ(swapped.synthesis.transform.roi_model, TransformModel::kHomography);
   const SynthesisNodeConfig defaults = SynthesisNodeConfig::FromConfig(ConfigNode::FromString("{}", "test"));
   EXPECT_EQ(defaults.synthesis.matcher.kind, MatcherKind::kNc);
   EXPECT_DOUBLE_EQ(defaults.pairing.max_offset_s, 0.033);
+  EXPECT_EQ(defaults.synthesis.transform.model, TransformModel::kHomography);
+  EXPECT_EQ(defaults.synthesis.transform.roi_model, TransformModel::kSimilarity);
+  // The shipped file says what the code does.
+  const SynthesisNodeConfig shipped =
+      SynthesisNodeConfig::LoadFile(std::string(SVR_SOURCE_DIR) + "/deploy/config/synthesis.yaml");
+  EXPECT_EQ(shipped.synthesis.transform.model, defaults.synthesis.transform.model);
+  EXPECT_EQ(shipped.synthesis.transform.roi_model, defaults.synthesis.transform.roi_model);
+  EXPECT_DOUBLE_EQ(shipped.synthesis.motion_filter.roi_area_fraction,
+                   defaults.synthesis.motion_filter.roi_area_fraction);
 }
 
 }  // namespace

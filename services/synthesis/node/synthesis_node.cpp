@@ -178,6 +178,15 @@ SynthesisNodeConfig SynthesisNodeConfig::FromConfig(const ConfigNode& root) {
       f.max_shear_rad = m->Get<double>("max_shear_rad", f.max_shear_rad);
     }
     if (auto t = synthesis->OptionalChild("transform")) {
+      for (auto [key, model] : {std::pair<const char*, TransformModel*>{"model", &s.transform.model},
+                                {"roi_model", &s.transform.roi_model}}) {
+        const std::string name = t->Get<std::string>(key, ToString(*model));
+        try {
+          *model = TransformModelFromString(name);
+        } catch (const std::invalid_argument& e) {
+          throw t->Error(key, e.what());
+        }
+      }
       s.transform.reprojection_threshold_px = t->Get<double>("reprojection_threshold_px", s.transform.reprojection_threshold_px);
       s.transform.min_inliers = t->Get<int>("min_inliers", s.transform.min_inliers);
       s.transform.max_fallback_age_frames = t->Get<int>("max_fallback_age_frames", s.transform.max_fallback_age_frames);
@@ -475,6 +484,7 @@ void SynthesisNode::Impl::Process(Pairer::Pair& pair) {
   message.matches_before_filter(static_cast<std::uint32_t>(r.matches_before_filter));
   message.matches_after_filter(static_cast<std::uint32_t>(r.matches_after_filter));
   message.inliers(static_cast<std::uint32_t>(r.inliers));
+  message.transform_model(ToString(r.transform_model));
   for (int i = 0; i < 9; ++i) message.H_real_virtual()[static_cast<std::size_t>(i)] = r.H_real_virtual.val[i];
   message.transform_source(SourceCode(r.transform_source));
   const bool fallback =

@@ -175,7 +175,8 @@ PlantedScene MakePlantedScene(const MotionRoi& roi) {
   const cv::Matx33d H_wrong(1, 0, 25.0, 0, 1, 10.0, 0, 0, 1);
   for (int i = 0; i < 10; ++i) {
     for (int j = 0; j < 8; ++j) {
-      add(cv::Point2f(5.0F + 6 * i, 5.0F + 6 * j), scene.outliers, H_wrong);
+      // In the image's top-left corner, above the RoI (which reaches y ~ 50 at 45 % area).
+      add(cv::Point2f(2.0F + 4 * i, 2.0F + 4 * j), scene.outliers, H_wrong);
     }
   }
   return scene;
@@ -189,7 +190,7 @@ TEST(MotionAwareFilter, KeepsThePathMatchesAndDropsAPlantedOutlierCluster) {
   all.insert(all.end(), scene.outliers.begin(), scene.outliers.end());
   const Correspondences kept = KeepInsideRoi(all, *roi);
   // Every path match kept (the real points are within 15 px of the visible path, which the
-  // 152 px square around its mean covers), every outlier dropped.
+  // 186 px square around its mean covers), every outlier dropped.
   ASSERT_GE(scene.on_path.size(), 18U);
   int path_kept = 0;
   int outliers_kept = 0;

@@ -43,6 +43,57 @@ TEST(EstimatePerspectiveTransform, RecoversAHomographyThroughThirtyPercentOutlie
   for (int k = 0; k < 9; ++k) EXPECT_NEAR(normalised.val[k], H.val[k], 1e-3 * std::max(1.0, std::abs(H.val[k])));
 }
 
+TEST(EstimatePerspectiveTransform, SimilarityModelRecoversASimilarityThroughOutliers) {
+  // A roll of 0.004 rad, 1 % scale and a shift: what colocation errors do to the image.
+  const cv::Matx33d S(1.01 * std::cos(0.004), 1.01 * std::sin(0.004), 3.5, -1.01 * std::sin(0.004),
+                      1.01 * std::cos(0.004), -2.25, 0, 0, 1);
+  Correspondences matches = GridThrough(S);
+  cv::RNG rng(2);
+  for (int i = 0; i < 30; ++i) {
+    matches[static_cast<std::size_t>(i * 3)].real_px += cv::Point2f(rng.uniform(-40.F, 40.F), rng.uniform(-40.F, 40.F));
+  }
+  const TransformEstimate e =
+      EstimatePerspectiveTransform(matches, kImage, TransformConfig{}, TransformModel::kSimilarity);
+  ASSERT_TRUE(e.accepted) << ToString(e.rejection);
+  EXPECT_GE(e.inliers, 70);
+  for (int k = 0; k < 9; ++k) EXPECT_NEAR(e.H_real_virtual.val[k], S.val[k], 1e-3 * std::max(1.0, std::abs(S.val[k])));
+  EXPECT_EQ(e.H_real_virtual(2, 0), 0.0);  // no perspective terms at all
+  EXPECT_EQ(e.H_real_virtual(2, 1), 0.0);
+}
+
+TEST(EstimatePerspectiveTransform, FromMatchesInABandSimilarityExtrapolatesWhereAHomographyCannot) {
+  // MAAF's RoI on the road: the texture is a band near the horizon. Matches of a similarity
+  // with 0.5 px of noise in a band 140 x 16 px leave a homography's perspective terms free;
+  // far from the band (the image corners) they move the image by pixels.
+  const cv::Matx33d S(0.998, 0.004, 3.6, -0.004, 0.998, -2.4, 0, 0, 1);
+  cv::RNG rng(3);
+  Correspondences band;
+  for (int i = 0; i < 60; ++i) {
+    const cv::Point2f v(rng.uniform(90.F, 230.F), rng.uniform(100.F, 116.F));
+    const cv::Vec3d r = S * cv::Vec3d(v.x, v.y, 1);
+    band.push_back({v, cv::Point2f(static_cast<float>(r[0] + rng.gaussian(0.5)), static_cast<float>(r[1] + rng.gaussian(0.5))), 1});
+  }
+  const auto worst_corner_error = [&](const cv::Matx33d& H) {
+    double worst = 0;
+    for (const cv::Vec3d& c : {cv::Vec3d(0, 0, 1), cv::Vec3d(319, 0, 1), cv::Vec3d(319, 239, 1), cv::Vec3d(0, 239, 1)}) {
+      const cv::Vec3d a = H * c;
+      const cv::Vec3d b = S * c;
+      worst = std::max(worst, std::hypot(a[0] / a[2] - b[0] / b[2], a[1] / a[2] - b[1] / b[2]));
+    }
+    return worst;
+  };
+  const TransformEstimate similarity =
+      EstimatePerspectiveTransform(band, kImage, TransformConfig{}, TransformModel::kSimilarity);
+  const TransformEstimate homography =
+      EstimatePerspectiveTransform(band, kImage, TransformConfig{}, TransformModel::kHomography);
+  ASSERT_TRUE(similarity.accepted) << ToString(similarity.rejection);
+  ASSERT_GE(homography.inliers, 15);  // a fit was made; how far it extrapolates is the point
+  const double similarity_px = worst_corner_error(similarity.H_real_virtual);
+  const double homography_px = worst_corner_error(homography.H_real_virtual);
+  EXPECT_LT(similarity_px, 2.5);
+  EXPECT_GT(homography_px, 2 * similarity_px) << "similarity " << similarity_px << " px, homography " << homography_px;
+}
+
 TEST(EstimatePerspectiveTransform, RejectsTooFewMatches) {
   const Correspondences few(GridThrough(cv::Matx33d::eye(), 3));  // 9 < 15
   const TransformEstimate e = EstimatePerspectiveTransform(few, kImage, TransformConfig{});
@@ -131,6 +182,13 @@ TEST(TransformNames, AreStable) {
   EXPECT_EQ(ToString(TransformSource::kPreviousTransform), "previous_transform");
   EXPECT_EQ(ToString(TransformSource::kIdentity), "identity");
   EXPECT_EQ(ToString(TransformRejection::kExcessiveDistortion), "excessive_distortion");
+  for (TransformModel m : {TransformModel::kHomography, TransformModel::kSimilarity}) {
+    EXPECT_EQ(TransformModelFromString(ToString(m)), m);
+  }
+  EXPECT_EQ(ToString(TransformModel::kSimilarity), "similarity");
+  EXPECT_THAT([] { TransformModelFromString("affine"); },
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  ::testing::HasSubstr("must be homography or similarity, got 'affine'")));
 }
 
 }  // namespace

@@ -130,6 +130,23 @@ TEST(Synthesizer, NcWithMaafRegistersTheRegionOfThePath) {
   EXPECT_LT(std::sqrt(sum / n), 0.5) << report.inliers << " inliers of " << report.matches_after_filter;
 }
 
+TEST(Synthesizer, FitsTheRoiModelToMatchesInTheRoiAndTheModelToTheWholeImage) {
+  const Scene& s = GetScene();
+  const SynthesisReport in_roi = Synthesizer(Config(MatcherKind::kNc)).Synthesize(Input(s)).report;
+  ASSERT_TRUE(in_roi.motion_filter_applied);
+  EXPECT_EQ(in_roi.transform_model, TransformModel::kSimilarity);  // the default roi_model
+  ASSERT_EQ(in_roi.transform_source, TransformSource::kEstimated);
+  EXPECT_EQ(in_roi.H_real_virtual(2, 0), 0.0);
+  EXPECT_EQ(in_roi.H_real_virtual(2, 1), 0.0);
+  SynthesisConfig whole = Config(MatcherKind::kNc);
+  whole.use_motion_filter = false;
+  EXPECT_EQ(Synthesizer(whole).Synthesize(Input(s)).report.transform_model, TransformModel::kHomography);
+  SynthesisConfig roi_homography = Config(MatcherKind::kNc);
+  roi_homography.transform.roi_model = TransformModel::kHomography;
+  EXPECT_EQ(Synthesizer(roi_homography).Synthesize(Input(s)).report.transform_model,
+            TransformModel::kHomography);
+}
+
 TEST(Synthesizer, NoneFusesDirectly) {
   const Scene& s = GetScene();
   Synthesizer synthesizer(Config(MatcherKind::kNone));

@@ -34,7 +34,7 @@ float SampleClamped(const cv::Mat& map, int x, int y) {
 // Buffers of one image's descriptors (step 1) and refinement image (step 7). cv::Mat::create
 // keeps a buffer of the same size and type, so a matcher reuses them from frame to frame.
 struct ImageBuffers {
-  cv::Mat f, gx, gy, magnitude, angle, local_mean, normalised, pooled_magnitude, pooled;
+  cv::Mat f, gx, gy, magnitude, angle, local_mean, normalised, pooled_magnitude, padded, integral;
   std::array<cv::Mat, kOrientationBins> channels;
   cv::Mat mean, mean_sq, deviation, lcn, lcn_padded;
 };
@@ -174,12 +174,28 @@ void ComputeDenseDescriptorsInto(const cv::Mat& gray, const NcConfig& config, Im
     }
   }
   // Two scales of the same histograms: 2 x 2 sub-cells of one cell each, and of two cells
-  // each (context for repetitive texture such as dashed lines and facades).
-  for (int scale = 0; scale < kScales; ++scale) {
-    const int pool_px = config.cell_px * (scale + 1);
-    const int half = pool_px / 2;
-    for (int bin = 0; bin < kOrientationBins; ++bin) {
-      cv::blur(b.channels[static_cast<std::size_t>(bin)], b.pooled, cv::Size(pool_px, pool_px));
+  // each (context for repetitive texture such as dashed lines and facades). Each sub-cell is
+  // the box mean cv::blur would give at its centre (window [x - k/2, x - k/2 + k), reflected
+  // at the border), read from an integral image: 16 full-image blurs cost more than the rest
+  // of the descriptors, and only 4 samples per cell and scale are used.
+  const int pad = config.cell_px * kScales;
+  for (int bin = 0; bin < kOrientationBins; ++bin) {
+    cv::copyMakeBorder(b.channels[static_cast<std::size_t>(bin)], b.padded, pad, pad, pad, pad,
+                       cv::BORDER_REFLECT101);
+    cv::integral(b.padded, b.integral, CV_64F);
+    for (int scale = 0; scale < kScales; ++scale) {
+      const int pool_px = config.cell_px * (scale + 1);
+      const int half = pool_px / 2;
+      const double inverse_area = 1.0 / (pool_px * pool_px);
+      // Box mean over pixels [x - half, x - half + pool_px) x [y - half, ...) of the image.
+      const auto box_mean = [&](int x, int y) {
+        x = std::clamp(x, 0, b.f.cols - 1) + pad - half;
+        y = std::clamp(y, 0, b.f.rows - 1) + pad - half;
+        const double* top = b.integral.ptr<double>(y);
+        const double* bottom = b.integral.ptr<double>(y + pool_px);
+        return static_cast<float>(
+            (bottom[x + pool_px] - bottom[x] - top[x + pool_px] + top[x]) * inverse_area);
+      };
       for (int row = 0; row < out.rows; ++row) {
         for (int col = 0; col < out.cols; ++col) {
           const int cx = CellCenter(col, config.cell_px);
@@ -187,7 +203,7 @@ void ComputeDenseDescriptorsInto(const cv::Mat& gray, const NcConfig& config, Im
           auto* d = out.values.ptr<float>(row * out.cols + col) + scale * kSubCells * kOrientationBins;
           int k = 0;
           for (int sy : {-half, half}) {
-            for (int sx : {-half, half}) d[(k++) * kOrientationBins + bin] = SampleClamped(b.pooled, cx + sx, cy + sy);
+            for (int sx : {-half, half}) d[(k++) * kOrientationBins + bin] = box_mean(cx + sx, cy + sy);
           }
         }
       }

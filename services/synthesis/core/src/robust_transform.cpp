@@ -60,6 +60,20 @@ std::string ToString(TransformRejection rejection) {
   return "unknown";
 }
 
+std::string ToString(TransformModel model) {
+  switch (model) {
+    case TransformModel::kHomography: return "homography";
+    case TransformModel::kSimilarity: return "similarity";
+  }
+  return "unknown";
+}
+
+TransformModel TransformModelFromString(const std::string& name) {
+  if (name == "homography") return TransformModel::kHomography;
+  if (name == "similarity") return TransformModel::kSimilarity;
+  throw std::invalid_argument("transform model must be homography or similarity, got '" + name + "'");
+}
+
 std::string ToString(TransformSource source) {
   switch (source) {
     case TransformSource::kEstimated: return "estimated";
@@ -73,6 +87,13 @@ std::string ToString(TransformSource source) {
 TransformEstimate EstimatePerspectiveTransform(const Correspondences& matches,
                                                cv::Size image_size,
                                                const TransformConfig& config) {
+  return EstimatePerspectiveTransform(matches, image_size, config, config.model);
+}
+
+TransformEstimate EstimatePerspectiveTransform(const Correspondences& matches,
+                                               cv::Size image_size,
+                                               const TransformConfig& config,
+                                               TransformModel model) {
   config.Validate();
   if (image_size.width < 1 || image_size.height < 1) {
     throw std::invalid_argument("EstimatePerspectiveTransform: image size must be positive, got " +
@@ -95,10 +116,22 @@ TransformEstimate EstimatePerspectiveTransform(const Correspondences& matches,
   cv::Mat mask;
   cv::Mat H;
   try {
-    H = cv::findHomography(virtual_px, real_px, cv::USAC_MAGSAC, config.reprojection_threshold_px,
-                           mask, config.max_iterations, config.confidence);
+    if (model == TransformModel::kHomography) {
+      H = cv::findHomography(virtual_px, real_px, cv::USAC_MAGSAC, config.reprojection_threshold_px,
+                             mask, config.max_iterations, config.confidence);
+    } else {
+      constexpr int kRefineIterations = 10;  // Levenberg-Marquardt on the inliers
+      const cv::Mat A = cv::estimateAffinePartial2D(virtual_px, real_px, mask, cv::RANSAC,
+                                                    config.reprojection_threshold_px,
+                                                    static_cast<std::size_t>(config.max_iterations),
+                                                    config.confidence, kRefineIterations);
+      if (!A.empty()) {
+        H = cv::Mat::eye(3, 3, CV_64F);
+        A.copyTo(H.rowRange(0, 2));
+      }
+    }
   } catch (const cv::Exception&) {
-    H.release();  // degenerate sample sets make USAC throw; treat it as no model
+    H.release();  // degenerate sample sets make the estimators throw; treat it as no model
   }
   if (H.empty() || !cv::checkRange(H)) {
     estimate.rejection = TransformRejection::kEstimationFailed;

@@ -83,8 +83,11 @@ SynthesisReport Synthesizer::Register(const cv::Mat& virtual_rgb, const cv::Mat&
   }
   report.matches_after_filter = static_cast<int>(matches.size());
   const auto t_filtered = Clock::now();
-  const TransformEstimate estimate =
-      EstimatePerspectiveTransform(matches, real_rgb.size(), config_.transform);
+  // Matches confined to the RoI constrain a homography's perspective terms poorly.
+  report.transform_model =
+      report.motion_filter_applied ? config_.transform.roi_model : config_.transform.model;
+  const TransformEstimate estimate = EstimatePerspectiveTransform(
+      matches, real_rgb.size(), config_.transform, report.transform_model);
   const TransformTracker::Decision decision = tracker_.Update(estimate);
   const auto t_fitted = Clock::now();
   report.inliers = estimate.inliers;

@@ -62,7 +62,10 @@ struct MotionFilterConfig {
   double start_ahead_m = 0.4;
   double wheelbase_m = 0.2;     ///< L, m, > 0 (svr::vehicle::VehicleParams: LIMO 0.2 m)
   double ground_z_in_base_m = 0;  ///< m: the ground plane in B
-  double roi_area_fraction = 0.3;  ///< (0, 1]: RoI area over image area (constant)
+  /// (0, 1]: RoI area over image area (constant). 0.45 on the LIMO camera (a square of 186 px
+  /// at 320 x 240) reaches from the nearest visible ground to above the horizon; at 0.3 the
+  /// road just ahead gives the fit too few matches (docs/synthesis.md, "Results").
+  double roi_area_fraction = 0.45;
   double roi_aspect = 1.0;         ///< > 0: RoI width over height (1 = the paper's square)
   double max_shear_rad = 0.9;      ///< [0, 1.4]: largest lean of the RoI's sides from vertical
 

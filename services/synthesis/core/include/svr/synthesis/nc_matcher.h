@@ -28,7 +28,7 @@
 // NcConfig::roi_margin_px of them (where their partners can be), and the refinement budget
 // goes to matches whose real cell is inside the RoI. The mutual-nearest-neighbour steps then
 // compare a real cell with every virtual cell it can plausibly match, so they keep their
-// meaning; the 4-D tensor is ~4x smaller.
+// meaning; the 4-D tensor is ~2x smaller for the default RoI (45 % of the image).
 
 #include <cstddef>
 #include <memory>

@@ -7,6 +7,14 @@
 // folds or stretches the image far beyond what colocation errors of a few centimetres and
 // tenths of a degree can cause. TransformTracker turns a rejected estimate into a fallback:
 // the previous good transform while it is recent, else identity (fuse directly).
+//
+// Two models: the full homography for matches spread over the image, and a similarity (a
+// perspective transform with last row 0 0 1 and no shear) for matches that MAAF confined to
+// its RoI. Fitted to a third of the image (the road ahead: texture in a band at the horizon,
+// little on the asphalt), a homography's perspective and shear terms are barely constrained
+// and extrapolate badly to where the objects are; colocation errors of a few centimetres
+// and tenths of a degree move the image mostly by a shift, a roll and a scale, which a
+// similarity has, and the rest is parallax, which no single transform has (docs/synthesis.md).
 
 #include <cstdint>
 #include <string>
@@ -19,8 +27,23 @@
 
 namespace svr::synthesis {
 
+/// The model PT is fitted with.
+enum class TransformModel {
+  kHomography,  ///< 8 DOF, USAC MAGSAC++ (cv::findHomography)
+  /// 4 DOF (shift, rotation, uniform scale), RANSAC then Levenberg-Marquardt
+  /// (cv::estimateAffinePartial2D; OpenCV has no USAC for it); the same threshold and checks.
+  kSimilarity,
+};
+std::string ToString(TransformModel model);
+/// "homography" | "similarity". @throws std::invalid_argument for another name.
+TransformModel TransformModelFromString(const std::string& name);
+
 struct TransformConfig {
-  double reprojection_threshold_px = 2.0;  ///< > 0: MAGSAC's inlier threshold
+  /// The model for matches from the whole image.
+  TransformModel model = TransformModel::kHomography;
+  /// The model for matches confined to MAAF's RoI (Synthesizer); see the file comment.
+  TransformModel roi_model = TransformModel::kSimilarity;
+  double reprojection_threshold_px = 2.0;  ///< > 0: the estimator's inlier threshold
   int max_iterations = 2000;               ///< >= 1
   double confidence = 0.999;               ///< in (0, 1)
   int min_inliers = 15;                    ///< >= 4
@@ -42,7 +65,7 @@ struct TransformConfig {
 enum class TransformRejection {
   kAccepted,
   kTooFewMatches,         ///< fewer correspondences than min_inliers
-  kEstimationFailed,      ///< MAGSAC found no model
+  kEstimationFailed,      ///< the estimator found no model
   kTooFewInliers,
   kIllConditioned,
   kExcessiveDistortion,   ///< a corner moved too far, the area changed too much, or it folds
@@ -59,8 +82,13 @@ struct TransformEstimate {
   double max_corner_shift_px = 0;         ///< of the fit, as checked
 };
 
-/// Fits and checks H_real_virtual for images of @p image_size.
+/// Fits H_real_virtual with @p model and checks it for images of @p image_size.
 /// @throws std::invalid_argument for an empty image size or an invalid config.
+TransformEstimate EstimatePerspectiveTransform(const Correspondences& matches,
+                                               cv::Size image_size,
+                                               const TransformConfig& config,
+                                               TransformModel model);
+/// As above with config.model.
 TransformEstimate EstimatePerspectiveTransform(const Correspondences& matches,
                                                cv::Size image_size,
                                                const TransformConfig& config);

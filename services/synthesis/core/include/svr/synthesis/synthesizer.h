@@ -66,6 +66,8 @@ struct SynthesisReport {
   int matches_before_filter = 0;
   int matches_after_filter = 0;
   int inliers = 0;                     ///< of this frame's fit (0 if none)
+  /// Of this frame's fit: TransformConfig::roi_model when the motion filter applied, else model.
+  TransformModel transform_model = TransformModel::kHomography;
   cv::Matx33d H_real_virtual = cv::Matx33d::eye();  ///< the transform used
   TransformSource transform_source = TransformSource::kNotRequested;
   TransformRejection rejection = TransformRejection::kAccepted;  ///< of this frame's estimate
