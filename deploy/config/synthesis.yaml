@@ -16,6 +16,8 @@ pairing:
 synthesis:
   matcher: nc                 # none | sift_bf | kaze_bf | ecc | nc
   use_motion_filter: true     # MAAF: the matcher works inside the RoI of the predicted path
+  exclude_object_matches: true  # matches on the virtual objects (absent from the real image) are dropped
+  object_match_margin_px: 6   # ... and within this many px of them
   camera: {width: 320, height: 240, fx: 228.5, fy: 228.5, cx: 159.5, cy: 119.5}
   motion_filter:
     horizon_steps: 10

@@ -145,6 +145,10 @@ class CliSynthesisDeviation : public ::testing::Test {
       report.matcher("nc");
       report.H_real_virtual({1, 0, content.h_shift_u_px, 0, 1, 0, 0, 0, 1});
       report.transform_source(step % 20 == 5 ? C::SOURCE_ESTIMATED : C::SOURCE_PREVIOUS_TRANSFORM);
+      report.rejection(step % 20 == 5 ? "accepted" : "too_few_inliers");
+      report.matches_before_filter(40);
+      report.matches_on_objects(6);
+      report.matches_after_filter(30);
       writer.Write(topics::kSynthesisReport, t + 40 * kMs,
                    svr::dds::EncodeCdr<svr_msgs::msg::SynthesisReportPubSubType>(report));
     }
@@ -173,6 +177,9 @@ TEST_F(CliSynthesisDeviation, AnExactTwinWithoutRegistrationDeviatesNothing) {
   EXPECT_THAT(result.output, HasSubstr("| OD < 5 % / OD > 10 % | 100.00 % / 0.00 % |"));
   EXPECT_THAT(result.output, HasSubstr("| mean OD, the frame's own estimate (objects) | 0.00 % (5) |"));
   EXPECT_THAT(result.output, HasSubstr("| mean OD, a fallback transform (objects) | 0.00 % (5) |"));
+  EXPECT_THAT(result.output,
+              HasSubstr("| median matches: the matcher's / on the objects (dropped) / for the fit | 40 / 6 / 30 |"));
+  EXPECT_THAT(result.output, HasSubstr("| frames whose own estimate was rejected, by reason | too_few_inliers 5 |"));
 }
 
 TEST_F(CliSynthesisDeviation, AColocationErrorDeviatesAndAGoodTransformTakesItBack) {

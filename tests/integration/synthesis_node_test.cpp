@@ -371,6 +371,12 @@ TEST(SynthesisNodeConfig, RejectsUnknownKeysAndBadValuesNamingThem) {
   EXPECT_EQ(shipped.synthesis.transform.roi_model, defaults.synthesis.transform.roi_model);
   EXPECT_DOUBLE_EQ(shipped.synthesis.motion_filter.roi_area_fraction,
                    defaults.synthesis.motion_filter.roi_area_fraction);
+  EXPECT_EQ(shipped.synthesis.exclude_object_matches, defaults.synthesis.exclude_object_matches);
+  EXPECT_EQ(shipped.synthesis.object_match_margin_px, defaults.synthesis.object_match_margin_px);
+  EXPECT_THAT([] {
+    SynthesisNodeConfig::FromConfig(ConfigNode::FromString("synthesis:\n  object_match_margin_px: 100\n", "test"));
+  },
+              ::testing::ThrowsMessage<ConfigError>(::testing::HasSubstr("object_match_margin_px")));
 }
 
 }  // namespace

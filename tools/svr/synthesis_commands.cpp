@@ -9,6 +9,8 @@
 #include <map>
 #include <optional>
 #include <stdexcept>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "bag_poses.h"
@@ -54,6 +56,10 @@ struct Report {
   std::int64_t virtual_ns = 0;
   Eigen::Matrix3d H_real_virtual = Eigen::Matrix3d::Identity();
   std::uint8_t source = ReportSource::SOURCE_IDENTITY;
+  std::string rejection;           ///< of the frame's own estimate ("accepted")
+  std::uint32_t matches = 0;       ///< the matcher's
+  std::uint32_t on_objects = 0;    ///< of those, on the virtual objects
+  std::uint32_t for_the_fit = 0;   ///< after that and MAAF
 };
 
 struct Recorded {
@@ -139,6 +145,10 @@ Recorded ReadBag(const std::string& path) {
         r.real_ns = msgs::ToNanoseconds(report.header().stamp());
         for (int i = 0; i < 9; ++i) r.H_real_virtual(i / 3, i % 3) = report.H_real_virtual()[i];
         r.source = report.transform_source();
+        r.rejection = report.rejection();
+        r.matches = report.matches_before_filter();
+        r.on_objects = report.matches_on_objects();
+        r.for_the_fit = report.matches_after_filter();
         const double offset_ms = report.virtual_stamp_offset_ms();
         decoded = r.H_real_virtual.allFinite() && std::isfinite(offset_ms) && std::abs(offset_ms) < 1e6;
         if (decoded) {
@@ -271,7 +281,27 @@ std::string MeanOd(const std::vector<Evaluated>& objects, Select select) {
   return n == 0 ? "- (0)" : Percent(sum / static_cast<double>(n)) + " (" + std::to_string(n) + ")";
 }
 
-void PrintTable(const Tally& tally, std::size_t reports, int min_object_pixels) {
+/// "reason n, reason n" of the frames whose own estimate was rejected, most frequent first.
+std::string RejectionCounts(const std::vector<Report>& reports) {
+  std::map<std::string, int> counts;
+  for (const Report& report : reports) {
+    if (report.rejection != "accepted" && !report.rejection.empty()) ++counts[report.rejection];
+  }
+  std::vector<std::pair<std::string, int>> sorted(counts.begin(), counts.end());
+  std::sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  std::string text;
+  for (const auto& [reason, count] : sorted) text += (text.empty() ? "" : ", ") + reason + " " + std::to_string(count);
+  return text.empty() ? "none" : text;
+}
+
+/// Median of @p values (0 if empty).
+double Median(std::vector<double> values) {
+  if (values.empty()) return 0;
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2), values.end());
+  return values[values.size() / 2];
+}
+
+void PrintTable(const Tally& tally, const std::vector<Report>& reports, int min_object_pixels) {
   const std::vector<Evaluated>& objects = tally.objects;
   double sum = 0;
   double sum_identity = 0;
@@ -285,7 +315,7 @@ void PrintTable(const Tally& tally, std::size_t reports, int min_object_pixels) 
   }
   const double n = static_cast<double>(std::max<std::size_t>(objects.size(), 1));
   std::printf("| synthesis deviation (OD vs ground truth, docs/synthesis.md) | |\n|---|---|\n");
-  std::printf("| AR frames reported | %zu |\n", reports);
+  std::printf("| AR frames reported | %zu |\n", reports.size());
   std::printf("| objects evaluated (>= %d px in the virtual image) | %zu in %zu frames |\n", min_object_pixels,
               objects.size(), tally.frames_with_objects);
   if (!objects.empty()) {
@@ -300,6 +330,17 @@ void PrintTable(const Tally& tally, std::size_t reports, int min_object_pixels) 
     std::printf("| mean OD of the same objects without registration (H = I) | %s |\n",
                 Percent(sum_identity / n).c_str());
   }
+  std::vector<double> matches;
+  std::vector<double> on_objects;
+  std::vector<double> for_the_fit;
+  for (const Report& report : reports) {
+    matches.push_back(report.matches);
+    on_objects.push_back(report.on_objects);
+    for_the_fit.push_back(report.for_the_fit);
+  }
+  std::printf("| median matches: the matcher's / on the objects (dropped) / for the fit | %.0f / %.0f / %.0f |\n",
+              Median(matches), Median(on_objects), Median(for_the_fit));
+  std::printf("| frames whose own estimate was rejected, by reason | %s |\n", RejectionCounts(reports).c_str());
   std::printf("| frames not evaluated: no object in view / no ground truth / no render pose / no instance image / "
               "no obstacles | %zu / %zu / %zu / %zu / %zu |\n",
               tally.no_object_in_view, tally.no_ground_truth, tally.no_render_pose, tally.no_instances,
@@ -346,7 +387,7 @@ int BagSynthesisDeviation(const SynthesisDeviationCommand& command) {
       msgs::PinholeIntrinsics{robot_camera.width, robot_camera.height, robot_camera.fx, robot_camera.fy, robot_camera.cx,
                  robot_camera.cy});
   const Tally tally = Evaluate(recorded, camera, robot_camera.X_base_camera, command.min_object_pixels);
-  PrintTable(tally, recorded.reports.size(), command.min_object_pixels);
+  PrintTable(tally, recorded.reports, command.min_object_pixels);
   return 0;
 }
 

@@ -158,6 +158,9 @@ SynthesisNodeConfig SynthesisNodeConfig::FromConfig(const ConfigNode& root) {
       throw synthesis->Error("matcher", e.what());
     }
     s.use_motion_filter = synthesis->Get<bool>("use_motion_filter", s.use_motion_filter);
+    s.exclude_object_matches = synthesis->Get<bool>("exclude_object_matches", s.exclude_object_matches);
+    s.object_match_margin_px =
+        synthesis->GetInRange<int>("object_match_margin_px", 0, 64, s.object_match_margin_px);
     if (auto camera = synthesis->OptionalChild("camera")) {
       s.camera.width = camera->GetInRange<int>("width", 1, 16384, s.camera.width);
       s.camera.height = camera->GetInRange<int>("height", 1, 16384, s.camera.height);
@@ -482,6 +485,7 @@ void SynthesisNode::Impl::Process(Pairer::Pair& pair) {
   message.matcher(r.matcher);
   message.motion_filter_applied(r.motion_filter_applied);
   message.matches_before_filter(static_cast<std::uint32_t>(r.matches_before_filter));
+  message.matches_on_objects(static_cast<std::uint32_t>(r.matches_on_objects));
   message.matches_after_filter(static_cast<std::uint32_t>(r.matches_after_filter));
   message.inliers(static_cast<std::uint32_t>(r.inliers));
   message.transform_model(ToString(r.transform_model));

@@ -9,6 +9,7 @@
 #include <map>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "svr/synthesis/synthesizer.h"
 #include "test_images.h"
@@ -90,7 +91,7 @@ TEST(Synthesizer, NcPastesTheObjectWhereTheDriftPutsIt) {
   const SynthesisReport& report = r.report;
   EXPECT_EQ(report.matcher, "nc");
   EXPECT_FALSE(report.motion_filter_applied);
-  EXPECT_EQ(report.matches_after_filter, report.matches_before_filter);
+  EXPECT_EQ(report.matches_after_filter, report.matches_before_filter - report.matches_on_objects);
   EXPECT_GE(report.inliers, 15);
   EXPECT_EQ(report.transform_source, TransformSource::kEstimated);
   EXPECT_EQ(report.rejection, TransformRejection::kAccepted);
@@ -145,6 +146,43 @@ TEST(Synthesizer, FitsTheRoiModelToMatchesInTheRoiAndTheModelToTheWholeImage) {
   roi_homography.transform.roi_model = TransformModel::kHomography;
   EXPECT_EQ(Synthesizer(roi_homography).Synthesize(Input(s)).report.transform_model,
             TransformModel::kHomography);
+}
+
+// A virtual object is not in the real image: matches on it are left out of the fit.
+TEST(Synthesizer, LeavesOutTheMatchesOnTheVirtualObjects) {
+  const Scene& s = GetScene();
+  SynthesisConfig config = Config(MatcherKind::kNc);
+  config.use_motion_filter = false;
+  config.object_match_margin_px = 0;
+  // The left third of the image stands in for a large virtual object.
+  cv::Mat object_mask(240, 320, CV_8UC1, cv::Scalar(0));
+  object_mask(cv::Rect(0, 0, 107, 240)).setTo(255);
+  cv::Mat virtual_gray;
+  cv::Mat real_gray;
+  cv::cvtColor(s.view.rgb, virtual_gray, cv::COLOR_RGB2GRAY);
+  cv::cvtColor(s.real_rgb, real_gray, cv::COLOR_RGB2GRAY);
+  int on_object = 0;
+  const Correspondences all = MakeMatcher(config.matcher)->Match(virtual_gray, real_gray);
+  for (const Correspondence& m : all) on_object += std::lround(m.virtual_px.x) < 107 ? 1 : 0;
+  ASSERT_GT(on_object, 10) << "the scene has matches on the left third";
+
+  const SynthesisReport excluded = Synthesizer(config).Register(s.view.rgb, s.real_rgb, {}, object_mask);
+  EXPECT_EQ(excluded.matches_before_filter, static_cast<int>(all.size()));
+  EXPECT_EQ(excluded.matches_on_objects, on_object);
+  EXPECT_EQ(excluded.matches_after_filter, static_cast<int>(all.size()) - on_object);
+
+  config.object_match_margin_px = 10;  // a wider band around the object goes too
+  EXPECT_GT(Synthesizer(config).Register(s.view.rgb, s.real_rgb, {}, object_mask).matches_on_objects, on_object);
+  config.exclude_object_matches = false;
+  const SynthesisReport kept = Synthesizer(config).Register(s.view.rgb, s.real_rgb, {}, object_mask);
+  EXPECT_EQ(kept.matches_on_objects, 0);
+  EXPECT_EQ(kept.matches_after_filter, static_cast<int>(all.size()));
+  config.exclude_object_matches = true;
+  EXPECT_THAT([&] { Synthesizer(config).Register(s.view.rgb, s.real_rgb, {}, object_mask(cv::Rect(0, 0, 10, 10))); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("virtual_object_mask")));
+  config.object_match_margin_px = -1;
+  EXPECT_THAT([&] { Synthesizer bad(config); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("object_match_margin_px must be in [0, 64], got -1")));
 }
 
 TEST(Synthesizer, NoneFusesDirectly) {

@@ -1,6 +1,9 @@
 #include "svr/synthesis/synthesizer.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -17,9 +20,25 @@ double MsBetween(Clock::time_point from, Clock::time_point to) {
   return std::chrono::duration<double, std::milli>(to - from).count();
 }
 
+/// @p matches without those whose virtual point is on @p near_objects (CV_8UC1, nonzero).
+Correspondences DropOnObjects(const Correspondences& matches, const cv::Mat& near_objects) {
+  Correspondences kept;
+  kept.reserve(matches.size());
+  for (const Correspondence& m : matches) {
+    const int u = std::clamp(static_cast<int>(std::lround(m.virtual_px.x)), 0, near_objects.cols - 1);
+    const int v = std::clamp(static_cast<int>(std::lround(m.virtual_px.y)), 0, near_objects.rows - 1);
+    if (near_objects.at<std::uint8_t>(v, u) == 0) kept.push_back(m);
+  }
+  return kept;
+}
+
 }  // namespace
 
 void SynthesisConfig::Validate() const {
+  if (object_match_margin_px < 0 || object_match_margin_px > 64) {
+    throw std::invalid_argument("SynthesisConfig.object_match_margin_px must be in [0, 64], got " +
+                                std::to_string(object_match_margin_px));
+  }
   matcher.Validate();
   motion_filter.Validate();
   camera.Validate();
@@ -40,7 +59,8 @@ Synthesizer& Synthesizer::operator=(Synthesizer&&) noexcept = default;
 void Synthesizer::Reset() { tracker_.Reset(); }
 
 SynthesisReport Synthesizer::Register(const cv::Mat& virtual_rgb, const cv::Mat& real_rgb,
-                                      const std::vector<DriveAction>& actions) {
+                                      const std::vector<DriveAction>& actions,
+                                      const cv::Mat& virtual_object_mask) {
   const std::string where = "Synthesizer::Register";
   detail::RequireImage(virtual_rgb, CV_8UC3, where, "virtual_rgb");
   detail::RequireImage(real_rgb, CV_8UC3, where, "real_rgb");
@@ -77,6 +97,20 @@ SynthesisReport Synthesizer::Register(const cv::Mat& virtual_rgb, const cv::Mat&
                                 : matcher_->Match(virtual_gray, real_gray);
   const auto t_matched = Clock::now();
   report.matches_before_filter = static_cast<int>(matches.size());
+  if (config_.exclude_object_matches && !virtual_object_mask.empty()) {
+    detail::RequireImage(virtual_object_mask, CV_8UC1, where, "virtual_object_mask");
+    detail::RequireSameSize(virtual_object_mask, virtual_rgb, where, "virtual_object_mask", "virtual_rgb");
+    cv::Mat near_objects;  // a new buffer: the mask itself is pasted later
+    if (config_.object_match_margin_px > 0) {
+      const int side = 2 * config_.object_match_margin_px + 1;
+      cv::dilate(virtual_object_mask, near_objects,
+                 cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(side, side)));
+    } else {
+      near_objects = virtual_object_mask;
+    }
+    matches = DropOnObjects(matches, near_objects);
+    report.matches_on_objects = report.matches_before_filter - static_cast<int>(matches.size());
+  }
   if (report.roi) {
     matches = KeepInsideRoi(matches, *report.roi);
     report.motion_filter_applied = true;
@@ -109,19 +143,20 @@ SynthesisResult Synthesizer::Synthesize(const SynthesisInput& input) {
   detail::RequireSameSize(input.virtual_instances, input.real_rgb, where, "virtual_instances",
                           "real_rgb");
   SynthesisResult result;
-  result.report = Register(input.virtual_rgb, input.real_rgb, input.actions);
-  const auto t_registered = Clock::now();
+  // Segment first: registration leaves out the matches on the objects.
   const cv::Mat mask =
       segmenter_->Segment(input.virtual_rgb, input.virtual_instances, input.virtual_object_ids);
   const auto t_segmented = Clock::now();
+  result.report = Register(input.virtual_rgb, input.real_rgb, input.actions, mask);
+  const auto t_registered = Clock::now();
   CompositeResult composite =
       Composite(input.real_rgb, input.virtual_rgb, mask, result.report.H_real_virtual,
                 config_.compositor, input.real_depth, input.virtual_depth);
   const auto t_composited = Clock::now();
   result.ar_rgb = std::move(composite.ar_rgb);
   result.object_mask = std::move(composite.object_mask);
-  result.report.times.segment_ms = MsBetween(t_registered, t_segmented);
-  result.report.times.composite_ms = MsBetween(t_segmented, t_composited);
+  result.report.times.segment_ms = MsBetween(t0, t_segmented);
+  result.report.times.composite_ms = MsBetween(t_registered, t_composited);
   result.report.times.total_ms = MsBetween(t0, t_composited);
   return result;
 }

@@ -31,6 +31,11 @@ struct SynthesisConfig {
   CameraIntrinsics camera;  ///< of the real camera; MAAF projects the path with it
   TransformConfig transform;
   CompositorConfig compositor;
+  /// Drop correspondences whose virtual point is on a virtual object or within
+  /// object_match_margin_px of one: the object is not in the real image, so such a match is
+  /// an outlier by construction, and a near object covers much of the virtual image.
+  bool exclude_object_matches = true;
+  int object_match_margin_px = 6;  ///< [0, 64]: about half the NC descriptor's support
 
   /// @throws std::invalid_argument naming the first offending field.
   void Validate() const;
@@ -63,8 +68,9 @@ struct StageTimes {
 struct SynthesisReport {
   std::string matcher;                 ///< ToString(MatcherKind)
   bool motion_filter_applied = false;  ///< false when off or when the path is not in view
-  int matches_before_filter = 0;
-  int matches_after_filter = 0;
+  int matches_before_filter = 0;      ///< what the matcher returned
+  int matches_on_objects = 0;         ///< of those, dropped on virtual objects (exclude_object_matches)
+  int matches_after_filter = 0;       ///< left for the fit after that and MAAF
   int inliers = 0;                     ///< of this frame's fit (0 if none)
   /// Of this frame's fit: TransformConfig::roi_model when the motion filter applied, else model.
   TransformModel transform_model = TransformModel::kHomography;
@@ -95,10 +101,12 @@ class Synthesizer {
   ///   of the camera's size, or no actions while the motion filter is on.
   SynthesisResult Synthesize(const SynthesisInput& input);
 
-  /// Registration only (matches -> filter -> transform), filling the report's registration
-  /// fields; Synthesize calls it. Takes CV_8UC3 RGB images.
+  /// Registration only (matches -> object exclusion -> MAAF -> transform), filling the
+  /// report's registration fields; Synthesize calls it with the segmenter's mask. Takes CV_8UC3
+  /// RGB images and an optional CV_8UC1 @p virtual_object_mask (255 on the virtual objects).
   SynthesisReport Register(const cv::Mat& virtual_rgb, const cv::Mat& real_rgb,
-                           const std::vector<DriveAction>& actions);
+                           const std::vector<DriveAction>& actions,
+                           const cv::Mat& virtual_object_mask = cv::Mat());
 
   /// Forgets the previous good transform (start of a new sequence).
   void Reset();
