@@ -542,6 +542,7 @@ GatewayRunStats GatewayNode::Stats() const {
   {
     std::lock_guard<std::mutex> lock(impl_->arbiter_mutex);
     stats.commands_rejected = impl_->arbiter.counters().rejected();
+    stats.commands_stale = impl_->arbiter.counters().stale;
     stats.watchdog_trips = impl_->arbiter.counters().watchdog_trips;
   }
   if (impl_->sim) {

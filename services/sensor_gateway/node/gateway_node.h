@@ -16,6 +16,7 @@ namespace svr::gateway {
 struct GatewayRunStats {
   std::uint64_t commands_received = 0;
   std::uint64_t commands_rejected = 0;
+  std::uint64_t commands_stale = 0;     ///< of those, too old on arrival (late sender, stalled host)
   std::uint64_t watchdog_trips = 0;
   std::uint64_t relayed = 0;          ///< ros2 source: samples relayed robot -> SVR
   double achieved_real_time_factor = 0;  ///< sim source

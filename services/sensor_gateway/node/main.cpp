@@ -51,8 +51,8 @@ int main(int argc, char** argv) {
     svr::gateway::GatewayNode gateway(node, config);
     svr::RunUntilShutdown(shutdown, [&](const std::atomic<bool>& stop) { gateway.Run(stop); });
     const auto stats = gateway.Stats();
-    spdlog::info("stopped: {} drive commands received, {} rejected, {} watchdog stops", stats.commands_received,
-                 stats.commands_rejected, stats.watchdog_trips);
+    spdlog::info("stopped: {} drive commands received, {} rejected ({} of them stale), {} watchdog stops",
+                 stats.commands_received, stats.commands_rejected, stats.commands_stale, stats.watchdog_trips);
     return 0;
   });
 }
