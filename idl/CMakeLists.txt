@@ -43,6 +43,7 @@ svr_add_idl(svr_idl svr_msgs/msg/RouteCommand.idl)
 svr_add_idl(svr_idl svr_msgs/msg/DriveMode.idl)
 svr_add_idl(svr_idl svr_msgs/msg/EmergencyStop.idl)
 svr_add_idl(svr_idl svr_msgs/msg/DriveStatus.idl)
+svr_add_idl(svr_idl svr_msgs/msg/ObjectWarp.idl)
 svr_add_idl(svr_idl svr_msgs/msg/SynthesisReport.idl)
 
 svr_finalize_idl(svr_idl)

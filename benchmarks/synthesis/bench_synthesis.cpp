@@ -80,6 +80,8 @@ struct Method {
   std::optional<syn::TransformModel> model;      // TransformConfig::model
   std::optional<syn::TransformModel> roi_model;  // TransformConfig::roi_model
   std::optional<double> roi_area_fraction;       // MotionFilterConfig::roi_area_fraction
+  bool depth_warp = false;  // SynthesisConfig::depth_warp (the virtual depth is always given)
+  bool overscan = true;    // the virtual images with the overscan margin, else their central part
 };
 
 const std::vector<Method>& AllMethods() {
@@ -95,10 +97,16 @@ const std::vector<Method>& AllMethods() {
        std::nullopt, TransformModel::kHomography, std::nullopt},
       {"nc_maaf_area_30", "NC + MAAF, RoI 30 % of the image", syn::MatcherKind::kNc, true, true,
        std::nullopt, std::nullopt, 0.3},
-      {"nc_maaf_before", "NC + MAAF, homography and RoI 30 % (the former defaults)",
+      {"nc_maaf_before", "NC + MAAF, homography and RoI 30 %",
        syn::MatcherKind::kNc, true, true, std::nullopt, TransformModel::kHomography, 0.3},
       {"nc_similarity", "NC, similarity (whole image)", syn::MatcherKind::kNc, false, true,
        TransformModel::kSimilarity, std::nullopt, std::nullopt},
+      {"nc_maaf_no_overscan", "NC + MAAF, virtual image without overscan (the former default)",
+       syn::MatcherKind::kNc, true, true, std::nullopt, std::nullopt, std::nullopt, false, false},
+      {"nc_depth_warp", "NC, depth warp (whole image)", syn::MatcherKind::kNc, false, true, std::nullopt,
+       std::nullopt, std::nullopt, true},
+      {"nc_maaf_depth_warp", "NC + MAAF, depth warp", syn::MatcherKind::kNc, true, true, std::nullopt,
+       std::nullopt, std::nullopt, true},
   };
   return methods;
 }
@@ -131,6 +139,9 @@ struct FrameScore {
   bool pedestrian = false;
   syn::TransformRejection rejection = syn::TransformRejection::kAccepted;
   int matches_after_filter = 0;
+  bool depth_warp_applied = false;
+  syn::TransformSource motion_source = syn::TransformSource::kNotRequested;
+  int motion_inliers = 0;
 };
 
 // Per frame, what bounds the R-rate independently of any method (docs/synthesis.md):
@@ -142,6 +153,7 @@ struct FrameBound {
   double true_pose_iou = 0;
   double oracle_iou = 0;
   bool oracle_valid = false;
+  double oracle_motion_iou = 0;  // warped by the true camera motion and the virtual depth
   bool pedestrian = false;
 };
 
@@ -205,7 +217,7 @@ struct WorldRun {
 
 class WorldBench {
  public:
-  WorldBench(const std::string& worlds_dir, const std::string& name)
+  WorldBench(const std::string& worlds_dir, const std::string& name, int overscan_px)
       : name_(name),
         twin_(world::LoadWorld(worlds_dir + "/" + name + ".yaml")),
         physical_(world::LoadPhysicalWorld(worlds_dir + "/" + name + ".yaml",
@@ -222,6 +234,13 @@ class WorldBench {
     intrinsics_.cx = config.cx;
     intrinsics_.cy = config.cy;
     intrinsics_.X_base_camera = config.X_base_camera;
+    overscan_px_ = overscan_px;
+    virtual_intrinsics_ = syn::OverscanIntrinsics(intrinsics_, overscan_px);
+    config.width = virtual_intrinsics_.width;
+    config.height = virtual_intrinsics_.height;
+    config.cx = virtual_intrinsics_.cx;
+    config.cy = virtual_intrinsics_.cy;
+    virtual_camera_ = std::make_unique<svr::sim::CameraModel>(config);
     for (const world::Road& road : twin_.roads) {
       for (int lane = 0; lane < road.lanes; ++lane) {
         world::LanePath path = world::LaneTravelPath(road, lane);
@@ -244,6 +263,7 @@ class WorldBench {
       if (m.roi_area_fraction) config.motion_filter.roi_area_fraction = *m.roi_area_fraction;
       if (m.model) config.transform.model = *m.model;
       if (m.roi_model) config.transform.roi_model = *m.roi_model;
+      config.depth_warp = m.depth_warp;
       config.camera = intrinsics_;
       synthesizers.emplace_back(config);
     }
@@ -303,15 +323,20 @@ class WorldBench {
         const double curvature = WrapAngle(lane.path.HeadingAt(s + 0.1) - lane.path.HeadingAt(s - 0.1)) / 0.2;
         const double steer = std::atan(vehicle.wheelbase_m * curvature);
 
-        const svr::sim::CameraFrame virtual_frame = camera_->Render(twin_scene_, X_V_base_colocated, frame_index);
+        // The virtual world renders with an overscan margin; its central part is the image of
+        // the real camera's intrinsics (for the methods without overscan).
+        const svr::sim::CameraFrame virtual_frame =
+            virtual_camera_->Render(twin_scene_, X_V_base_colocated, frame_index);
+        const cv::Rect central(overscan_px_, overscan_px_, intrinsics_.width, intrinsics_.height);
         physical_scene_.SetAgentVisible(physical_agent, false);
         const svr::sim::CameraFrame real_frame = camera_->Render(physical_scene_, X_P_base, frame_index);
         physical_scene_.SetAgentVisible(physical_agent, true);
         const svr::sim::CameraFrame truth_frame = camera_->Render(physical_scene_, X_P_base, frame_index);
         const cv::Mat truth_mask = truth_frame.instances == kObjectInstance;
-        const cv::Mat virtual_mask = virtual_frame.instances == kObjectInstance;
+        const cv::Mat virtual_mask = virtual_frame.instances == kObjectInstance;  // with overscan
         const svr::sim::CameraFrame true_pose_frame = camera_->Render(twin_scene_, X_V_base, frame_index);
-        if (cv::countNonZero(truth_mask) < kMinMaskPixels || cv::countNonZero(virtual_mask) < kMinMaskPixels) {
+        if (cv::countNonZero(truth_mask) < kMinMaskPixels ||
+            cv::countNonZero(virtual_mask(central)) < kMinMaskPixels) {
           ++run.skipped;
           continue;
         }
@@ -323,7 +348,7 @@ class WorldBench {
         std::vector<Eigen::Vector2d> truth_landmarks;
         // The agent's frame A is the centre of its bottom face.
         for (const Eigen::Vector3d& corner : syn::BoxCorners(object.size, 0.0)) {
-          const auto v = intrinsics_.Project(X_virtualcam_object * corner);
+          const auto v = virtual_intrinsics_.Project(X_virtualcam_object * corner);
           const auto g = intrinsics_.Project(X_realcam_object * corner);
           if (v && g) {
             virtual_landmarks.emplace_back(v->x, v->y);
@@ -338,6 +363,10 @@ class WorldBench {
         input.real_depth = real_frame.depth;
         input.virtual_depth = virtual_frame.depth;
         input.actions = {{kEgoSpeedMps, steer}};
+        syn::SynthesisInput central_input = input;
+        central_input.virtual_rgb = virtual_frame.rgb(central);
+        central_input.virtual_instances = virtual_frame.instances(central);
+        central_input.virtual_depth = virtual_frame.depth(central);
         FrameBound bound;
         bound.pedestrian = !vehicle_object;
         bound.true_pose_iou = IoU(true_pose_frame.instances == kObjectInstance, truth_mask);
@@ -359,10 +388,30 @@ class WorldBench {
             bound.oracle_valid = true;
           }
         }
+        {
+          // x_realcam = X_realcam_virtualcam x_virtualcam for the object's points.
+          const Eigen::Isometry3d X_real_virtual = (X_P_base * intrinsics_.X_base_camera).inverse() *
+                                                   physical_.X_physical_virtual *
+                                                   (X_V_base_colocated * intrinsics_.X_base_camera);
+          syn::CameraMotion motion;
+          for (int r = 0; r < 3; ++r) {
+            for (int c = 0; c < 3; ++c) motion.R_real_virtual(r, c) = X_real_virtual.linear()(r, c);
+            motion.t_real_virtual[r] = X_real_virtual.translation()[r];
+          }
+          const std::optional<cv::Matx33d> H =
+              syn::ObjectHomography(motion, virtual_mask, virtual_frame.depth, virtual_intrinsics_, intrinsics_);
+          if (H) {
+            const syn::CompositeResult oracle =
+                syn::Composite(real_frame.rgb, virtual_frame.rgb, virtual_mask, *H, syn::CompositorConfig{},
+                               real_frame.depth, virtual_frame.depth);
+            bound.oracle_motion_iou = IoU(oracle.object_mask, truth_mask);
+          }
+        }
         run.bounds.push_back(bound);
         std::vector<cv::Mat> composites;
         for (std::size_t m = 0; m < Methods().size(); ++m) {
-          const syn::SynthesisResult result = synthesizers[m].Synthesize(input);
+          const syn::SynthesisResult result =
+              synthesizers[m].Synthesize(Methods()[m].overscan ? input : central_input);
           FrameScore score;
           score.iou = IoU(result.object_mask, truth_mask);
           score.recognizable = score.iou >= kRecognizableIoU;
@@ -373,10 +422,21 @@ class WorldBench {
           score.pedestrian = !vehicle_object;
           score.rejection = result.report.rejection;
           score.matches_after_filter = result.report.matches_after_filter;
+          score.depth_warp_applied = result.report.depth_warp_applied;
+          score.motion_source = result.report.motion_source;
+          score.motion_inliers = result.report.motion_inliers;
           if (virtual_landmarks.size() >= 4) {
+            // The object's own warp; the landmarks are in the overscan image's pixels.
+            cv::Matx33d H = result.report.H_real_virtual;
+            for (const syn::ObjectWarp& w : result.report.object_warps) {
+              if (w.instance_id == kObjectInstance) H = w.H_real_virtual;
+            }
+            if (!Methods()[m].overscan) {
+              H = H * cv::Matx33d(1, 0, -overscan_px_, 0, 1, -overscan_px_, 0, 0, 1);
+            }
             std::vector<Eigen::Vector2d> synthesized;
             for (const Eigen::Vector2d& v : virtual_landmarks) {
-              const cv::Vec3d q = result.report.H_real_virtual * cv::Vec3d(v.x(), v.y(), 1);
+              const cv::Vec3d q = H * cv::Vec3d(v.x(), v.y(), 1);
               synthesized.emplace_back(q[0] / q[2], q[1] / q[2]);
             }
             score.od = syn::ObjectDeviation(truth_landmarks, synthesized, real_frame.rgb.cols, real_frame.rgb.rows);
@@ -389,7 +449,8 @@ class WorldBench {
         }
         ++run.frames;
         if (!strip_written && frame == frames_per_sequence / 2) {
-          std::vector<cv::Mat> panels = {Labelled(virtual_frame.rgb, "virtual"), Labelled(real_frame.rgb, "real")};
+          std::vector<cv::Mat> panels = {Labelled(virtual_frame.rgb(central).clone(), "virtual"),
+                                         Labelled(real_frame.rgb, "real")};
           panels.insert(panels.end(), composites.begin(), composites.end());
           panels.push_back(Labelled(truth_frame.rgb, "ground truth"));
           // Two rows of four plus... keep one image: rows of 4 panels.
@@ -427,7 +488,10 @@ class WorldBench {
   svr::sim::Scene twin_scene_;
   svr::sim::Scene physical_scene_;
   std::unique_ptr<svr::sim::CameraModel> camera_;
+  std::unique_ptr<svr::sim::CameraModel> virtual_camera_;  // with the overscan margin
   syn::CameraIntrinsics intrinsics_;
+  syn::CameraIntrinsics virtual_intrinsics_;
+  int overscan_px_ = 0;
   std::vector<Lane> lanes_;
 };
 
@@ -491,6 +555,9 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "random seed of lanes, objects and colocation errors");
   app.add_option("--write-docs", docs, "replace the '## Synthesis' section of this file");
   app.add_option("--images-dir", images_dir, "write docs/images-style example strips here");
+  int overscan_px = 32;
+  app.add_option("--overscan-px", overscan_px, "margin of the virtual render on every side (default 32)")
+      ->check(CLI::Range(0, 128));
   // MAAF's own parameter (the paper: the horizon "can be finetuned"), for sensitivity runs;
   // Table I in the docs uses the default.
   syn::MotionFilterConfig motion_filter;
@@ -506,7 +573,7 @@ int main(int argc, char** argv) {
   app.add_option("--methods", method_keys,
                  "score only these methods on the same frames (none, sift_bf, kaze_bf, ecc, nc, nc_maaf "
                  "and the ablations nc_maaf_roi_homography, nc_maaf_area_30, nc_maaf_before, "
-                 "nc_similarity; default all)")
+                 "nc_similarity, nc_maaf_no_overscan, nc_depth_warp, nc_maaf_depth_warp; default all)")
       ->delimiter(',')
       ->check(CLI::IsMember(known_keys));
   std::string frames_csv;
@@ -529,7 +596,7 @@ int main(int argc, char** argv) {
   std::mt19937_64 rng(seed);
   std::vector<WorldRun> runs;
   for (const std::string name : {"mocam_city", "agx_indoor"}) {
-    WorldBench bench(worlds_dir, name);
+    WorldBench bench(worlds_dir, name, overscan_px);
     runs.push_back(bench.Run(sequences, frames, rng, images_dir, motion_filter));
     std::cerr << name << ": " << runs.back().frames << " frames scored, " << runs.back().skipped
               << " skipped (object under " << kMinMaskPixels << " px)\n";
@@ -548,7 +615,7 @@ int main(int argc, char** argv) {
   if (!frames_csv.empty()) {
     std::ofstream csv(frames_csv);
     if (!csv) throw std::runtime_error("cannot write " + frames_csv);
-    csv << "world,frame,method,object,od_valid,od,iou,source,rejection,inliers,correspondences,ms,match_ms,filter_ms,transform_ms,segment_ms,composite_ms\n";
+    csv << "world,frame,method,object,od_valid,od,iou,source,rejection,inliers,correspondences,depth_warp,motion_source,motion_inliers,ms,match_ms,filter_ms,transform_ms,segment_ms,composite_ms\n";
     for (const WorldRun& run : runs) {
       for (std::size_t m = 0; m < Methods().size(); ++m) {
         for (std::size_t i = 0; i < run.scores[m].size(); ++i) {
@@ -556,7 +623,8 @@ int main(int argc, char** argv) {
           csv << run.name << "," << i << "," << Methods()[m].key << ","
               << (f.pedestrian ? "pedestrian" : "vehicle") << "," << f.od_valid << "," << f.od << ","
               << f.iou << "," << syn::ToString(f.source) << "," << syn::ToString(f.rejection) << ","
-              << f.inliers << "," << f.matches_after_filter << "," << f.ms << "," << f.times.match_ms << ","
+              << f.inliers << "," << f.matches_after_filter << "," << f.depth_warp_applied << ","
+              << syn::ToString(f.motion_source) << "," << f.motion_inliers << "," << f.ms << "," << f.times.match_ms << ","
               << f.times.filter_ms << "," << f.times.transform_ms << "," << f.times.segment_ms << ","
               << f.times.composite_ms << "\n";
         }
@@ -574,7 +642,8 @@ int main(int argc, char** argv) {
       << kSigmaYawRad * 180 / M_PI << " deg (yaw), " << kSigmaRollPitchRad * 180 / M_PI
       << " deg (roll, pitch); MAAF looks at least " << motion_filter.min_lookahead_m
       << " m ahead, its RoI covers " << Percent(motion_filter.roi_area_fraction, 0)
-      << " of the image and the matches in it are fitted with a similarity (docs/synthesis.md). Definitions of R-rate and OD (d1, d2): docs/synthesis.md. "
+      << " of the image and the matches in it are fitted with a similarity; the virtual image is rendered with an overscan of "
+      << overscan_px << " px on every side (docs/synthesis.md). Definitions of R-rate and OD (d1, d2): docs/synthesis.md. "
       << "Time: the whole Synthesizer::Synthesize per frame (registration, segmentation, "
       << "compositing) on one core (cv::setNumThreads(1)).\n\n"
       << "```\n" << command << "\n```\n\n"
@@ -599,7 +668,9 @@ int main(int argc, char** argv) {
   if (any_ablation) {
     out << "\nAblations of NC + MAAF (one setting changed from the shipped one: RoI "
         << Percent(motion_filter.roi_area_fraction, 0) << " of the image, a similarity fitted to the "
-        << "matches in the RoI, a homography to the whole image's), on the same frames:\n\n"
+        << "matches in the RoI, a homography to the whole image's, overscan " << overscan_px
+        << " px, one transform for the image; *depth warp*: each object warped by the camera motion "
+        << "and its own depth), on the same frames:\n\n"
         << "| method | R-rate | mean OD | OD < 5 % | OD > 10 % | transform: estimated / previous / identity | median ms | p99 ms |\n"
         << "|---|---|---|---|---|---|---|---|\n";
     for (std::size_t m = 0; m < Methods().size(); ++m) {
@@ -638,9 +709,10 @@ int main(int argc, char** argv) {
   for (const FrameBound& b : bounds) pedestrian_frames += b.pedestrian;
   out << "\nR-rate by object, and what bounds it: *twin from the true pose* is the virtual "
       << "object rendered without colocation error or registration (do the twin's and the "
-      << "physical world's object coincide); *oracle homography* warps the virtual mask by the "
-      << "homography fitted to the object's own 8 corners (v_k -> g_k), the best one homography "
-      << "can do for the object:\n\n"
+      << "physical world's object coincide); *oracle homography* warps the virtual mask (with its "
+      << "overscan) by the homography fitted to the object's own 8 corners (v_k -> g_k), the best one "
+      << "homography can do for the object; *oracle camera motion* by the homography the true camera "
+      << "motion and the object's virtual depth induce (the depth warp with a perfect motion):\n\n"
       << "| | all (" << bounds.size() << ") | vehicles (" << bounds.size() - pedestrian_frames
       << ") | pedestrians (" << pedestrian_frames << ") |\n|---|---|---|---|\n";
   const auto bound_row = [&](const std::string& label, auto&& good) {
@@ -650,6 +722,7 @@ int main(int argc, char** argv) {
   bound_row("twin from the true pose", [&](std::size_t i) { return bounds[i].true_pose_iou >= kRecognizableIoU; });
   bound_row("oracle homography",
             [&](std::size_t i) { return bounds[i].oracle_valid && bounds[i].oracle_iou >= kRecognizableIoU; });
+  bound_row("oracle camera motion", [&](std::size_t i) { return bounds[i].oracle_motion_iou >= kRecognizableIoU; });
   for (std::size_t m = 0; m < Methods().size(); ++m) {
     if (Methods()[m].ablation) continue;
     bound_row(Methods()[m].label, [&](std::size_t i) { return all[m][i].recognizable; });
@@ -676,6 +749,33 @@ int main(int argc, char** argv) {
     }
     for (const FrameScore& f : all[m]) counts.push_back(f.matches_after_filter);
     out << " " << Fixed(Quantile(counts, 0.5), 0) << " |\n";
+  }
+  // The depth warp: how often the camera motion was there to warp the objects with.
+  bool any_depth_warp = false;
+  for (const Method& m : Methods()) any_depth_warp = any_depth_warp || m.depth_warp;
+  if (any_depth_warp) {
+    out << "\nDepth warp: share of frames whose object was warped by the camera motion (this frame's, or "
+        << "the previous one while the transform is not this frame's either), where the motion came "
+        << "from, and the median number of PnP inliers:\n\n"
+        << "| method | warped by the motion | motion: estimated / previous / identity | median inliers |\n"
+        << "|---|---|---|---|\n";
+    for (std::size_t m = 0; m < Methods().size(); ++m) {
+      if (!Methods()[m].depth_warp) continue;
+      const double n = static_cast<double>(std::max<std::size_t>(1, all[m].size()));
+      int warped = 0;
+      int counts[3] = {0, 0, 0};
+      std::vector<double> inliers;
+      for (const FrameScore& f : all[m]) {
+        warped += f.depth_warp_applied;
+        counts[0] += f.motion_source == syn::TransformSource::kEstimated;
+        counts[1] += f.motion_source == syn::TransformSource::kPreviousTransform;
+        counts[2] += f.motion_source == syn::TransformSource::kIdentity;
+        inliers.push_back(f.motion_inliers);
+      }
+      out << "| " << Methods()[m].label << " | " << Percent(warped / n) << " | " << Percent(counts[0] / n, 0)
+          << " / " << Percent(counts[1] / n, 0) << " / " << Percent(counts[2] / n, 0) << " | "
+          << Fixed(Quantile(inliers, 0.5), 0) << " |\n";
+    }
   }
   // Is MAAF's region worse or better where it gives its own estimate? Compare NC + MAAF with
   // NC on the frames where NC + MAAF's estimate was accepted, and on the others.

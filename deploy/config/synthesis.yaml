@@ -18,6 +18,14 @@ synthesis:
   use_motion_filter: true     # MAAF: the matcher works inside the RoI of the predicted path
   exclude_object_matches: true  # matches on the virtual objects (absent from the real image) are dropped
   object_match_margin_px: 6   # ... and within this many px of them
+  depth_warp: false           # each object warped by the camera motion (PnP on the virtual depth) and its depth
+  camera_motion:              # of depth_warp (docs/synthesis.md, "Depth warp")
+    reprojection_threshold_px: 2.0
+    min_inliers: 15
+    max_depth_m: 30.0
+    max_translation_m: 0.25
+    max_rotation_rad: 0.087
+    max_fallback_age_frames: 10
   camera: {width: 320, height: 240, fx: 228.5, fy: 228.5, cx: 159.5, cy: 119.5}
   motion_filter:
     horizon_steps: 10

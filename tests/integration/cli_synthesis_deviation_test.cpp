@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <regex>
 
 #include <opencv2/core.hpp>
@@ -49,6 +50,9 @@ struct BagContent {
   double h_shift_u_px = 0;        ///< the reports' H: p_real = p_virtual + (this, 0)
   bool ground_truth = true;
   int agent_pixels = 400;         ///< of the agent's instance in the virtual image
+  int overscan_px = 0;            ///< of the virtual image: the reports' H includes -(this, this)
+  /// The depth warp: the agent's own H shifts p_virtual by (this, 0) (plus the overscan).
+  std::optional<double> agent_warp_shift_u_px;
 };
 
 BagContent TwinLeftBy(double metres, double h_shift_u_px = 0) {
@@ -143,7 +147,16 @@ class CliSynthesisDeviation : public ::testing::Test {
       report.header(svr::msgs::MakeHeader(t, frames::kCamera));
       report.virtual_stamp_offset_ms(2.0);
       report.matcher("nc");
-      report.H_real_virtual({1, 0, content.h_shift_u_px, 0, 1, 0, 0, 0, 1});
+      const double m = content.overscan_px;
+      report.H_real_virtual({1, 0, content.h_shift_u_px - m, 0, 1, -m, 0, 0, 1});
+      report.overscan_px(static_cast<std::uint16_t>(content.overscan_px));
+      if (content.agent_warp_shift_u_px) {
+        svr_msgs::msg::ObjectWarp warp;
+        warp.instance(kAgentInstance);
+        warp.H_real_virtual({1, 0, *content.agent_warp_shift_u_px - m, 0, 1, -m, 0, 0, 1});
+        report.object_warps().push_back(warp);
+        report.depth_warp_applied(true);
+      }
       report.transform_source(step % 20 == 5 ? C::SOURCE_ESTIMATED : C::SOURCE_PREVIOUS_TRANSFORM);
       report.rejection(step % 20 == 5 ? "accepted" : "too_few_inliers");
       report.matches_before_filter(40);
@@ -202,6 +215,25 @@ TEST_F(CliSynthesisDeviation, AColocationErrorDeviatesAndAGoodTransformTakesItBa
   // The shift puts the corners back to within the perspective's residual.
   EXPECT_LT(Row(registered.output, "mean OD"), od_identity / 4) << registered.output;
   EXPECT_NEAR(Row(registered.output, "mean OD of the same objects without registration (H = I)"), od_identity, 1e-9);
+}
+
+TEST_F(CliSynthesisDeviation, TheOverscanAndAnObjectsOwnWarpAreAccountedFor) {
+  // An exact twin rendered with a 32 px margin: H only removes the margin.
+  BagContent exact;
+  exact.overscan_px = 32;
+  const auto overscan = svr::testing::RunCommand(kSvr + " bag synthesis-deviation " + MakeBag("overscan", exact));
+  ASSERT_EQ(overscan.exit_code, 0) << overscan.output;
+  EXPECT_NEAR(Row(overscan.output, "mean OD"), 0.0, 1e-9) << overscan.output;
+  // The twin 5 cm to the left, the image's H does not register, the agent's own warp does.
+  const double shift_px = kFocal * 0.05 / 1.38;
+  BagContent warped = TwinLeftBy(0.05);
+  warped.overscan_px = 32;
+  warped.agent_warp_shift_u_px = -shift_px;
+  const auto result = svr::testing::RunCommand(kSvr + " bag synthesis-deviation " + MakeBag("warped", warped));
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  const double od_identity = Row(result.output, "mean OD of the same objects without registration (H = I)");
+  EXPECT_GT(od_identity, 4.0) << result.output;
+  EXPECT_LT(Row(result.output, "mean OD"), od_identity / 4) << result.output;
 }
 
 TEST_F(CliSynthesisDeviation, AnAgentBarelyInViewIsNotEvaluated) {

@@ -71,6 +71,7 @@ class SynthesisNodeTest : public ::testing::Test {
         SynthesisNodeConfig::LoadFile(std::string(SVR_SOURCE_DIR) + "/deploy/config/synthesis.yaml");
     config.objects = ObjectSource::kMinInstance;
     config.use_camera_info = false;
+    Adjust(config);
     synthesis_node_ = std::make_unique<dds::Node>(Options("svr_synthesis_under_test"));
     synthesis_ = std::make_unique<SynthesisNode>(*synthesis_node_, config);
     test_node_ = std::make_unique<dds::Node>(Options("test_driver"));
@@ -97,6 +98,9 @@ class SynthesisNodeTest : public ::testing::Test {
              ar_subscription_->MatchedWriters() >= 1 && report_subscription_->MatchedWriters() >= 1;
     })) << "the synthesis node's endpoints were not discovered";
   }
+
+  /// A fixture's change to the shipped configuration.
+  virtual void Adjust(SynthesisNodeConfig& /*config*/) {}
 
   void TearDown() override {
     synthesis_.reset();  // joins its worker before the participants go
@@ -336,6 +340,66 @@ TEST_F(SynthesisNodeTest, RefusesABadSaveRequestNamingIt) {
               ::testing::ThrowsMessage<std::invalid_argument>(
                   ::testing::HasSubstr("cannot create the folder '" + file + "/ar' for saved AR frames")));
   std::filesystem::remove(file);
+}
+
+class SynthesisNodeDepthWarpTest : public SynthesisNodeTest {
+ protected:
+  void Adjust(SynthesisNodeConfig& config) override { config.synthesis.depth_warp = true; }
+};
+
+// With the depth warp the node waits for a virtual frame's depth before it pairs it, and the
+// report carries the overscan and the object's own warp. The virtual frame has a 16 px
+// overscan margin; its central part is the real scene, 2 m ahead everywhere.
+TEST_F(SynthesisNodeDepthWarpTest, AVirtualFrameWaitsForItsDepthAndTheReportHasTheObjectsWarp) {
+  constexpr int kOverscan = 16;
+  auto depth_publisher = test_node_->CreatePublisher<sensor_msgs::msg::Image>(
+      topics::kVirtualCameraDepth, dds::QosOf(topics::kVirtualCameraDepth));
+  ASSERT_TRUE(WaitUntil([&] { return depth_publisher->MatchedReaders() >= 1; })) << "depth not subscribed";
+  const cv::Mat scene = Scene();
+  cv::Mat central_rgb;
+  cv::Mat central_instances;
+  VirtualOf(scene, central_rgb, central_instances);
+  cv::Mat virtual_rgb;
+  cv::Mat instances;
+  cv::copyMakeBorder(central_rgb, virtual_rgb, kOverscan, kOverscan, kOverscan, kOverscan, cv::BORDER_REFLECT);
+  cv::copyMakeBorder(central_instances, instances, kOverscan, kOverscan, kOverscan, kOverscan, cv::BORDER_CONSTANT,
+                     cv::Scalar(0));
+  const cv::Mat depth(virtual_rgb.size(), CV_32FC1, cv::Scalar(2.0F));
+  // Without its depth the frame is not complete: no AR image.
+  PublishVirtual(kPairStampNs, virtual_rgb, instances);
+  PublishReal(kPairStampNs, scene);
+  EXPECT_FALSE(WaitUntil([&] { return ArCount() >= 1; }, 1s)) << "composited without the depth";
+  bool arrived = false;
+  for (int attempt = 0; attempt < 3 && !arrived; ++attempt) {  // best effort: see above
+    PublishVirtual(kPairStampNs + attempt + 1, virtual_rgb, instances);
+    ASSERT_TRUE(depth_publisher->Publish(
+        msgs::ToImageMsg(depth, "32FC1", msgs::MakeHeader(kPairStampNs + attempt + 1, "camera_optical_frame"))));
+    PublishReal(kPairStampNs + attempt + 1, scene);
+    arrived = WaitUntil(
+        [&] {
+          std::lock_guard<std::mutex> lock(mutex_);
+          return !reports_.empty() && !ar_images_.empty();
+        },
+        4s);
+  }
+  ASSERT_TRUE(arrived) << "no AR image with the depth; rejected " << synthesis_->Stats().rejected_input << ", failed "
+                       << synthesis_->Stats().failed;
+  std::lock_guard<std::mutex> lock(mutex_);
+  const svr_msgs::msg::SynthesisReport& report = reports_.front();
+  EXPECT_EQ(report.overscan_px(), kOverscan);
+  ASSERT_TRUE(report.depth_warp_applied());
+  ASSERT_EQ(report.object_warps().size(), 1U);
+  EXPECT_EQ(report.object_warps()[0].instance(), kObjectInstance);
+  // Identical scenes: the object's warp only removes the margin.
+  const auto& H = report.object_warps()[0].H_real_virtual();
+  EXPECT_NEAR(H[0], 1.0, 0.02);
+  EXPECT_NEAR(H[2], -kOverscan, 1.0);
+  EXPECT_NEAR(H[4], 1.0, 0.02);
+  EXPECT_NEAR(H[5], -kOverscan, 1.0);
+  const cv::Mat ar_rgb = msgs::ToCvMat(ar_images_.front());
+  ASSERT_EQ(ar_rgb.size(), scene.size());
+  const cv::Rect interior(kObjectBox.x + 4, kObjectBox.y + 4, kObjectBox.width - 8, kObjectBox.height - 8);
+  EXPECT_NEAR(cv::mean(ar_rgb(interior))[0], kObjectColour[0], 3);
 }
 
 TEST(SynthesisNodeConfig, RejectsUnknownKeysAndBadValuesNamingThem) {

@@ -54,7 +54,9 @@ struct Box {
 struct Report {
   std::int64_t real_ns = 0;
   std::int64_t virtual_ns = 0;
-  Eigen::Matrix3d H_real_virtual = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d H_real_virtual = Eigen::Matrix3d::Identity();  ///< from the virtual image's pixels
+  int overscan_px = 0;  ///< of the virtual image beyond the real one
+  std::map<std::uint16_t, Eigen::Matrix3d> object_warps;  ///< depth warp: per instance
   std::uint8_t source = ReportSource::SOURCE_IDENTITY;
   std::string rejection;           ///< of the frame's own estimate ("accepted")
   std::uint32_t matches = 0;       ///< the matcher's
@@ -144,13 +146,22 @@ Recorded ReadBag(const std::string& path) {
         Report r;
         r.real_ns = msgs::ToNanoseconds(report.header().stamp());
         for (int i = 0; i < 9; ++i) r.H_real_virtual(i / 3, i % 3) = report.H_real_virtual()[i];
+        r.overscan_px = report.overscan_px();
+        bool warps_finite = true;
+        for (const svr_msgs::msg::ObjectWarp& w : report.object_warps()) {
+          Eigen::Matrix3d H;
+          for (int i = 0; i < 9; ++i) H(i / 3, i % 3) = w.H_real_virtual()[i];
+          warps_finite = warps_finite && H.allFinite();
+          r.object_warps[w.instance()] = H;
+        }
         r.source = report.transform_source();
         r.rejection = report.rejection();
         r.matches = report.matches_before_filter();
         r.on_objects = report.matches_on_objects();
         r.for_the_fit = report.matches_after_filter();
         const double offset_ms = report.virtual_stamp_offset_ms();
-        decoded = r.H_real_virtual.allFinite() && std::isfinite(offset_ms) && std::abs(offset_ms) < 1e6;
+        decoded = r.H_real_virtual.allFinite() && warps_finite && std::isfinite(offset_ms) &&
+                  std::abs(offset_ms) < 1e6;
         if (decoded) {
           r.virtual_ns = r.real_ns + std::llround(offset_ms * 1e6);
           recorded.reports.push_back(r);
@@ -236,12 +247,17 @@ Tally Evaluate(const Recorded& recorded, const msgs::PinholeIntrinsics& camera, 
       std::vector<Eigen::Vector2d> truth;
       std::vector<Eigen::Vector2d> synthesized;
       std::vector<Eigen::Vector2d> unregistered;
+      const auto warp = report.object_warps.find(box.instance);
+      const Eigen::Matrix3d& H = warp != report.object_warps.end() ? warp->second : report.H_real_virtual;
+      // v in the real camera's pixels is where the object is without registration; the
+      // virtual image (and so H) has the overscan margin on top.
+      const Eigen::Vector2d overscan(report.overscan_px, report.overscan_px);
       for (const Eigen::Vector3d& corner : synthesis::BoxCorners(box.size, -box.size.z() / 2)) {
         const Eigen::Vector3d p_virtual = box.X_virtual_box * corner;
         const auto v = project(X_camera_virtual_rendered * p_virtual);
         const auto g = project(X_camera_virtual_true * p_virtual);
         if (!v || !g) continue;  // behind either camera: left out, as in the benchmark
-        const auto s = synthesis::ApplyHomography(report.H_real_virtual, *v);
+        const auto s = synthesis::ApplyHomography(H, *v + overscan);
         if (!s) continue;
         truth.push_back(*g);
         synthesized.push_back(*s);

@@ -6,6 +6,7 @@
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc features2d calib3d video)
 
 add_library(svr_synthesis_core STATIC
+  src/camera_motion.cpp
   src/compositor.cpp
   src/frame_pairer.cpp
   src/image_checks.cpp

@@ -52,7 +52,10 @@ struct RealFrame {
 struct VirtualFrame {
   cv::Mat rgb;
   cv::Mat instances;
+  cv::Mat depth;  // only with depth_warp
 };
+
+enum class VirtualPart { kRgb, kInstances, kDepth };
 
 using Pairer = ApproximateTimePairer<RealFrame, VirtualFrame>;
 
@@ -85,18 +88,38 @@ std::uint8_t SourceCode(TransformSource source) {
 }
 
 // An image message as an RGB (rgb8 / bgr8) or 16-bit instance (16UC1 / mono16) cv::Mat of the
-// camera's size; a message that is neither throws std::invalid_argument saying why.
-cv::Mat RgbOf(const sensor_msgs::msg::Image& image, const cv::Size& camera, const char* what) {
+// camera's size, or for a virtual image also larger by an overscan margin (OverscanOf); a
+// message that is neither throws std::invalid_argument saying why.
+void RequireSize(const cv::Mat& mat, const cv::Size& camera, bool is_virtual, const char* what) {
+  if (is_virtual) {
+    try {
+      OverscanOf(mat.size(), camera);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string(what) + ": " + e.what() + " (the camera's)");
+    }
+  } else if (mat.size() != camera) {
+    throw std::invalid_argument(std::string(what) + " is " + std::to_string(mat.cols) + "x" +
+                                std::to_string(mat.rows) + ", the camera " + std::to_string(camera.width) + "x" +
+                                std::to_string(camera.height));
+  }
+}
+
+cv::Mat RgbOf(const sensor_msgs::msg::Image& image, const cv::Size& camera, bool is_virtual, const char* what) {
   if (image.encoding() != "rgb8" && image.encoding() != "bgr8") {
     throw std::invalid_argument(std::string(what) + " must be rgb8 or bgr8, got '" + image.encoding() + "'");
   }
   cv::Mat mat = msgs::ToCvMat(image);
   if (image.encoding() == "bgr8") cv::cvtColor(mat, mat, cv::COLOR_BGR2RGB);
-  if (mat.size() != camera) {
-    throw std::invalid_argument(std::string(what) + " is " + std::to_string(mat.cols) + "x" +
-                                std::to_string(mat.rows) + ", the camera " + std::to_string(camera.width) + "x" +
-                                std::to_string(camera.height));
+  RequireSize(mat, camera, is_virtual, what);
+  return mat;
+}
+
+cv::Mat DepthOf(const sensor_msgs::msg::Image& image, const cv::Size& camera) {
+  if (image.encoding() != "32FC1") {
+    throw std::invalid_argument("virtual depth must be 32FC1, got '" + image.encoding() + "'");
   }
+  cv::Mat mat = msgs::ToCvMat(image);
+  RequireSize(mat, camera, true, "virtual depth");
   return mat;
 }
 
@@ -105,11 +128,7 @@ cv::Mat InstancesOf(const sensor_msgs::msg::Image& image, const cv::Size& camera
     throw std::invalid_argument("virtual instances must be 16UC1, got '" + image.encoding() + "'");
   }
   cv::Mat mat = msgs::ToCvMat(image);
-  if (mat.size() != camera) {
-    throw std::invalid_argument("virtual instances are " + std::to_string(mat.cols) + "x" +
-                                std::to_string(mat.rows) + ", the camera " + std::to_string(camera.width) + "x" +
-                                std::to_string(camera.height));
-  }
+  RequireSize(mat, camera, true, "virtual instances");
   return mat;
 }
 
@@ -161,6 +180,16 @@ SynthesisNodeConfig SynthesisNodeConfig::FromConfig(const ConfigNode& root) {
     s.exclude_object_matches = synthesis->Get<bool>("exclude_object_matches", s.exclude_object_matches);
     s.object_match_margin_px =
         synthesis->GetInRange<int>("object_match_margin_px", 0, 64, s.object_match_margin_px);
+    s.depth_warp = synthesis->Get<bool>("depth_warp", s.depth_warp);
+    if (auto m = synthesis->OptionalChild("camera_motion")) {
+      CameraMotionConfig& c = s.camera_motion;
+      c.reprojection_threshold_px = m->Get<double>("reprojection_threshold_px", c.reprojection_threshold_px);
+      c.min_inliers = m->Get<int>("min_inliers", c.min_inliers);
+      c.max_depth_m = m->Get<double>("max_depth_m", c.max_depth_m);
+      c.max_translation_m = m->Get<double>("max_translation_m", c.max_translation_m);
+      c.max_rotation_rad = m->Get<double>("max_rotation_rad", c.max_rotation_rad);
+      c.max_fallback_age_frames = m->Get<int>("max_fallback_age_frames", c.max_fallback_age_frames);
+    }
     if (auto camera = synthesis->OptionalChild("camera")) {
       s.camera.width = camera->GetInRange<int>("width", 1, 16384, s.camera.width);
       s.camera.height = camera->GetInRange<int>("height", 1, 16384, s.camera.height);
@@ -253,7 +282,7 @@ struct SynthesisNode::Impl {
   void CreateEndpoints();
   void Reject(const char* what, const std::exception& e);  // with mutex held
   void OnReal(const sensor_msgs::msg::Image& image);
-  void OnVirtual(const sensor_msgs::msg::Image& image, bool instances);
+  void OnVirtual(const sensor_msgs::msg::Image& image, VirtualPart part);
   void Offer(std::vector<Pairer::Pair> pairs);  // with mutex held
   void Work();
   void Process(Pairer::Pair& pair);
@@ -299,10 +328,19 @@ void SynthesisNode::Impl::CreateEndpoints() {
       [this](const sensor_msgs::msg::Image& image, const dds::MessageInfo&) { OnReal(image); }));
   subscriptions.push_back(node.CreateSubscription<sensor_msgs::msg::Image>(
       topics::kVirtualCameraImage, dds::QosOf(topics::kVirtualCameraImage),
-      [this](const sensor_msgs::msg::Image& image, const dds::MessageInfo&) { OnVirtual(image, false); }));
+      [this](const sensor_msgs::msg::Image& image, const dds::MessageInfo&) { OnVirtual(image, VirtualPart::kRgb); }));
   subscriptions.push_back(node.CreateSubscription<sensor_msgs::msg::Image>(
       topics::kVirtualCameraInstances, dds::QosOf(topics::kVirtualCameraInstances),
-      [this](const sensor_msgs::msg::Image& image, const dds::MessageInfo&) { OnVirtual(image, true); }));
+      [this](const sensor_msgs::msg::Image& image, const dds::MessageInfo&) {
+        OnVirtual(image, VirtualPart::kInstances);
+      }));
+  if (config.synthesis.depth_warp) {
+    subscriptions.push_back(node.CreateSubscription<sensor_msgs::msg::Image>(
+        topics::kVirtualCameraDepth, dds::QosOf(topics::kVirtualCameraDepth),
+        [this](const sensor_msgs::msg::Image& image, const dds::MessageInfo&) {
+          OnVirtual(image, VirtualPart::kDepth);
+        }));
+  }
   subscriptions.push_back(node.CreateSubscription<svr_msgs::msg::DriveStatus>(
       topics::kDriveStatus, dds::QosOf(topics::kDriveStatus),
       [this](const svr_msgs::msg::DriveStatus& status, const dds::MessageInfo&) {
@@ -367,7 +405,7 @@ void SynthesisNode::Impl::OnReal(const sensor_msgs::msg::Image& image) {
   std::lock_guard<std::mutex> lock(mutex);
   RealFrame frame;
   try {
-    frame.rgb = RgbOf(image, camera_size, "real image");
+    frame.rgb = RgbOf(image, camera_size, false, "real image");
   } catch (const std::exception& e) {
     Reject("real image", e);
     return;
@@ -376,19 +414,26 @@ void SynthesisNode::Impl::OnReal(const sensor_msgs::msg::Image& image) {
   Offer(pairer.AddReal(Seconds(msgs::ToNanoseconds(image.header().stamp())), std::move(frame)));
 }
 
-void SynthesisNode::Impl::OnVirtual(const sensor_msgs::msg::Image& image, bool instances) {
+void SynthesisNode::Impl::OnVirtual(const sensor_msgs::msg::Image& image, VirtualPart part) {
   std::lock_guard<std::mutex> lock(mutex);
   const std::int64_t stamp_ns = msgs::ToNanoseconds(image.header().stamp());
+  const char* what = part == VirtualPart::kRgb         ? "virtual image"
+                     : part == VirtualPart::kInstances ? "virtual instances"
+                                                       : "virtual depth";
   cv::Mat mat;
   try {
-    mat = instances ? InstancesOf(image, camera_size) : RgbOf(image, camera_size, "virtual image");
+    switch (part) {
+      case VirtualPart::kRgb: mat = RgbOf(image, camera_size, true, what); break;
+      case VirtualPart::kInstances: mat = InstancesOf(image, camera_size); break;
+      case VirtualPart::kDepth: mat = DepthOf(image, camera_size); break;
+    }
   } catch (const std::exception& e) {
-    Reject(instances ? "virtual instances" : "virtual image", e);
+    Reject(what, e);
     return;
   }
   VirtualFrame& frame = partial_virtual[stamp_ns];
-  (instances ? frame.instances : frame.rgb) = mat;
-  if (!frame.rgb.empty() && !frame.instances.empty()) {
+  (part == VirtualPart::kRgb ? frame.rgb : part == VirtualPart::kInstances ? frame.instances : frame.depth) = mat;
+  if (!frame.rgb.empty() && !frame.instances.empty() && (!config.synthesis.depth_warp || !frame.depth.empty())) {
     VirtualFrame complete = std::move(frame);
     partial_virtual.erase(stamp_ns);
     // Older halves will never be completed: their partner was lost.
@@ -432,6 +477,7 @@ void SynthesisNode::Impl::Process(Pairer::Pair& pair) {
   input.real_rgb = pair.real.rgb;
   input.virtual_rgb = pair.virtual_frame.rgb;
   input.virtual_instances = pair.virtual_frame.instances;
+  input.virtual_depth = pair.virtual_frame.depth;
   {
     std::lock_guard<std::mutex> lock(mutex);
     if (camera_update) {
@@ -490,6 +536,14 @@ void SynthesisNode::Impl::Process(Pairer::Pair& pair) {
   message.inliers(static_cast<std::uint32_t>(r.inliers));
   message.transform_model(ToString(r.transform_model));
   for (int i = 0; i < 9; ++i) message.H_real_virtual()[static_cast<std::size_t>(i)] = r.H_real_virtual.val[i];
+  message.overscan_px(static_cast<std::uint16_t>(r.overscan_px));
+  message.depth_warp_applied(r.depth_warp_applied);
+  for (const ObjectWarp& warp : r.object_warps) {
+    svr_msgs::msg::ObjectWarp w;
+    w.instance(warp.instance_id);
+    for (int i = 0; i < 9; ++i) w.H_real_virtual()[static_cast<std::size_t>(i)] = warp.H_real_virtual.val[i];
+    message.object_warps().push_back(w);
+  }
   message.transform_source(SourceCode(r.transform_source));
   const bool fallback =
       r.transform_source == TransformSource::kPreviousTransform || r.transform_source == TransformSource::kIdentity;
@@ -551,8 +605,9 @@ SynthesisNode::SynthesisNode(dds::Node& node, const SynthesisNodeConfig& config)
   }
   impl_->CreateEndpoints();
   impl_->worker = std::thread([this] { impl_->Work(); });
-  spdlog::info("synthesis: matcher {}{}, pairing within {:.0f} ms, objects from {}",
+  spdlog::info("synthesis: matcher {}{}{}, pairing within {:.0f} ms, objects from {}",
                ToString(config.synthesis.matcher.kind), config.synthesis.use_motion_filter ? " + MAAF" : "",
+               config.synthesis.depth_warp ? " + depth warp (waits for /svr/virtual/camera/depth)" : "",
                config.pairing.max_offset_s * 1e3,
                config.objects == ObjectSource::kObstacles ? "/svr/virtual/obstacles"
                                                           : "instances >= " + std::to_string(config.min_instance));

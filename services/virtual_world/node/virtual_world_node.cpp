@@ -250,7 +250,7 @@ void VirtualWorldNode::Impl::CreateEndpoints() {
                                                                        dds::QosOf(topics::kVirtualCameraPose));
     camera_info = node.CreatePublisher<sensor_msgs::msg::CameraInfo>(topics::kVirtualCameraInfo,
                                                                     dds::QosOf(topics::kVirtualCameraInfo));
-    const sim::CameraConfig& camera = config.world.camera;
+    const sim::CameraConfig camera = config.world.VirtualCamera();
     camera_info->Publish(msgs::ToCameraInfoMsg({camera.width, camera.height, camera.fx, camera.fy, camera.cx, camera.cy},
                                                MakeHeader(node.Now(), frames::kCamera)));
     subscriptions.push_back(node.CreateSubscription<sensor_msgs::msg::Image>(

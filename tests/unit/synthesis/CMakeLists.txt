@@ -6,6 +6,7 @@ svr_add_test(synthesis_registration_test SOURCES registration_test.cpp test_imag
              LIBS svr_synthesis_core svr_sim svr_world GTest::gmock)
 svr_add_test(synthesis_nc_matcher_test SOURCES nc_matcher_test.cpp LIBS svr_synthesis_core GTest::gmock)
 svr_add_test(synthesis_motion_filter_test SOURCES motion_filter_test.cpp LIBS svr_synthesis_core GTest::gmock)
+svr_add_test(synthesis_camera_motion_test SOURCES camera_motion_test.cpp LIBS svr_synthesis_core GTest::gmock)
 svr_add_test(synthesis_robust_transform_test SOURCES robust_transform_test.cpp LIBS svr_synthesis_core GTest::gmock)
 svr_add_test(synthesis_compositor_test SOURCES compositor_test.cpp segmenter_test.cpp
              LIBS svr_synthesis_core GTest::gmock)

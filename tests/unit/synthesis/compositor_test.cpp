@@ -114,7 +114,7 @@ TEST(Composite, RejectsBadInputWithClearMessages) {
   EXPECT_THAT([&] { Composite(cv::Mat(), im.virtual_rgb, im.mask, kShift, c); },
               ThrowsMessage<std::invalid_argument>(HasSubstr("Composite: real_rgb is empty")));
   EXPECT_THAT([&] { Composite(im.real, im.virtual_rgb(cv::Rect(0, 0, 160, 120)).clone(), im.mask, kShift, c); },
-              ThrowsMessage<std::invalid_argument>(HasSubstr("virtual_rgb is 160x120 but real_rgb is 320x240")));
+              ThrowsMessage<std::invalid_argument>(HasSubstr("virtual_mask is 320x240 but virtual_rgb is 160x120")));
   EXPECT_THAT([&] { Composite(im.real, im.virtual_rgb, cv::Mat(240, 320, CV_16UC1), kShift, c); },
               ThrowsMessage<std::invalid_argument>(HasSubstr("virtual_mask must be CV_8UC1, got CV_16UC1")));
   EXPECT_THAT([&] { Composite(im.real, im.virtual_rgb, im.mask, cv::Matx33d::zeros(), c); },

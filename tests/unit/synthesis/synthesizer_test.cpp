@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <map>
 
 #include <opencv2/core.hpp>
@@ -224,7 +225,7 @@ TEST(Synthesizer, RejectsBadInputWithClearMessages) {
   SynthesisInput small = Input(s);
   small.real_rgb = s.real_rgb(cv::Rect(0, 0, 160, 120)).clone();
   EXPECT_THAT([&] { synthesizer.Synthesize(small); },
-              ThrowsMessage<std::invalid_argument>(HasSubstr("virtual_instances is 320x240 but real_rgb is 160x120")));
+              ThrowsMessage<std::invalid_argument>(HasSubstr("images are 160x120 but the camera is 320x240")));
   SynthesisInput gray = Input(s);
   gray.virtual_rgb = cv::Mat(240, 320, CV_8UC1);
   EXPECT_THAT([&] { synthesizer.Synthesize(gray); },
@@ -242,6 +243,101 @@ TEST(Synthesizer, RejectsBadInputWithClearMessages) {
   invalid.transform.confidence = 1.0;
   EXPECT_THAT([&] { Synthesizer bad(invalid); },
               ThrowsMessage<std::invalid_argument>(HasSubstr("confidence must be in (0, 1), got 1")));
+}
+
+SynthesisInput InputOf(const test::BoxViews& views) {
+  SynthesisInput input;
+  input.real_rgb = views.real_rgb;
+  input.virtual_rgb = views.virtual_rgb;
+  input.virtual_instances = views.virtual_instances;
+  input.virtual_depth = views.virtual_depth;
+  input.virtual_object_ids = {views.box_instance};
+  return input;
+}
+
+// @p better_iou is over 0.9 and above @p worse_iou by more than @p margin.
+void ExpectBetter(double better_iou, double worse_iou, double margin, const char* what) {
+  std::printf("%s: IoU %.3f against %.3f\n", what, better_iou, worse_iou);
+  EXPECT_GT(better_iou, 0.9) << what;
+  EXPECT_LT(worse_iou, better_iou - margin) << what;
+}
+
+// Overscan: the real camera is turned 3 deg right of the virtual one, so an object at the
+// virtual image's right border is whole in the real image. Registered from the central part
+// alone, the warp has nothing to fill that part of the object with.
+TEST(Synthesizer, OverscanPastesTheWholeOfAnObjectCutByTheImageBorder) {
+  constexpr int kOverscan = 32;
+  const test::BoxViews views = test::RenderBoxViews({-5.0, -0.675, 0.0}, {-5.0, -0.675, -3.0 * M_PI / 180},
+                                                    -3.98, -0.675 - 0.55, kOverscan);
+  ASSERT_GT(cv::countNonZero(views.truth_mask), 800);
+  SynthesisConfig config = Config(MatcherKind::kNc);
+  config.use_motion_filter = false;
+  const SynthesisInput with_overscan = InputOf(views);
+  const cv::Rect central(kOverscan, kOverscan, 320, 240);
+  SynthesisInput central_only = with_overscan;
+  central_only.virtual_rgb = views.virtual_rgb(central).clone();
+  central_only.virtual_instances = views.virtual_instances(central).clone();
+  central_only.virtual_depth = views.virtual_depth(central).clone();
+  const SynthesisResult whole = Synthesizer(config).Synthesize(with_overscan);
+  const SynthesisResult cut = Synthesizer(config).Synthesize(central_only);
+  EXPECT_EQ(whole.report.overscan_px, kOverscan);
+  EXPECT_EQ(cut.report.overscan_px, 0);
+  ASSERT_EQ(whole.report.transform_source, TransformSource::kEstimated);
+  ASSERT_EQ(cut.report.transform_source, TransformSource::kEstimated);
+  ExpectBetter(IoU(whole.object_mask, views.truth_mask), IoU(cut.object_mask, views.truth_mask), 0.1,
+               "with the overscan, against the central part only");
+}
+
+// Depth warp: the real camera 4 cm right of the virtual one and a box 0.8 m ahead. The box
+// moves by ~11 px, the background it is matched on by less: one homography puts the box
+// between the two; the camera motion and the box's depth put it where it is.
+TEST(Synthesizer, DepthWarpPastesANearObjectWhereItsParallaxPutsIt) {
+  const test::BoxViews views =
+      test::RenderBoxViews({-5.0, -0.675, 0.0}, {-5.0, -0.675 - 0.04, 0.0}, -5.0 + 0.12 + 0.8 + 0.16, -0.675, 0);
+  ASSERT_GT(cv::countNonZero(views.truth_mask), 2000);
+  const SynthesisInput input = InputOf(views);
+  SynthesisConfig config = Config(MatcherKind::kNc);
+  config.use_motion_filter = false;
+  config.depth_warp = false;
+  const SynthesisResult one_transform = Synthesizer(config).Synthesize(input);
+  config.depth_warp = true;
+  const SynthesisResult depth_warp = Synthesizer(config).Synthesize(input);
+  EXPECT_FALSE(one_transform.report.depth_warp_applied);
+  EXPECT_TRUE(one_transform.report.object_warps.empty());
+  ASSERT_TRUE(depth_warp.report.depth_warp_applied) << ToString(depth_warp.report.motion_rejection);
+  EXPECT_EQ(depth_warp.report.motion_source, TransformSource::kEstimated);
+  ASSERT_EQ(depth_warp.report.object_warps.size(), 1U);
+  EXPECT_EQ(depth_warp.report.object_warps[0].instance_id, views.box_instance);
+  // x_real = x_virtual - 4 cm along the optical frame's x (right).
+  EXPECT_LT(cv::norm(depth_warp.report.motion.t_real_virtual - cv::Vec3d(-0.04, 0, 0)), 0.01)
+      << depth_warp.report.motion.t_real_virtual;
+  ExpectBetter(IoU(depth_warp.object_mask, views.truth_mask), IoU(one_transform.object_mask, views.truth_mask),
+               0.05, "with the depth warp, against one transform");
+}
+
+TEST(Synthesizer, RefusesAVirtualImageThatIsNotAnOverscanOfTheReal) {
+  const Scene& s = GetScene();
+  Synthesizer synthesizer(Config(MatcherKind::kNone));
+  SynthesisInput odd = Input(s);
+  cv::copyMakeBorder(s.view.rgb, odd.virtual_rgb, 4, 4, 6, 6, cv::BORDER_CONSTANT);
+  cv::copyMakeBorder(s.view.instances, odd.virtual_instances, 4, 4, 6, 6, cv::BORDER_CONSTANT);
+  EXPECT_THAT([&] { synthesizer.Synthesize(odd); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr(
+                  "the virtual image is 332x248 and the real image 320x240; the virtual one must be as large or "
+                  "larger by the same even number of px in width and height")));
+  SynthesisInput no_depth_match = Input(s);
+  no_depth_match.virtual_depth = cv::Mat(100, 100, CV_32FC1, 1.0F);
+  EXPECT_THAT([&] { synthesizer.Synthesize(no_depth_match); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("virtual_depth")));
+  // A proper overscan with matcher none: the virtual image's central part lands on the real.
+  SynthesisInput overscan = Input(s);
+  cv::copyMakeBorder(s.view.rgb, overscan.virtual_rgb, 8, 8, 8, 8, cv::BORDER_CONSTANT);
+  cv::copyMakeBorder(s.view.instances, overscan.virtual_instances, 8, 8, 8, 8, cv::BORDER_CONSTANT);
+  const SynthesisResult shifted = synthesizer.Synthesize(overscan);
+  const SynthesisResult plain = synthesizer.Synthesize(Input(s));
+  EXPECT_EQ(shifted.report.H_real_virtual, cv::Matx33d(1, 0, -8, 0, 1, -8, 0, 0, 1));
+  EXPECT_EQ(cv::norm(shifted.ar_rgb, plain.ar_rgb, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(shifted.object_mask, plain.object_mask, cv::NORM_INF), 0.0);
 }
 
 }  // namespace

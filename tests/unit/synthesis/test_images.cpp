@@ -26,6 +26,42 @@ RenderedView RenderMocamViewWithInstances() {
 
 cv::Mat RenderMocamView() { return RenderMocamViewWithInstances().rgb; }
 
+BoxViews RenderBoxViews(const cv::Vec3d& virtual_base, const cv::Vec3d& real_base, double box_x, double box_y,
+                        int overscan_px) {
+  const world::World twin = world::LoadWorld(std::string(SVR_SOURCE_DIR) + "/deploy/worlds/mocam_city.yaml");
+  sim::Scene scene(twin);
+  BoxViews views;
+  views.box_instance = 60000;  // above the world's ids
+  const auto box = scene.AddAgent(Eigen::Vector3d(0.32, 0.22, 0.25), twin.MaterialNamed("agent_vehicle"),
+                                  views.box_instance);
+  Eigen::Isometry3d X_world_box = Eigen::Isometry3d::Identity();
+  X_world_box.translation() = Eigen::Vector3d(box_x, box_y, 0);
+  scene.SetAgentPose(box, X_world_box);
+  const auto pose = [](const cv::Vec3d& base) {
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.translation() = Eigen::Vector3d(base[0], base[1], 0);
+    X.linear() = Eigen::AngleAxisd(base[2], Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    return X;
+  };
+  sim::CameraConfig config = sim::RobotCamera();
+  config.threads = 1;
+  const sim::CameraModel real_camera(config);
+  config.width += 2 * overscan_px;
+  config.height += 2 * overscan_px;
+  config.cx += overscan_px;
+  config.cy += overscan_px;
+  const sim::CameraModel virtual_camera(config);
+  const sim::CameraFrame virtual_frame = virtual_camera.Render(scene, pose(virtual_base));
+  views.virtual_rgb = virtual_frame.rgb;
+  views.virtual_depth = virtual_frame.depth;
+  views.virtual_instances = virtual_frame.instances;
+  const sim::CameraFrame truth = real_camera.Render(scene, pose(real_base));
+  views.truth_mask = truth.instances == views.box_instance;
+  scene.SetAgentVisible(box, false);
+  views.real_rgb = real_camera.Render(scene, pose(real_base)).rgb;
+  return views;
+}
+
 CameraIntrinsics RobotCameraIntrinsics() {
   const sim::CameraConfig c = sim::RobotCamera();
   CameraIntrinsics out;

@@ -3,6 +3,8 @@
 // Images for the synthesis tests: a view of the shipped MoCAM twin rendered with the robot's
 // camera (realistic structure and texture), and a known homography applied to an image.
 
+#include <cstdint>
+
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/matx.hpp>
 
@@ -19,6 +21,21 @@ struct RenderedView {
   cv::Mat instances;
 };
 RenderedView RenderMocamViewWithInstances();
+
+/// A vehicle-sized box (0.32 x 0.22 x 0.25 m) on the ground of the MoCAM twin, rendered from
+/// a base pose with the robot's camera: the virtual view (overscan_px margin, with depth) and
+/// the real views from another base pose (without the box, and with it: the ground truth).
+struct BoxViews {
+  cv::Mat virtual_rgb;
+  cv::Mat virtual_depth;
+  cv::Mat virtual_instances;
+  cv::Mat real_rgb;
+  cv::Mat truth_mask;  ///< CV_8UC1, the box in the real view
+  std::uint16_t box_instance = 0;
+};
+/// Bases at (x, y, yaw) in the MoCAM world; the box's bottom centre at (box_x, box_y).
+BoxViews RenderBoxViews(const cv::Vec3d& virtual_base, const cv::Vec3d& real_base, double box_x, double box_y,
+                        int overscan_px);
 
 /// The robot camera as CameraIntrinsics (svr::sim::RobotCamera()).
 CameraIntrinsics RobotCameraIntrinsics();

@@ -41,6 +41,14 @@ TEST(VirtualWorldConfig, DefaultsNeedOnlyTheScenario) {
   EXPECT_EQ(c.camera.width, real.width);
   EXPECT_DOUBLE_EQ(c.camera.fx, real.fx);
   EXPECT_TRUE(c.camera.X_base_camera.isApprox(real.X_base_camera));
+  // The virtual camera renders 32 px beyond the real image on every side.
+  EXPECT_EQ(c.camera_overscan_px, 32);
+  const sim::CameraConfig rendered = c.VirtualCamera();
+  EXPECT_EQ(rendered.width, real.width + 64);
+  EXPECT_EQ(rendered.height, real.height + 64);
+  EXPECT_DOUBLE_EQ(rendered.cx, real.cx + 32);
+  EXPECT_DOUBLE_EQ(rendered.cy, real.cy + 32);
+  EXPECT_DOUBLE_EQ(rendered.fx, real.fx);
   EXPECT_DOUBLE_EQ(c.lidar.rate_hz, sim::RobotLidar().rate_hz);
   EXPECT_TRUE(c.lidar.X_base_lidar.isApprox(sim::RobotLidar().X_base_lidar));
   EXPECT_DOUBLE_EQ(c.static_map.density_m, 0.02);
@@ -55,7 +63,7 @@ ego: {length_m: 0.4}
 lidar: {enabled: true, preset: planar2d, mount: {x_m: 0.1, z_m: 0.3, yaw_deg: 90}, horizontal_samples: 360,
         rate_hz: 5, max_range_m: 12, threads: 1}
 camera: {enabled: false, width: 640, height: 480, fx: 500, fy: 501, cx: 319.5, cy: 239.5,
-         mount: {x_m: 0.2, z_m: 0.1, pitch_down_deg: 10}, shadows: false}
+         mount: {x_m: 0.2, z_m: 0.1, pitch_down_deg: 10}, shadows: false, overscan_px: 8}
 static_map: {density_m: 0.05, max_points: 1000}
 pose_buffer: {extrapolation_horizon_s: 0.25, history_s: 5, max_samples: 50}
 passthrough: {rate_hz: 5, position_noise_m: 0.02, yaw_noise_deg: 1, latency_s: 0.1, seed: 3,
@@ -71,6 +79,8 @@ passthrough: {rate_hz: 5, position_noise_m: 0.02, yaw_noise_deg: 1, latency_s: 0
   EXPECT_NEAR((c.lidar.X_base_lidar.linear() * Eigen::Vector3d::UnitX()).y(), 1.0, 1e-12);
   EXPECT_FALSE(c.camera_enabled);
   EXPECT_EQ(c.camera.width, 640);
+  EXPECT_EQ(c.camera_overscan_px, 8);
+  EXPECT_EQ(c.VirtualCamera().width, 656);
   EXPECT_DOUBLE_EQ(c.camera.fy, 501);
   EXPECT_FALSE(c.camera.shadows);
   EXPECT_EQ(c.static_map.max_points, 1000U);
@@ -100,6 +110,7 @@ TEST(VirtualWorldConfig, ErrorsNameTheKeyAndTheProblem) {
               HasSubstr("must exceed min_range_m"));
   EXPECT_THAT(ErrorOf("scenario: s.yaml\ncamera: {widht: 640}\n"), HasSubstr("camera.widht"));
   EXPECT_THAT(ErrorOf("scenario: s.yaml\ncamera: {near_m: 2, far_m: 1}\n"), HasSubstr("must exceed near_m"));
+  EXPECT_THAT(ErrorOf("scenario: s.yaml\ncamera: {overscan_px: -4}\n"), HasSubstr("overscan_px"));
   EXPECT_THAT(ErrorOf("scenario: s.yaml\nstatic_map: {density_m: -1}\n"), HasSubstr("static_map.density_m"));
   EXPECT_THAT(ErrorOf("scenario: s.yaml\nstatic_map: {min_elevation_deg: 30, max_elevation_deg: 10}\n"),
               HasSubstr("max_elevation_deg must be in (min_elevation_deg, 90]"));

@@ -184,8 +184,11 @@ TEST_F(CutInStanding, TheCameraSeesTheCutterAtItsDistance) {
   const Eigen::Isometry3d X_virtual_base = vehicle::Pose3(ego, 0);
   const CameraRender frame = world_->RenderCamera(kT0Ns + 490 * kTickNs, X_virtual_base);
   EXPECT_TRUE(frame.X_virtual_base.isApprox(X_virtual_base));
-  const int u = world_->config().camera.width / 2;
-  const int v = world_->config().camera.height / 2;
+  // The render has the overscan margin; its centre is the optical axis.
+  ASSERT_EQ(frame.rgb.cols, world_->config().camera.width + 2 * world_->config().camera_overscan_px);
+  ASSERT_EQ(frame.rgb.rows, world_->config().camera.height + 2 * world_->config().camera_overscan_px);
+  const int u = frame.rgb.cols / 2;
+  const int v = frame.rgb.rows / 2;
   EXPECT_EQ(frame.instances.at<std::uint16_t>(v, u), cutter.instance);
   // Both face east in lane 0: the optical axis meets the cutter's rear face, whose distance
   // along the axis is rear x - camera x.

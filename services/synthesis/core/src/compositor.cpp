@@ -32,14 +32,13 @@ CompositeResult Composite(const cv::Mat& real_rgb, const cv::Mat& virtual_rgb,
   detail::RequireImage(real_rgb, CV_8UC3, where, "real_rgb");
   detail::RequireImage(virtual_rgb, CV_8UC3, where, "virtual_rgb");
   detail::RequireImage(virtual_mask, CV_8UC1, where, "virtual_mask");
-  detail::RequireSameSize(virtual_rgb, real_rgb, where, "virtual_rgb", "real_rgb");
-  detail::RequireSameSize(virtual_mask, real_rgb, where, "virtual_mask", "real_rgb");
+  detail::RequireSameSize(virtual_mask, virtual_rgb, where, "virtual_mask", "virtual_rgb");
   const bool with_depth = !real_depth.empty() || !virtual_depth.empty();
   if (with_depth) {
     detail::RequireImage(real_depth, CV_32FC1, where, "real_depth");
     detail::RequireImage(virtual_depth, CV_32FC1, where, "virtual_depth");
     detail::RequireSameSize(real_depth, real_rgb, where, "real_depth", "real_rgb");
-    detail::RequireSameSize(virtual_depth, real_rgb, where, "virtual_depth", "real_rgb");
+    detail::RequireSameSize(virtual_depth, virtual_rgb, where, "virtual_depth", "virtual_rgb");
   }
   if (!cv::checkRange(cv::Mat(H_real_virtual)) || std::abs(cv::determinant(H_real_virtual)) < 1e-12) {
     throw std::invalid_argument("Composite: H_real_virtual must be finite and invertible");

@@ -196,32 +196,4 @@ TransformEstimate EstimatePerspectiveTransform(const Correspondences& matches,
   return estimate;
 }
 
-TransformTracker::TransformTracker(int max_fallback_age_frames) : max_age_(max_fallback_age_frames) {
-  if (max_fallback_age_frames < 0) {
-    throw std::invalid_argument("TransformTracker: max_fallback_age_frames must be >= 0, got " +
-                                std::to_string(max_fallback_age_frames));
-  }
-}
-
-TransformTracker::Decision TransformTracker::Update(const TransformEstimate& estimate) {
-  if (estimate.accepted) {
-    has_previous_ = true;
-    previous_age_ = 0;
-    previous_ = estimate.H_real_virtual;
-    return {estimate.H_real_virtual, TransformSource::kEstimated};
-  }
-  if (has_previous_ && previous_age_ < max_age_) {
-    ++previous_age_;
-    return {previous_, TransformSource::kPreviousTransform};
-  }
-  has_previous_ = false;
-  return {cv::Matx33d::eye(), TransformSource::kIdentity};
-}
-
-void TransformTracker::Reset() {
-  has_previous_ = false;
-  previous_age_ = 0;
-  previous_ = cv::Matx33d::eye();
-}
-
 }  // namespace svr::synthesis

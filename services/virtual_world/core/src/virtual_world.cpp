@@ -103,7 +103,7 @@ struct VirtualWorld::Impl {
         runner(scenario, twin, config.ego, first_instance),
         scene(twin) {
     if (config.lidar_enabled) lidar.emplace(NoiseFree(config.lidar));
-    if (config.camera_enabled) camera.emplace(config.camera);
+    if (config.camera_enabled) camera.emplace(config.VirtualCamera());
     for (std::size_t i = 0; i < runner.agents().size(); ++i) {
       const auto& agent = runner.agents()[i];
       handles.push_back(scene.AddAgent(agent.size, twin.MaterialNamed(scenario.agents[i].material), agent.instance));

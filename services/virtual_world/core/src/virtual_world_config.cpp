@@ -65,7 +65,7 @@ sim::LidarConfig ReadLidar(const ConfigNode& node, bool* enabled) {
   return config;
 }
 
-sim::CameraConfig ReadCamera(const ConfigNode& node, bool* enabled) {
+sim::CameraConfig ReadCamera(const ConfigNode& node, bool* enabled, int* overscan_px) {
   *enabled = node.Get("enabled", *enabled);
   sim::CameraConfig c = VirtualWorldConfig::DefaultCamera();
   c.width = node.GetInRange("width", 1, 16384, c.width);
@@ -84,6 +84,7 @@ sim::CameraConfig ReadCamera(const ConfigNode& node, bool* enabled) {
   c.far_m = node.GetInRange("far_m", 1e-6, 1e6, c.far_m);
   c.shadows = node.Get("shadows", c.shadows);
   c.threads = node.GetInRange("threads", 0, 256, c.threads);
+  *overscan_px = node.GetInRange("overscan_px", 0, 512, *overscan_px);
   if (!(c.far_m > c.near_m)) {
     throw node.Error("far_m", "must exceed near_m (" + std::to_string(c.near_m) + "), got " + std::to_string(c.far_m));
   }
@@ -175,9 +176,22 @@ void VirtualWorldConfig::Validate() const {
   wrap("ego", [&] { ego.Validate(); });
   if (lidar_enabled) wrap("lidar", [&] { lidar.Validate(); });
   if (camera_enabled) wrap("camera", [&] { camera.Validate(); });
+  if (camera_overscan_px < 0 || camera_overscan_px > 512) {
+    throw ConfigError("VirtualWorldConfig.camera_overscan_px: must be in [0, 512], got " +
+                      std::to_string(camera_overscan_px));
+  }
   wrap("static_map", [&] { static_map.Validate(); });
   wrap("pose_buffer", [&] { pose_buffer.Validate(); });
   wrap("passthrough", [&] { passthrough.Validate(); });
+}
+
+sim::CameraConfig VirtualWorldConfig::VirtualCamera() const {
+  sim::CameraConfig c = camera;
+  c.width += 2 * camera_overscan_px;
+  c.height += 2 * camera_overscan_px;
+  c.cx += camera_overscan_px;
+  c.cy += camera_overscan_px;
+  return c;
 }
 
 VirtualWorldConfig VirtualWorldConfig::FromYaml(const ConfigNode& node) {
@@ -197,7 +211,7 @@ VirtualWorldConfig VirtualWorldConfig::FromYaml(const ConfigNode& node) {
   }
   if (auto lidar = node.OptionalChild("lidar")) c.lidar = ReadLidar(*lidar, &c.lidar_enabled);
   if (auto camera = node.OptionalChild("camera")) {
-    c.camera = ReadCamera(*camera, &c.camera_enabled);
+    c.camera = ReadCamera(*camera, &c.camera_enabled, &c.camera_overscan_px);
     ValidateAt(*camera, "", [&] { c.camera.Validate(); });
   }
   if (auto lidar = node.OptionalChild("lidar")) ValidateAt(*lidar, "", [&] { c.lidar.Validate(); });

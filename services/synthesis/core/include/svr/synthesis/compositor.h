@@ -29,9 +29,10 @@ struct CompositeResult {
   cv::Mat object_mask;  ///< CV_8UC1, 255 where the object is shown (alpha >= 0.5), else 0
 };
 
-/// @p real_rgb, @p virtual_rgb CV_8UC3 of one size; @p virtual_mask CV_8UC1 (0 / non-zero)
-/// of that size. @p real_depth and @p virtual_depth are both empty (no occlusion) or both
-/// CV_32FC1 of that size, metres along the optical axis, 0 = unknown.
+/// @p real_rgb CV_8UC3; @p virtual_rgb CV_8UC3 and @p virtual_mask CV_8UC1 (0 / non-zero) of
+/// one size, the real one's or another (an overscan render: H says where its pixels go).
+/// @p real_depth and @p virtual_depth are both empty (no occlusion) or both CV_32FC1 of their
+/// image's size, metres along the optical axis, 0 = unknown.
 /// @throws std::invalid_argument for empty, mismatched or wrongly typed images, a non-finite
 ///   or singular H, or an invalid config.
 CompositeResult Composite(const cv::Mat& real_rgb, const cv::Mat& virtual_rgb,

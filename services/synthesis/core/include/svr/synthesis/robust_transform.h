@@ -24,6 +24,7 @@
 #include <opencv2/core/types.hpp>
 
 #include "svr/synthesis/correspondence.h"
+#include "svr/synthesis/fallback_tracker.h"
 
 namespace svr::synthesis {
 
@@ -93,16 +94,7 @@ TransformEstimate EstimatePerspectiveTransform(const Correspondences& matches,
                                                cv::Size image_size,
                                                const TransformConfig& config);
 
-/// Where the transform used for a frame came from.
-enum class TransformSource {
-  kEstimated,          ///< this frame's estimate passed the checks
-  kPreviousTransform,  ///< fallback: the last accepted transform (within max_fallback_age_frames)
-  kIdentity,           ///< fallback: none (no recent good transform)
-  kNotRequested,       ///< matcher "none": identity by choice, not a fallback
-};
-std::string ToString(TransformSource source);
-
-/// Keeps the last accepted transform of a stream of frames.
+/// Keeps the last accepted homography of a stream of frames (identity = no registration).
 class TransformTracker {
  public:
   struct Decision {
@@ -111,17 +103,18 @@ class TransformTracker {
   };
 
   /// @throws std::invalid_argument if @p max_fallback_age_frames < 0.
-  explicit TransformTracker(int max_fallback_age_frames);
+  explicit TransformTracker(int max_fallback_age_frames)
+      : tracker_(max_fallback_age_frames, cv::Matx33d::eye()) {}
   /// The transform for this frame given its estimate.
-  Decision Update(const TransformEstimate& estimate);
+  Decision Update(const TransformEstimate& estimate) {
+    const auto d = tracker_.Update(estimate.accepted, estimate.H_real_virtual);
+    return {d.model, d.source};
+  }
   /// Forgets the last accepted transform (a new sequence, a relocalisation).
-  void Reset();
+  void Reset() { tracker_.Reset(); }
 
  private:
-  int max_age_;
-  bool has_previous_ = false;
-  int previous_age_ = 0;
-  cv::Matx33d previous_ = cv::Matx33d::eye();
+  FallbackTracker<cv::Matx33d> tracker_;
 };
 
 }  // namespace svr::synthesis

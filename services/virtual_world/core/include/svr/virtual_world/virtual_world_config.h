@@ -30,6 +30,7 @@
 //     far_m: 100
 //     shadows: true
 //     threads: 0
+//     overscan_px: 32                    # rendered margin beyond the real camera's image
 //   static_map: {density_m: 0.02, max_points: 2000000, viewpoint_spacing_m: 1.0,
 //                viewpoint_height_m: 0.2, nominal_range_m: 4.0, max_range_m: 15.0,
 //                min_elevation_deg: -60, max_elevation_deg: 40,
@@ -73,6 +74,11 @@ struct VirtualWorldConfig {
   bool camera_enabled = true;
   /// The real camera's intrinsics and mount (default: sim::RobotCamera(), the real one).
   sim::CameraConfig camera = DefaultCamera();
+  /// px, [0, 512]: the virtual camera renders this margin beyond the real camera's image on
+  /// every side (same focal lengths, principal point moved by it), so that synthesis has the
+  /// whole of an object the real camera sees at its image border after registration shifts
+  /// the virtual image by colocation's parallax (docs/synthesis.md, "Overscan").
+  int camera_overscan_px = 32;
 
   StaticMapConfig static_map;
   PoseBufferConfig pose_buffer;
@@ -82,6 +88,8 @@ struct VirtualWorldConfig {
   static sim::LidarConfig DefaultLidar();
   /// sim::RobotCamera(): the real robot's camera.
   static sim::CameraConfig DefaultCamera();
+  /// What the virtual camera renders: camera grown by camera_overscan_px on every side.
+  sim::CameraConfig VirtualCamera() const;
 
   /// Checks every field and derived value (the sub-configs' own Validate()s included).
   /// @throws svr::ConfigError naming the field, its value and the requirement.
