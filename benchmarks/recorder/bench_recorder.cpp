@@ -326,6 +326,12 @@ struct Lateness {
   double p99_ms = 0;
   double max_ms = 0;
   std::vector<double> run_p99_ms;  ///< each run's own p99 (several runs only)
+  /// The measure: |played gap - recorded gap| between consecutive messages of one
+  /// topic, i.e. the change of lateness from one to the next ("p50 / p99 / max" ms, every
+  /// run together; "-" where the topics are not known), and each run's p99.
+  std::string gap_deviation;
+  double gap_p99_ms = -1;
+  std::vector<double> run_gap_p99_ms;
   std::vector<double> load_1min;   ///< 1-minute load average when each run ended
   /// Per topic: (topic, lateness "p50 / p99 / max" ms, sink call "p50 / p99 / max" ms) (DDS sinks only).
   std::vector<std::tuple<std::string, std::string, std::string>> per_topic;
@@ -359,6 +365,36 @@ Lateness Summarize(const std::string& sink, std::vector<std::int64_t> lateness) 
   out.max_ms = at(1.0);
   out.load_1min = {LoadAverage1Min()};
   return out;
+}
+
+/// |lateness[i] - lateness[i-1]| of consecutive messages of each topic: how far each played
+/// gap is from the recorded one (the schedule keeps the recorded gaps exactly).
+std::vector<std::int64_t> GapDeviations(const std::map<std::string, std::vector<std::int64_t>>& lateness_by_topic) {
+  std::vector<std::int64_t> out;
+  for (const auto& [topic, ns] : lateness_by_topic) {
+    for (std::size_t i = 1; i < ns.size(); ++i) out.push_back(std::abs(ns[i] - ns[i - 1]));
+  }
+  return out;
+}
+
+double P99Ms(std::vector<std::int64_t> ns) {
+  if (ns.empty()) return -1;
+  std::sort(ns.begin(), ns.end());
+  return static_cast<double>(ns[static_cast<std::size_t>(0.99 * static_cast<double>(ns.size() - 1))]) * 1e-6;
+}
+
+/// @p lateness_ns (PlayStats, in the bag's order) split by topic: the bag read again says
+/// which topic each entry is.
+std::map<std::string, std::vector<std::int64_t>> LatenessByTopic(const std::string& bag,
+                                                                 const std::vector<std::int64_t>& lateness_ns) {
+  std::map<std::string, std::vector<std::int64_t>> by_topic;
+  svr::recorder::BagReader reader(bag);
+  for (const std::int64_t late : lateness_ns) {
+    const auto message = reader.ReadNext();
+    if (!message) break;
+    by_topic[message->topic].push_back(late);
+  }
+  return by_topic;
 }
 
 /// One play of the bag into DDS: everything measured, in the bag's order where it matters.
@@ -395,10 +431,16 @@ Lateness Pool(const std::vector<DdsRun>& runs) {
   out.received = received;
   out.sink_call = Milliseconds(sink);
   out.load_1min.clear();
+  std::vector<std::int64_t> gaps;
   for (const DdsRun& run : runs) {
     out.run_p99_ms.push_back(Summarize("", run.lateness_ns).p99_ms);
     out.load_1min.push_back(run.load_1min);
+    const std::vector<std::int64_t> run_gaps = GapDeviations(run.lateness_by_topic);
+    out.run_gap_p99_ms.push_back(P99Ms(run_gaps));
+    gaps.insert(gaps.end(), run_gaps.begin(), run_gaps.end());
   }
+  out.gap_deviation = Milliseconds(gaps);
+  out.gap_p99_ms = P99Ms(gaps);
   for (const auto& [topic, ns] : lateness_by_topic) {
     out.per_topic.emplace_back(topic, Milliseconds(ns), Milliseconds(sink_by_topic[topic]));
   }
@@ -431,7 +473,11 @@ Lateness TimerBaseline(int n, Wait wait, double spin_s) {
                                ? "timer baseline: sleep until " + spin_text.str() + " before, then `yield`, no bag, no sink"
                                : "timer baseline: sleep until " + spin_text.str() +
                                      " before, then busy-wait (the player's wait), no bag, no sink";
-  return Summarize(name, late);
+  Lateness out = Summarize(name, late);
+  const std::vector<std::int64_t> gaps = GapDeviations({{"timer", late}});
+  out.gap_deviation = Milliseconds(gaps);
+  out.gap_p99_ms = P99Ms(gaps);
+  return out;
 }
 
 
@@ -513,13 +559,7 @@ DdsRun PlayIntoDds(const std::string& bag, const std::string& copy, bool large_o
   run.sink_by_topic = std::move(sink_ns_by_topic);
   run.load_1min = load;
   run.received = svr::recorder::BagReader(copy).Info().message_count;
-  // lateness_ns is in the bag's order: the bag read again says which topic each entry is.
-  svr::recorder::BagReader reader(bag);
-  for (std::size_t i = 0; i < stats.lateness_ns.size(); ++i) {
-    const auto message = reader.ReadNext();
-    if (!message) break;
-    run.lateness_by_topic[message->topic].push_back(stats.lateness_ns[i]);
-  }
+  run.lateness_by_topic = LatenessByTopic(bag, stats.lateness_ns);
   if (failed.load() > 0) std::cerr << "play: " << failed.load() << " publishes failed\n";
   return run;
 }
@@ -543,7 +583,11 @@ std::vector<Lateness> PlayBag(const std::string& bag, const std::string& copy, d
     svr::recorder::BagPlayer player(bag, options);
     std::cerr << "play: " << bag << " into a no-op sink\n";
     const auto stats = player.Play([](const svr::recorder::BagMessage&) {}, [] { return false; });
-    results.push_back(Summarize("no-op sink (one thread)", stats.lateness_ns));
+    Lateness noop = Summarize("no-op sink (one thread)", stats.lateness_ns);
+    const std::vector<std::int64_t> gaps = GapDeviations(LatenessByTopic(bag, stats.lateness_ns));
+    noop.gap_deviation = Milliseconds(gaps);
+    noop.gap_p99_ms = P99Ms(gaps);
+    results.push_back(noop);
   }
   std::vector<DdsRun> one_thread;
   std::vector<DdsRun> own_threads;
@@ -659,9 +703,14 @@ std::string Render(const std::vector<LoadResult>& loads, const std::vector<Laten
       << std::thread::hardware_concurrency()
       << " cores and is shared with other engineers' builds and benchmarks, which this container does not see as "
          "processes, only as load).\n\n";
-  out << "| sink | runs | messages | recorded copy | lateness p50 ms | p99 ms | max ms | p99 of each run ms | sink call p50 / "
-         "p99 / max ms | load (each run) | target p99 < "
-      << kTargetPlayP99Ms << " ms |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+  out << "*Gap deviation* is the issue's measure: for consecutive messages of one topic, |played gap - recorded gap| "
+         "(the schedule keeps the recorded gaps, so it is the change of lateness from one message of the topic to "
+         "the next); the target is judged on it. Lateness, against the absolute schedule, is the stricter measure: "
+         "a player that is late by the same amount throughout keeps every gap.\n\n";
+  out << "| sink | runs | messages | recorded copy | lateness p50 ms | p99 ms | max ms | p99 of each run ms | gap deviation "
+         "p50 / p99 / max ms | gap deviation p99 of each run ms | sink call p50 / p99 / max ms | load (each run) | target: "
+         "gap deviation p99 < "
+      << kTargetPlayP99Ms << " ms |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   auto list = [](const std::vector<double>& values, int precision) {
     if (values.empty()) return std::string("-");
     std::ostringstream text;
@@ -670,14 +719,20 @@ std::string Render(const std::vector<LoadResult>& loads, const std::vector<Laten
     return text.str();
   };
   for (const Lateness& l : play) {
-    const auto runs_met = std::count_if(l.run_p99_ms.begin(), l.run_p99_ms.end(), [](double p99) { return p99 < kTargetPlayP99Ms; });
+    const auto runs_met = std::count_if(l.run_gap_p99_ms.begin(), l.run_gap_p99_ms.end(),
+                                        [](double p99) { return p99 >= 0 && p99 < kTargetPlayP99Ms; });
     std::ostringstream target;
-    target << (l.p99_ms < kTargetPlayP99Ms ? "met" : "not met");
-    if (l.run_p99_ms.size() > 1) target << " (" << runs_met << " of " << l.run_p99_ms.size() << " runs)";
+    if (l.gap_p99_ms < 0) {
+      target << "-";
+    } else {
+      target << (l.gap_p99_ms < kTargetPlayP99Ms ? "met" : "not met");
+      if (l.run_gap_p99_ms.size() > 1) target << " (" << runs_met << " of " << l.run_gap_p99_ms.size() << " runs)";
+    }
     out << "| " << l.sink << " | " << l.runs << " | " << l.messages << " | "
         << (l.received > 0 ? std::to_string(l.received) + "/" + std::to_string(l.messages) : std::string("-")) << " | "
         << std::setprecision(3) << l.p50_ms << " | " << l.p99_ms << " | " << l.max_ms << std::setprecision(2) << " | "
-        << list(l.run_p99_ms, 3) << " | " << (l.sink_call.empty() ? "-" : l.sink_call) << " | " << list(l.load_1min, 2)
+        << list(l.run_p99_ms, 3) << " | " << (l.gap_deviation.empty() ? "-" : l.gap_deviation) << " | "
+        << list(l.run_gap_p99_ms, 3) << " | " << (l.sink_call.empty() ? "-" : l.sink_call) << " | " << list(l.load_1min, 2)
         << " | " << target.str() << " |\n";
   }
   std::vector<const Lateness*> dds;

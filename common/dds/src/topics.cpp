@@ -60,7 +60,8 @@ const std::vector<TopicSpec>& KnownTopics() {
       {kVirtualLidarPose, "geometry_msgs/msg/PoseStamped", QosClass::kSensor, "real lidar rate", "virtual world",
        "colocation", kDone, "the twin pose each virtual scan was rendered at (same stamp)", kInSimRun},
       {kVirtualCameraImage, "sensor_msgs/msg/Image", QosClass::kSensor, "real camera rate", "virtual world",
-       "synthesis, recorder", kDone, "virtual camera RGB at the twin's pose, real frame's stamp", kInSimRun},
+       "synthesis, recorder", kDone, "virtual camera RGB at the twin's pose, real frame's stamp; the real camera's intrinsics with a 32 px overscan "
+       "margin on every side (its camera_info says so)", kInSimRun},
       {kVirtualCameraDepth, "sensor_msgs/msg/Image", QosClass::kSensor, "real camera rate", "virtual world",
        "synthesis", kDone, "virtual depth along the optical axis (32FC1, m)", kInSimRun},
       {kVirtualCameraInstances, "sensor_msgs/msg/Image", QosClass::kSensor, "real camera rate", "virtual world",
@@ -84,7 +85,8 @@ const std::vector<TopicSpec>& KnownTopics() {
        kDone, "real image with virtual objects composited (rgb8, real frame's header)"},
       {kSynthesisReport, "svr_msgs/msg/SynthesisReport", QosClass::kState, "camera rate", "synthesis",
        "monitoring, recorder", kDone,
-       "per AR frame: matcher, matches, inliers, transform and its source, stage times, pairing counters"},
+       "per AR frame: matcher, matches, inliers, transform and its source, overscan, per-object warps (depth warp), "
+       "stage times, pairing counters"},
   };
   return kTopics;
 }
