@@ -34,7 +34,7 @@ TEST(VirtualWorldRenderCost, PrintsLidarAndCameraTimes) {
   for (int threads : {1, 0}) {
     VirtualWorldConfig config = testing::CutInConfig();
     config.lidar = VirtualWorldConfig::DefaultLidar();  // Spinning16
-    config.camera = VirtualWorldConfig::DefaultCamera();  // 320 x 240
+    config.camera = VirtualWorldConfig::DefaultCamera();  // 320 x 240, rendered with the overscan margin
     config.lidar.threads = threads;
     config.camera.threads = threads;
     VirtualWorld world(config);
@@ -45,8 +45,8 @@ TEST(VirtualWorldRenderCost, PrintsLidarAndCameraTimes) {
     const double lidar_ms = MedianMs(5, [&] { points = world.RenderLidar(0, X).points.size(); });
     const double camera_ms = MedianMs(5, [&] { world.RenderCamera(0, X); });
     std::printf("[render cost] threads=%s  RenderLidar(Spinning16, %zu points) %.1f ms  RenderCamera(%dx%d) %.1f ms\n",
-                threads == 0 ? "default(all cores)" : "1", points, lidar_ms, config.camera.width, config.camera.height,
-                camera_ms);
+                threads == 0 ? "default(all cores)" : "1", points, lidar_ms, config.VirtualCamera().width,
+                config.VirtualCamera().height, camera_ms);
     RecordProperty(threads == 0 ? "lidar_ms_default" : "lidar_ms_1thread", std::to_string(lidar_ms));
     RecordProperty(threads == 0 ? "camera_ms_default" : "camera_ms_1thread", std::to_string(camera_ms));
     EXPECT_GT(points, 1000U);
