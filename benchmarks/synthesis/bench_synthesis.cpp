@@ -236,11 +236,7 @@ class WorldBench {
     intrinsics_.X_base_camera = config.X_base_camera;
     overscan_px_ = overscan_px;
     virtual_intrinsics_ = syn::OverscanIntrinsics(intrinsics_, overscan_px);
-    config.width = virtual_intrinsics_.width;
-    config.height = virtual_intrinsics_.height;
-    config.cx = virtual_intrinsics_.cx;
-    config.cy = virtual_intrinsics_.cy;
-    virtual_camera_ = std::make_unique<svr::sim::CameraModel>(config);
+    virtual_camera_ = std::make_unique<svr::sim::CameraModel>(svr::sim::WithOverscan(config, overscan_px));
     for (const world::Road& road : twin_.roads) {
       for (int lane = 0; lane < road.lanes; ++lane) {
         world::LanePath path = world::LaneTravelPath(road, lane);

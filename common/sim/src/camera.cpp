@@ -162,6 +162,17 @@ std::uint8_t ToByte(float c) {
 
 }  // namespace
 
+CameraConfig WithOverscan(CameraConfig config, int margin_px) {
+  if (margin_px < 0) {
+    throw std::invalid_argument("WithOverscan: margin_px must be >= 0, got " + std::to_string(margin_px));
+  }
+  config.width += 2 * margin_px;
+  config.height += 2 * margin_px;
+  config.cx += margin_px;
+  config.cy += margin_px;
+  return config;
+}
+
 Eigen::Isometry3d CameraMountLookingForward(const Eigen::Vector3d& p_base_camera,
                                             double pitch_down_rad) {
   // Columns: the optical axes x (right), y (down), z (forward) in the base frame, level.

@@ -90,6 +90,24 @@ TEST(CameraModel, PixelOfAKnownBoxShowsItsIdAndTheClosedFormDepth) {
   EXPECT_NEAR(frame.depth.at<float>(ground), 0.5 / -d.z() * r.z(), kDepthTolerance);
 }
 
+// An overscan render's central part is the plain render: the same rays, the margin around.
+TEST(CameraModel, OverscanRenderHoldsThePlainRenderInItsCentre) {
+  world::World w = GroundWorld();
+  w.boxes.push_back(MakeBox("crate", kBoxId, 4, 5, -0.5, 0.5, 1));
+  const Scene scene(w);
+  const CameraModel plain(Camera(0.1));
+  const CameraModel overscan(WithOverscan(Camera(0.1), 24));
+  ASSERT_EQ(overscan.config().width, 320 + 48);
+  ASSERT_EQ(overscan.config().height, 240 + 48);
+  const CameraFrame a = plain.Render(scene, BaseAt(0, 0, 0.5));
+  const CameraFrame b = overscan.Render(scene, BaseAt(0, 0, 0.5));
+  const cv::Rect central(24, 24, 320, 240);
+  EXPECT_EQ(cv::norm(b.instances(central), a.instances, cv::NORM_INF), 0.0);
+  EXPECT_LT(cv::norm(b.depth(central), a.depth, cv::NORM_INF), kDepthTolerance);
+  EXPECT_THAT(InvalidArgumentOf([] { WithOverscan(CameraConfig{}, -1); }),
+              HasSubstr("margin_px must be >= 0, got -1"));
+}
+
 TEST(CameraModel, RayTableInvertsTheDistortionToSubMillipixel) {
   CameraConfig c = Camera();
   c.k1 = -0.28;

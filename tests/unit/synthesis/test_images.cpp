@@ -46,11 +46,7 @@ BoxViews RenderBoxViews(const cv::Vec3d& virtual_base, const cv::Vec3d& real_bas
   sim::CameraConfig config = sim::RobotCamera();
   config.threads = 1;
   const sim::CameraModel real_camera(config);
-  config.width += 2 * overscan_px;
-  config.height += 2 * overscan_px;
-  config.cx += overscan_px;
-  config.cy += overscan_px;
-  const sim::CameraModel virtual_camera(config);
+  const sim::CameraModel virtual_camera(sim::WithOverscan(config, overscan_px));
   const sim::CameraFrame virtual_frame = virtual_camera.Render(scene, pose(virtual_base));
   views.virtual_rgb = virtual_frame.rgb;
   views.virtual_depth = virtual_frame.depth;

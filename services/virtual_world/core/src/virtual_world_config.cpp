@@ -185,14 +185,7 @@ void VirtualWorldConfig::Validate() const {
   wrap("passthrough", [&] { passthrough.Validate(); });
 }
 
-sim::CameraConfig VirtualWorldConfig::VirtualCamera() const {
-  sim::CameraConfig c = camera;
-  c.width += 2 * camera_overscan_px;
-  c.height += 2 * camera_overscan_px;
-  c.cx += camera_overscan_px;
-  c.cy += camera_overscan_px;
-  return c;
-}
+sim::CameraConfig VirtualWorldConfig::VirtualCamera() const { return sim::WithOverscan(camera, camera_overscan_px); }
 
 VirtualWorldConfig VirtualWorldConfig::FromYaml(const ConfigNode& node) {
   VirtualWorldConfig c;

@@ -68,6 +68,11 @@ struct CameraConfig {
   void Validate() const;
 };
 
+/// @p config grown by @p margin_px (>= 0) on every side: the same focal lengths with the
+/// principal point moved by the margin, so the central width x height of its image is
+/// @p config's image (an overscan render). @throws std::invalid_argument if margin_px < 0.
+CameraConfig WithOverscan(CameraConfig config, int margin_px);
+
 /// One rendered frame; all three images are height x width.
 struct CameraFrame {
   cv::Mat rgb;        ///< CV_8UC3, R G B channel order (not OpenCV's usual BGR)
