@@ -3,10 +3,14 @@
 // stress set of four VGA cameras plus the lidar — and the bag afterwards says how much arrived.
 // Then the recorded closed-loop bag is played with svr::recorder::BagPlayer (what `svr bag
 // play` runs) into a no-op sink and into DDS raw publishers recorded by a second svr_recorder,
-// and the play lateness is reported.
+// and the play lateness is reported; --lateness-csv writes every played message's lateness
+// and publish time, to see where the tail comes from (start-up, one topic, the machine).
 //
 //   svr_bench_recorder [--seconds 10] [--runs 3] [--spin-ms 0.5] [--write-docs docs/benchmarks.md]
+//                      [--lateness-csv /tmp/lateness.csv]
 #include <malloc.h>
+#include <pthread.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -63,7 +67,7 @@ constexpr double kTargetMBps = 100.0;
 constexpr double kTargetPlayP99Ms = 1.0;
 /// `svr bag play`'s PlayOptions::own_thread_min_bytes (tools/svr/bag_commands.cpp).
 constexpr std::size_t kOwnThreadMinBytes = 64 * 1024;
-/// The SCHED_FIFO priority of the real-time play row (svr bag play --realtime-priority 10).
+/// The SCHED_FIFO priority of the real-time play row (svr bag play's default).
 constexpr int kRealtimePriority = 10;
 /// Lidar as the sim gateway publishes it: Spinning16-like, 28800 points of 22 bytes
 /// (svr::msgs::ToPointCloud2: x y z intensity ring time).
@@ -397,6 +401,28 @@ std::map<std::string, std::vector<std::int64_t>> LatenessByTopic(const std::stri
   return by_topic;
 }
 
+/// Appends one row per played message to @p csv (if any): the mode, the run, the message's
+/// place in the bag, its topic, its time in the bag and its lateness, for looking at where the
+/// tail of the lateness comes from (start-up, bursts, one topic).
+void AppendLatenessCsv(std::ostream* csv, const std::string& mode, int run, const std::string& bag,
+                       const std::vector<std::int64_t>& lateness_ns,
+                       const std::map<std::pair<std::string, std::int64_t>, std::int64_t>& sink_ns_by_message = {}) {
+  if (csv == nullptr) return;
+  svr::recorder::BagReader reader(bag);
+  std::int64_t first_ns = -1;
+  for (std::size_t i = 0; i < lateness_ns.size(); ++i) {
+    const auto message = reader.ReadNext();
+    if (!message) break;
+    if (first_ns < 0) first_ns = message->receive_time_ns;
+    *csv << '"' << mode << "\"," << run << ',' << i << ',' << message->topic << ','
+         << std::fixed << std::setprecision(3) << static_cast<double>(message->receive_time_ns - first_ns) * 1e-6 << ','
+         << static_cast<double>(lateness_ns[i]) * 1e-3 << ',';
+    const auto sink = sink_ns_by_message.find({message->topic, message->receive_time_ns});
+    if (sink != sink_ns_by_message.end()) *csv << static_cast<double>(sink->second) * 1e-3;
+    *csv << '\n';
+  }
+}
+
 /// One play of the bag into DDS: everything measured, in the bag's order where it matters.
 struct DdsRun {
   std::string sink;
@@ -447,32 +473,47 @@ Lateness Pool(const std::vector<DdsRun>& runs) {
   return out;
 }
 
-enum class Wait { kSleep, kSleepThenYield, kSleepThenBusyWait };
+enum class Wait { kSleep, kSleepThenYield, kSleepThenBusyWait, kSleepThenBusyWaitFifo };
 
 /// The machine's floor for a player: how late a thread waiting for @p n deadlines 5 ms apart
 /// (the IMU period) is, with no bag and no sink. kSleep: std::this_thread::sleep_until;
-/// otherwise sleep until 2 ms before, then yield (the player before) or busy-wait
-/// (BagPlayer's wait, PlayOptions::spin_s = 0.002) until the deadline.
+/// otherwise sleep until @p spin_s before, then yield (the player before) or busy-wait
+/// (BagPlayer's wait) until the deadline; kSleepThenBusyWaitFifo on a thread under SCHED_FIFO
+/// kRealtimePriority.
 Lateness TimerBaseline(int n, Wait wait, double spin_s) {
   const auto spin = wait == Wait::kSleep ? Clock::duration(0)
                                          : std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(spin_s));
   std::vector<std::int64_t> late;
-  Clock::time_point due = Clock::now();
-  for (int i = 0; i < n; ++i) {
-    due += std::chrono::milliseconds(5);
-    std::this_thread::sleep_until(due - spin);
-    while (Clock::now() < due) {
-      if (wait == Wait::kSleepThenYield) std::this_thread::yield();
+  std::string fifo_error;
+  auto wait_for_deadlines = [&] {
+    if (wait == Wait::kSleepThenBusyWaitFifo) {
+      sched_param param{};
+      param.sched_priority = kRealtimePriority;
+      const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+      if (rc != 0) fifo_error = std::strerror(rc);
     }
-    late.push_back(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - due).count());
-  }
+    Clock::time_point due = Clock::now();
+    for (int i = 0; i < n; ++i) {
+      due += std::chrono::milliseconds(5);
+      std::this_thread::sleep_until(due - spin);
+      while (Clock::now() < due) {
+        if (wait == Wait::kSleepThenYield) std::this_thread::yield();
+      }
+      late.push_back(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - due).count());
+    }
+  };
+  std::thread(wait_for_deadlines).join();  // a thread of its own: the policy goes with it
   std::ostringstream spin_text;
   spin_text << spin_s * 1e3 << " ms";
-  const std::string name = wait == Wait::kSleep ? "timer baseline: `sleep_until`, no bag, no sink"
-                           : wait == Wait::kSleepThenYield
-                               ? "timer baseline: sleep until " + spin_text.str() + " before, then `yield`, no bag, no sink"
-                               : "timer baseline: sleep until " + spin_text.str() +
-                                     " before, then busy-wait (the player's wait), no bag, no sink";
+  std::string name = "timer baseline: `sleep_until`, no bag, no sink";
+  if (wait == Wait::kSleepThenYield) name = "timer baseline: sleep until " + spin_text.str() + " before, then `yield`, no bag, no sink";
+  if (wait == Wait::kSleepThenBusyWait || wait == Wait::kSleepThenBusyWaitFifo) {
+    name = "timer baseline: sleep until " + spin_text.str() + " before, then busy-wait (the player's wait)";
+  }
+  if (wait == Wait::kSleepThenBusyWaitFifo) {
+    name += fifo_error.empty() ? ", SCHED_FIFO " + std::to_string(kRealtimePriority) : ", SCHED_FIFO refused: " + fifo_error;
+  }
+  if (wait == Wait::kSleepThenBusyWait || wait == Wait::kSleepThenBusyWaitFifo) name += ", no bag, no sink";
   Lateness out = Summarize(name, late);
   const std::vector<std::int64_t> gaps = GapDeviations({{"timer", late}});
   out.gap_deviation = Milliseconds(gaps);
@@ -485,7 +526,7 @@ Lateness TimerBaseline(int n, Wait wait, double spin_s) {
 /// records into @p copy; one publishing thread, or `svr bag play`'s: a thread of its own for
 /// each topic with messages of 64 KiB or more.
 DdsRun PlayIntoDds(const std::string& bag, const std::string& copy, bool large_own_thread, double spin_s,
-                   int realtime_priority, svr::dds::Node& node) {
+                   int realtime_priority, svr::dds::Node& node, std::ostream* csv, int run_index) {
   svr::recorder::PlayOptions options;
   options.spin_s = spin_s;
   options.realtime_priority = realtime_priority;
@@ -529,6 +570,7 @@ DdsRun PlayIntoDds(const std::string& bag, const std::string& copy, bool large_o
   std::mutex sink_mutex;
   std::vector<std::int64_t> sink_ns;
   std::map<std::string, std::vector<std::int64_t>> sink_ns_by_topic;
+  std::map<std::pair<std::string, std::int64_t>, std::int64_t> sink_ns_by_message;
   const auto stats = player.Play(
       [&](const svr::recorder::BagMessage& message) {
         const std::int64_t begin = svr::SteadyNowNs();
@@ -539,6 +581,7 @@ DdsRun PlayIntoDds(const std::string& bag, const std::string& copy, bool large_o
         std::lock_guard<std::mutex> lock(sink_mutex);
         sink_ns.push_back(took);
         sink_ns_by_topic[message.topic].push_back(took);
+        if (csv != nullptr) sink_ns_by_message[{message.topic, message.receive_time_ns}] = took;
       },
       [] { return false; });
   const double load = LoadAverage1Min();
@@ -546,11 +589,14 @@ DdsRun PlayIntoDds(const std::string& bag, const std::string& copy, bool large_o
   svr::bench::StopChild(recorder);
   publishers.clear();
   large_node.reset();
-  std::string name = large_own_thread ? "DDS raw publishers, large topics on threads of their own (`svr bag play`)"
-                                      : "DDS raw publishers, one thread";
+  std::string name = "DDS raw publishers, one thread";
+  if (large_own_thread && realtime_priority == 0) {
+    name = "DDS raw publishers, large topics on threads of their own (`svr bag play --realtime-priority 0`)";
+  }
   if (realtime_priority > 0) {
-    name += stats.realtime ? ", SCHED_FIFO " + std::to_string(realtime_priority) + " (`--realtime-priority`)"
-                           : ", SCHED_FIFO refused: " + stats.realtime_error;
+    name = "DDS raw publishers, large topics on threads of their own, " +
+           (stats.realtime ? "SCHED_FIFO " + std::to_string(realtime_priority) + " (`svr bag play`: its default where permitted)"
+                           : "SCHED_FIFO refused: " + stats.realtime_error);
   }
   DdsRun run;
   run.sink = name + " -> svr_recorder";
@@ -560,6 +606,7 @@ DdsRun PlayIntoDds(const std::string& bag, const std::string& copy, bool large_o
   run.load_1min = load;
   run.received = svr::recorder::BagReader(copy).Info().message_count;
   run.lateness_by_topic = LatenessByTopic(bag, stats.lateness_ns);
+  AppendLatenessCsv(csv, name, run_index, bag, stats.lateness_ns, sink_ns_by_message);
   if (failed.load() > 0) std::cerr << "play: " << failed.load() << " publishes failed\n";
   return run;
 }
@@ -569,7 +616,7 @@ DdsRun PlayIntoDds(const std::string& bag, const std::string& copy, bool large_o
 /// large topics on threads of their own, the same with SCHED_FIFO), interleaved so that a
 /// change of the machine's load affects every mode alike.
 std::vector<Lateness> PlayBag(const std::string& bag, const std::string& copy, double spin_s, int runs,
-                              svr::dds::Node& node) {
+                              svr::dds::Node& node, std::ostream* csv) {
   // As `svr bag play` does (tools/svr/bag_commands.cpp): megabyte copies stay on the heap.
   mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
   mallopt(M_TRIM_THRESHOLD, 256 * 1024 * 1024);
@@ -577,6 +624,7 @@ std::vector<Lateness> PlayBag(const std::string& bag, const std::string& copy, d
   results.push_back(TimerBaseline(1000, Wait::kSleep, spin_s));
   results.push_back(TimerBaseline(1000, Wait::kSleepThenYield, spin_s));
   results.push_back(TimerBaseline(1000, Wait::kSleepThenBusyWait, spin_s));
+  results.push_back(TimerBaseline(1000, Wait::kSleepThenBusyWaitFifo, spin_s));
   {
     svr::recorder::PlayOptions options;
     options.spin_s = spin_s;
@@ -587,15 +635,16 @@ std::vector<Lateness> PlayBag(const std::string& bag, const std::string& copy, d
     const std::vector<std::int64_t> gaps = GapDeviations(LatenessByTopic(bag, stats.lateness_ns));
     noop.gap_deviation = Milliseconds(gaps);
     noop.gap_p99_ms = P99Ms(gaps);
+    AppendLatenessCsv(csv, noop.sink, 0, bag, stats.lateness_ns);
     results.push_back(noop);
   }
   std::vector<DdsRun> one_thread;
   std::vector<DdsRun> own_threads;
   std::vector<DdsRun> realtime;
   for (int run = 0; run < runs; ++run) {
-    one_thread.push_back(PlayIntoDds(bag, copy, false, spin_s, 0, node));
-    own_threads.push_back(PlayIntoDds(bag, copy, true, spin_s, 0, node));
-    realtime.push_back(PlayIntoDds(bag, copy, true, spin_s, kRealtimePriority, node));
+    one_thread.push_back(PlayIntoDds(bag, copy, false, spin_s, 0, node, csv, run));
+    own_threads.push_back(PlayIntoDds(bag, copy, true, spin_s, 0, node, csv, run));
+    realtime.push_back(PlayIntoDds(bag, copy, true, spin_s, kRealtimePriority, node, csv, run));
   }
   results.push_back(Pool(one_thread));
   results.push_back(Pool(own_threads));
@@ -690,15 +739,20 @@ std::string Render(const std::vector<LoadResult>& loads, const std::vector<Laten
          "schedule from the same clock, from a second DDS participant (a participant sends one message at a time, "
          "and a 634 KB cloud is one shared-memory message), and the small topics share the first thread, so a big "
          "publish delays only its own topic's next message. The *SCHED_FIFO* row runs the same with the player's "
-         "threads at real-time priority 10 (`PlayOptions::realtime_priority`, `svr bag play "
-         "--realtime-priority 10`; it needs CAP_SYS_NICE, which this machine's root has), so other processes neither delay their "
+         "threads at real-time priority (`PlayOptions::realtime_priority` = 10: the small topics' thread at 10, the "
+         "large topics' at 9), which is what `svr bag play` does by default where the process may (root, "
+         "CAP_SYS_NICE or an RLIMIT_RTPRIO; this machine's root may), so other processes neither delay their "
          "wake-up nor preempt them while they publish. Every thread waits by sleeping until "
-      << spin_ms << " ms before each message and busy-waiting for the rest (`PlayOptions::spin_s`, `--spin-ms`). "
-         "The timer baselines are the floor for such waits (1000 deadlines 5 ms apart, no bag, normal scheduler): "
+      << spin_ms << " ms before each message and busy-waiting for the rest (`PlayOptions::spin_s`, `--spin-ms`); "
+         "each play's schedule starts 50 ms after it begins (`PlayOptions::lead_s`), so that its threads are "
+         "waiting when the first messages are due. "
+         "The timer baselines are the floor for such waits (1000 deadlines 5 ms apart, no bag): "
          "plain `sleep_until`, sleep + `yield` (the wait of the player before, there with 2 ms: a yielding thread "
          "hands the core to any "
-         "runnable task, so it is late as soon as the machine is busy) and the player's sleep + busy-wait. What a "
-         "play row shows above the last is the player's and the sink's own cost. *load* is the 1-minute load average "
+         "runnable task, so it is late as soon as the machine is busy), the player's sleep + busy-wait, and the "
+         "same under SCHED_FIFO 10 (what is left is the virtual machine's: a vCPU that the host does not run, "
+         "which no priority inside the machine changes). What a "
+         "play row shows above the baselines is the player's and the sink's own cost. *load* is the 1-minute load average "
          "when the row's run ended (the machine has "
       << std::thread::hardware_concurrency()
       << " cores and is shared with other engineers' builds and benchmarks, which this container does not see as "
@@ -788,6 +842,9 @@ int main(int argc, char** argv) {
   double spin_ms = 0.5;
   app.add_option("--spin-ms", spin_ms, "PlayOptions::spin_s of the play runs, ms (svr bag play: its default)")
       ->check(CLI::Range(0.0, 100.0));
+  std::string lateness_csv;
+  app.add_option("--lateness-csv", lateness_csv,
+                 "write every played message's lateness here (mode, run, index, topic, bag time ms, lateness us, sink call us)");
   CLI11_PARSE(app, argc, argv);
   const std::string stem = scratch + "/svr_bench_recorder_" + std::to_string(::getpid());
   try {
@@ -815,7 +872,16 @@ int main(int argc, char** argv) {
       fs::remove_all(stem + "_stress");  // 1.2 GB for 10 s
     }
     std::vector<Lateness> play;
-    if (wanted("closed-loop")) play = PlayBag(stem + "_closed_loop", stem + "_replayed", spin_ms * 1e-3, runs, node);
+    std::ofstream csv;
+    if (!lateness_csv.empty()) {
+      csv.open(lateness_csv);
+      if (!csv) throw std::runtime_error("cannot write " + lateness_csv);
+      csv << "mode,run,index,topic,bag_time_ms,lateness_us,sink_us\n";
+    }
+    if (wanted("closed-loop")) {
+      play = PlayBag(stem + "_closed_loop", stem + "_replayed", spin_ms * 1e-3, runs, node,
+                     lateness_csv.empty() ? nullptr : &csv);
+    }
     for (const char* suffix : {"_closed_loop", "_closed_loop_again", "_stress", "_replayed"}) {
       fs::remove_all(stem + suffix);
       fs::remove(stem + suffix + ".log");  // the recorders' logs; kept when something failed

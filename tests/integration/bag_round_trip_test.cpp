@@ -120,7 +120,9 @@ TEST(BagRoundTrip, PlayedMessagesAreRecordedByteForByteInOrder) {
     const svr::testing::CommandResult play =
         svr::testing::RunCommand(kBin + "/tools/svr/svr bag play " + source + " --wait-for-subscribers 20");
     ASSERT_EQ(play.exit_code, 0) << play.output;
-    EXPECT_THAT(play.output, HasSubstr("played 600 messages (0 failed)"));
+    EXPECT_THAT(play.output, HasSubstr("played 600 messages (0 failed) with "));
+    // Real-time priority by default: taken where the process may, else refused with a notice.
+    EXPECT_THAT(play.output, ::testing::AnyOf(HasSubstr("with SCHED_FIFO 10,"), HasSubstr("real-time priority 10 refused")));
     ASSERT_EQ(recorder.StopWith(SIGTERM), 0);
   }
   rec::BagReader reader(copy);

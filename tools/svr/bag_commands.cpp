@@ -211,12 +211,17 @@ int BagPlay(const BagPlayCommand& command, ShutdownSignal& shutdown) {
                             : static_cast<double>(lateness[static_cast<std::size_t>(q * static_cast<double>(lateness.size() - 1))]) * 1e-6;
   };
   if (!stats.realtime_error.empty()) {
-    std::fprintf(stderr, "svr bag play: --realtime-priority %d refused (%s): played with the normal scheduler\n",
-                 options.realtime_priority, stats.realtime_error.c_str());
+    std::fprintf(stderr,
+                 "svr bag play: real-time priority %d refused (%s): played with the normal scheduler, whose "
+                 "wake-ups are late by milliseconds on a busy machine (grant CAP_SYS_NICE or an RLIMIT_RTPRIO of "
+                 "%d, e.g. LimitRTPRIO= in a systemd unit; --realtime-priority 0 skips the attempt)\n",
+                 options.realtime_priority, stats.realtime_error.c_str(), options.realtime_priority);
   }
-  std::printf("played %llu messages (%llu failed), lateness p50 %.3f ms, p99 %.3f ms, max %.3f ms\n",
-              static_cast<unsigned long long>(stats.messages), static_cast<unsigned long long>(failed.load()), percentile(0.5),
-              percentile(0.99), percentile(1.0));
+  const std::string scheduler =
+      stats.realtime ? "SCHED_FIFO " + std::to_string(options.realtime_priority) : std::string("the normal scheduler");
+  std::printf("played %llu messages (%llu failed) with %s, lateness p50 %.3f ms, p99 %.3f ms, max %.3f ms\n",
+              static_cast<unsigned long long>(stats.messages), static_cast<unsigned long long>(failed.load()),
+              scheduler.c_str(), percentile(0.5), percentile(0.99), percentile(1.0));
   return failed.load() == 0 ? 0 : 1;
 }
 

@@ -26,7 +26,12 @@ struct BagPlayCommand {
   std::vector<std::string> remaps;  ///< "from:=to"
   bool clock = false;               ///< publish /clock with the bag's time
   double wait_for_subscribers_s = 0;  ///< wait until every topic has a reader (at most this long)
-  int realtime_priority = 0;          ///< > 0: the player's threads run SCHED_FIFO at this priority
+  /// > 0: the player's threads run SCHED_FIFO at this priority where the process may (root,
+  /// CAP_SYS_NICE or RLIMIT_RTPRIO), else the normal scheduler with a notice; 0: the normal
+  /// scheduler. On by default: without it the play timing target is missed on a busy machine
+  /// (docs/benchmarks.md, "Recorder").
+  int realtime_priority = kDefaultRealtimePriority;
+  static constexpr int kDefaultRealtimePriority = 10;
 };
 
 /// Copies a time range and/or some topics of a bag into a new bag. Returns the exit code.

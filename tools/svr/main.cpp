@@ -114,9 +114,11 @@ int main(int argc, char** argv) {
   bag_play->add_option("--remap", play.remaps, "FROM:=TO topic renames");
   bag_play->add_flag("--clock", play.clock, "publish /clock with the bag's time");
   bag_play->add_option("--realtime-priority", play.realtime_priority,
-                       "run the player's threads SCHED_FIFO at this priority (1-99; needs CAP_SYS_NICE; "
+                       "run the player's threads SCHED_FIFO at this priority where permitted (1-99; needs "
+                       "root, CAP_SYS_NICE or RLIMIT_RTPRIO, else the normal scheduler with a notice; "
                        "0: the normal scheduler)")
-      ->check(CLI::Range(0, 99));
+      ->check(CLI::Range(0, 99))
+      ->capture_default_str();
   bag_play->add_option("--wait-for-subscribers", play.wait_for_subscribers_s,
                        "wait up to this many seconds for a reader on every topic");
 

@@ -2,6 +2,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <pthread.h>
 #include <sched.h>
 
 #include <algorithm>
@@ -39,6 +40,22 @@ std::string MakeBag(const std::string& name) {
   writer.AddTopic({"/a", "std_msgs/msg/Header", "cdr", ""});
   writer.AddTopic({"/b", "std_msgs/msg/Header", "cdr", ""});
   for (int i = 0; i < 10; ++i) writer.Write(i % 2 == 0 ? "/a" : "/b", kT0 + i * kStepNs, MakePayload(i, 64));
+  writer.Close();
+  return directory;
+}
+
+/// /a and /b: 64 B; /big: 100 kB; 12 messages 5 ms apart, /a, /b, /big in turn.
+std::string MakeSizeClassBag(const std::string& name) {
+  const std::string directory = ::testing::TempDir() + name;
+  std::filesystem::remove_all(directory);
+  BagWriterConfig config;
+  config.directory = directory;
+  BagWriter writer(config);
+  for (const char* topic : {"/a", "/b", "/big"}) writer.AddTopic({topic, "std_msgs/msg/Header", "cdr", ""});
+  for (int i = 0; i < 12; ++i) {
+    const char* topic = i % 3 == 0 ? "/a" : (i % 3 == 1 ? "/b" : "/big");
+    writer.Write(topic, kT0 + i * 5'000'000LL, MakePayload(i, i % 3 == 2 ? 100'000 : 64));
+  }
   writer.Close();
   return directory;
 }
@@ -103,6 +120,11 @@ TEST(PlayOptions, RejectsNonPositiveRateAndNegativeOffset) {
   options.spin_s = 0.5;
   EXPECT_THAT([&] { options.Validate(); }, ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("spin must be")));
   options.spin_s = 0.001;
+  for (double lead : {-0.1, 11.0}) {
+    options.lead_s = lead;
+    EXPECT_THAT([&] { options.Validate(); }, ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("lead must be in [0, 10] s")));
+  }
+  options.lead_s = 0;
   for (int priority : {-1, 100}) {
     options.realtime_priority = priority;
     EXPECT_THAT([&] { options.Validate(); },
@@ -134,6 +156,29 @@ TEST(BagPlayerRealtime, AppliesSchedFifoOrSaysWhyNotAndRestoresTheCallersPolicy)
   EXPECT_EQ(sched_getscheduler(0), policy_before);
 }
 
+TEST(BagPlayerRealtime, TheSmallTopicsThreadRunsOneAboveTheLargeTopicsThreads) {
+  PlayOptions options;
+  options.realtime_priority = 5;
+  options.own_thread_min_bytes = 50'000;
+  BagPlayer player(MakeSizeClassBag("player_realtime_lanes"), options);
+  std::mutex mutex;
+  std::map<std::string, std::set<int>> priorities;  // topic -> SCHED_FIFO priorities seen
+  const PlayStats stats = player.Play(
+      [&](const BagMessage& m) {
+        int policy = 0;
+        sched_param param{};
+        ASSERT_EQ(pthread_getschedparam(pthread_self(), &policy, &param), 0);
+        std::lock_guard<std::mutex> lock(mutex);
+        priorities[m.topic].insert(policy == SCHED_FIFO ? param.sched_priority : 0);
+      },
+      [] { return false; });
+  EXPECT_EQ(stats.messages, 12U);
+  if (!stats.realtime) GTEST_SKIP() << "SCHED_FIFO refused here: " << stats.realtime_error;
+  EXPECT_THAT(priorities["/a"], ElementsAre(5));
+  EXPECT_THAT(priorities["/b"], ElementsAre(5));
+  EXPECT_THAT(priorities["/big"], ElementsAre(4));
+}
+
 TEST(BagPlayerRealtime, OffByDefault) {
   BagPlayer player(MakeBag("player_realtime_off"), PlayOptions{});
   std::atomic<int> fifo_calls{0};
@@ -145,6 +190,21 @@ TEST(BagPlayerRealtime, OffByDefault) {
   EXPECT_FALSE(stats.realtime);
   EXPECT_EQ(stats.realtime_error, "");
   EXPECT_EQ(fifo_calls.load(), 0);
+}
+
+TEST(BagPlayer, TheScheduleStartsAfterTheLead) {
+  PlayOptions options;
+  options.lead_s = 0.3;
+  BagPlayer player(MakeBag("player_lead"), options);
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<std::chrono::steady_clock::time_point> handed;
+  const PlayStats stats = player.Play([&](const BagMessage&) { handed.push_back(std::chrono::steady_clock::now()); },
+                                      [] { return false; });
+  ASSERT_EQ(handed.size(), 10U);
+  EXPECT_GE(handed.front() - start, std::chrono::duration<double>(0.3));
+  // The recorded gaps are kept after the lead: the last is due 9 steps after the first.
+  EXPECT_GE(handed.back() - start, std::chrono::duration<double>(0.3) + std::chrono::nanoseconds(9 * kStepNs));
+  for (std::int64_t late : stats.lateness_ns) EXPECT_GE(late, 0);
 }
 
 TEST(BagPlayer, SleepOnlyAndSpinningPlayTheSameScheduleNeverEarly) {
@@ -289,23 +349,9 @@ TEST(BagPlayerOwnThreads, LatenessIsInTheBagsOrderNotTheHandOverOrder) {
 }
 
 TEST(BagPlayerOwnThreads, SmallTopicsShareTheCallersThreadInBagOrderALargeOneHasItsOwn) {
-  // /a and /b: 64 B; /big: 100 kB; own_thread_min_bytes 50 kB.
-  const std::string directory = ::testing::TempDir() + "player_size_classes";
-  std::filesystem::remove_all(directory);
-  {
-    BagWriterConfig config;
-    config.directory = directory;
-    BagWriter writer(config);
-    for (const char* topic : {"/a", "/b", "/big"}) writer.AddTopic({topic, "std_msgs/msg/Header", "cdr", ""});
-    for (int i = 0; i < 12; ++i) {
-      const char* topic = i % 3 == 0 ? "/a" : (i % 3 == 1 ? "/b" : "/big");
-      writer.Write(topic, kT0 + i * 5'000'000LL, MakePayload(i, i % 3 == 2 ? 100'000 : 64));
-    }
-    writer.Close();
-  }
   PlayOptions options;
   options.own_thread_min_bytes = 50'000;
-  BagPlayer player(directory, options);
+  BagPlayer player(MakeSizeClassBag("player_size_classes"), options);
   EXPECT_EQ(player.own_thread_topics(), std::vector<std::string>{"/big"});
   std::mutex mutex;
   std::vector<std::uint64_t> on_caller;  // in hand-over order

@@ -99,7 +99,12 @@ class Pass {
  public:
   Pass(const std::string& path, const PlayOptions& options, std::map<std::string, std::size_t> lane_of,
        std::size_t lanes, std::int64_t skip_until_ns)
-      : reader_(path), rate_(options.rate), lane_of_(std::move(lane_of)), lanes_(lanes), skip_until_ns_(skip_until_ns) {
+      : reader_(path),
+        rate_(options.rate),
+        earliest_origin_(Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.lead_s))),
+        lane_of_(std::move(lane_of)),
+        lanes_(lanes),
+        skip_until_ns_(skip_until_ns) {
     reader_.SetTopicFilter(options.topics);
     thread_ = std::thread([this] { Read(); });
   }
@@ -177,9 +182,9 @@ class Pass {
       while (auto message = reader_.ReadNext()) {
         if (message->receive_time_ns < skip_until_ns_) continue;
         if (first) {
-          // The schedule starts when its first message is in hand.
+          // The schedule starts when its first message is in hand, and not before the lead.
           first_ns = message->receive_time_ns;
-          origin = Clock::now();
+          origin = std::max(Clock::now(), earliest_origin_);
           first = false;
         }
         const auto offset = std::chrono::nanoseconds(
@@ -207,6 +212,7 @@ class Pass {
 
   BagReader reader_;
   const double rate_;
+  const Clock::time_point earliest_origin_;
   const std::map<std::string, std::size_t> lane_of_;
   std::mutex mutex_;
   std::condition_variable space_;
@@ -245,6 +251,7 @@ void PlayOptions::Validate() const {
   if (!(start_offset_s >= 0) || !std::isfinite(start_offset_s)) {
     throw std::invalid_argument("play: start offset must be >= 0 s, got " + std::to_string(start_offset_s));
   }
+  if (!(lead_s >= 0 && lead_s <= 10)) throw std::invalid_argument("play: lead must be in [0, 10] s, got " + std::to_string(lead_s));
   if (realtime_priority < 0 || realtime_priority > 99) {
     throw std::invalid_argument("play: realtime priority must be in [0, 99] (0 = off), got " +
                                 std::to_string(realtime_priority));
@@ -300,7 +307,10 @@ PlayStats BagPlayer::Play(const std::function<void(const BagMessage&)>& sink, co
     std::mutex realtime_mutex;
     std::string realtime_error;
     auto run_lane = [&](std::size_t lane) {
-      const RealtimeScope realtime(options_.realtime_priority);
+      // The small topics' lane (0) above the large ones' (PlayOptions::realtime_priority).
+      const int priority = lane == 0 || options_.realtime_priority <= 1 ? options_.realtime_priority
+                                                                        : options_.realtime_priority - 1;
+      const RealtimeScope realtime(priority);
       if (realtime.applied()) {
         ++realtime_lanes;
       } else if (!realtime.error().empty()) {

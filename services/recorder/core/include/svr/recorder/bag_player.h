@@ -37,11 +37,19 @@ struct PlayOptions {
   std::size_t own_thread_min_bytes = 0;
   /// 1..99: the threads that hand messages over run with this SCHED_FIFO priority during
   /// Play() (the caller's thread gets its policy back afterwards), so that other processes
-  /// neither delay their wake-up nor preempt them while they publish. Needs CAP_SYS_NICE or an
+  /// neither delay their wake-up nor preempt them while they publish. The threads of large
+  /// topics (own_thread_min_bytes) run one below it (if it is above 1): the small topics' thread
+  /// publishes quickly and often, and when more threads are due than there are cores it goes
+  /// first rather than waiting for a cloud's publish to end. Needs CAP_SYS_NICE or an
   /// RLIMIT_RTPRIO of at least this; without, Play() runs as with 0 and says so in
   /// PlayStats::realtime. A busy-waiting real-time thread holds its core: keep spin_s short.
   /// 0 = the normal scheduler.
   int realtime_priority = 0;
+  /// The schedule of each pass starts this long after the pass begins (or when its first
+  /// message has been read, if later), s in [0, 10]: the read-ahead fills and every thread is
+  /// waiting for its first message when the first is due, instead of the first messages going
+  /// out late while the threads start up.
+  double lead_s = 0.05;
 
   /// @throws std::invalid_argument naming the field.
   void Validate() const;
