@@ -65,10 +65,9 @@ using Clock = std::chrono::steady_clock;
 constexpr double kTargetMBps = 100.0;
 /// And `svr bag play` hands messages over at most this late at p99.
 constexpr double kTargetPlayP99Ms = 1.0;
-/// `svr bag play`'s PlayOptions::own_thread_min_bytes (tools/svr/bag_commands.cpp).
-constexpr std::size_t kOwnThreadMinBytes = 64 * 1024;
-/// The SCHED_FIFO priority of the real-time play row (svr bag play's default).
-constexpr int kRealtimePriority = 10;
+/// `svr bag play`'s settings (tools/svr/bag_commands.cpp).
+constexpr std::size_t kOwnThreadMinBytes = svr::recorder::PlayOptions::kLargeMessageBytes;
+constexpr int kRealtimePriority = svr::recorder::PlayOptions::kDefaultRealtimePriority;
 /// Lidar as the sim gateway publishes it: Spinning16-like, 28800 points of 22 bytes
 /// (svr::msgs::ToPointCloud2: x y z intensity ring time).
 constexpr std::size_t kLidarPoints = 28800;

@@ -24,6 +24,7 @@ replay:                     # a bag recorded from a robot (svr_recorder, or ros2
   start_offset_s: 0
   loop: false
   ground_truth: true        # also replay /svr/sim/... of a bag recorded in the sim
+  realtime_priority: 10     # SCHED_FIFO for the player's threads where permitted (0 = off)
 ros2:                       # a real robot's driver topics (AgileX LIMO defaults)
   lidar_points: /points
   scan: ""                  # e.g. /scan: a LaserScan converted to /svr/real/lidar/points

@@ -4,6 +4,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <map>
 #include <random>
@@ -144,6 +146,32 @@ TEST(BagRoundTrip, PlayedMessagesAreRecordedByteForByteInOrder) {
   for (const auto& [topic, count] : reader.Info().topics) types[topic.name] = topic.type;
   EXPECT_EQ(types["/rt/image"], "sensor_msgs/msg/Image");
   EXPECT_EQ(types["/rt/drive"], "svr_msgs/msg/DriveCommand");
+}
+
+TEST(BagRoundTrip, PlayWithoutRealTimePrivilegeSaysSoFirstAndPlaysEverything) {
+  // As root, drop CAP_SYS_NICE from the player (root's RLIMIT_RTPRIO is 0 here, so SCHED_FIFO is
+  // then refused); as another user without the privilege, play as it is.
+  std::string prefix;
+  if (::geteuid() == 0) {
+    if (svr::testing::RunCommand("setpriv --bounding-set -sys_nice true").exit_code != 0) {
+      GTEST_SKIP() << "setpriv cannot drop CAP_SYS_NICE here";
+    }
+    prefix = "setpriv --bounding-set -sys_nice ";
+  } else if (svr::testing::RunCommand("chrt -f 10 true").exit_code == 0) {
+    GTEST_SKIP() << "this user may use SCHED_FIFO: nothing is refused";
+  }
+  svr::testing::UsePrivateDomain();
+  const std::string source = ::testing::TempDir() + "svr_unprivileged_play_source";
+  std::filesystem::remove_all(source);
+  WriteMixedBag(source);
+  const svr::testing::CommandResult play = svr::testing::RunCommand(prefix + kBin + "/tools/svr/svr bag play " + source);
+  ASSERT_EQ(play.exit_code, 0) << play.output;
+  const std::size_t refused = play.output.find("real-time priority 10 refused");
+  const std::size_t playing = play.output.find("playing " + source);
+  ASSERT_NE(refused, std::string::npos) << play.output;
+  EXPECT_LT(refused, playing) << "said before playing:\n" << play.output;
+  EXPECT_THAT(play.output, HasSubstr("played 600 messages (0 failed) with the normal scheduler,"));
+  std::filesystem::remove_all(source);
 }
 
 }  // namespace

@@ -25,11 +25,6 @@
 namespace svr::cli {
 namespace {
 
-/// `svr bag play`: a topic with messages this large gets its own publishing thread. Publishing
-/// a few hundred bytes takes ~0.04 ms, an image or a cloud (230-634 KB) up to milliseconds
-/// (docs/benchmarks.md, "Recorder", sink call); 64 KiB lies between the two kinds.
-constexpr std::size_t kOwnThreadMinBytes = 64 * 1024;
-
 std::string Bytes(double bytes) {
   const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};
   int unit = 0;
@@ -122,7 +117,7 @@ int BagPlay(const BagPlayCommand& command, ShutdownSignal& shutdown) {
   // topics with messages of 64 KiB or more are published from threads of their own
   // (DataWriter::write is thread-safe; each topic's messages keep their order) and from a
   // participant of their own (below).
-  options.own_thread_min_bytes = kOwnThreadMinBytes;
+  options.own_thread_min_bytes = recorder::PlayOptions::kLargeMessageBytes;
   options.realtime_priority = command.realtime_priority;
   recorder::BagPlayer player(command.path, options);
 
@@ -183,6 +178,15 @@ int BagPlay(const BagPlayCommand& command, ShutdownSignal& shutdown) {
     if (!all_matched()) std::fprintf(stderr, "svr bag play: not every topic has a subscriber; playing anyway\n");
   }
 
+  // Said before playing, not after: a long play should not be found out at its end.
+  const std::string refusal = recorder::RealtimePriorityRefusal(options.realtime_priority);
+  if (!refusal.empty()) {
+    std::fprintf(stderr,
+                 "svr bag play: real-time priority %d refused (%s): playing with the normal scheduler, whose "
+                 "wake-ups are late by milliseconds on a busy machine (grant CAP_SYS_NICE or an RLIMIT_RTPRIO of "
+                 "%d, e.g. LimitRTPRIO= in a systemd unit; --realtime-priority 0 skips the attempt)\n",
+                 options.realtime_priority, refusal.c_str(), options.realtime_priority);
+  }
   std::fprintf(stderr, "playing %s: %llu messages, %.1f s at rate %.2f\n", command.path.c_str(),
                static_cast<unsigned long long>(player.info().message_count),
                static_cast<double>(player.info().duration_ns) * 1e-9, options.rate);
@@ -210,13 +214,6 @@ int BagPlay(const BagPlayCommand& command, ShutdownSignal& shutdown) {
     return lateness.empty() ? 0.0
                             : static_cast<double>(lateness[static_cast<std::size_t>(q * static_cast<double>(lateness.size() - 1))]) * 1e-6;
   };
-  if (!stats.realtime_error.empty()) {
-    std::fprintf(stderr,
-                 "svr bag play: real-time priority %d refused (%s): played with the normal scheduler, whose "
-                 "wake-ups are late by milliseconds on a busy machine (grant CAP_SYS_NICE or an RLIMIT_RTPRIO of "
-                 "%d, e.g. LimitRTPRIO= in a systemd unit; --realtime-priority 0 skips the attempt)\n",
-                 options.realtime_priority, stats.realtime_error.c_str(), options.realtime_priority);
-  }
   const std::string scheduler =
       stats.realtime ? "SCHED_FIFO " + std::to_string(options.realtime_priority) : std::string("the normal scheduler");
   std::printf("played %llu messages (%llu failed) with %s, lateness p50 %.3f ms, p99 %.3f ms, max %.3f ms\n",

@@ -36,6 +36,7 @@ GatewayConfig GatewayConfig::FromConfig(const ConfigNode& root) {
     config.replay.start_offset_s = replay->GetInRange<double>("start_offset_s", 0.0, 1e9, 0.0);
     config.replay.loop = replay->Get<bool>("loop", false);
     config.replay.ground_truth = replay->Get<bool>("ground_truth", true);
+    config.replay.realtime_priority = replay->GetInRange<int>("realtime_priority", 0, 99, config.replay.realtime_priority);
   }
   if (config.source == SourceKind::kReplay && config.replay.bag.empty()) {
     throw root.Error("replay", "source is replay but replay.bag names no bag");

@@ -13,6 +13,7 @@
 //     start_offset_s: 0
 //     loop: false
 //     ground_truth: true         # also the /svr/sim/... topics of a bag recorded in the sim
+//     realtime_priority: 10      # SCHED_FIFO for the player's threads where permitted; 0 = off
 //   ros2:                        # Ros2TopicMap (svr/gateway/ros2_topic_map.h), plus
 //     scan: ""                   # a sensor_msgs/LaserScan topic converted to the lidar cloud
 //     command_output: twist      # twist (/cmd_vel) | ackermann (AckermannDriveStamped)
@@ -37,12 +38,20 @@ struct Ros2SourceConfig {
   CommandOutput command_output = CommandOutput::kTwist;
 };
 
+/// recorder::PlayOptions::kDefaultRealtimePriority, as `svr bag play` (static_assert in
+/// gateway_node.cpp; this header stays free of the recorder's).
+inline constexpr int kDefaultReplayRealtimePriority = 10;
+
 struct ReplaySourceConfig {
   std::string bag;
   double rate = 1.0;
   double start_offset_s = 0;
   bool loop = false;
   bool ground_truth = true;
+  /// The player's threads run SCHED_FIFO at this priority where the process may (root,
+  /// CAP_SYS_NICE, RLIMIT_RTPRIO; the shipped unit forbids it: RestrictRealtime=yes), else the
+  /// normal scheduler and a warning; 0 = the normal scheduler (PlayOptions::realtime_priority).
+  int realtime_priority = kDefaultReplayRealtimePriority;
 };
 
 struct GatewayConfig {

@@ -2,12 +2,14 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "ackermann_msgs/msg/AckermannDriveStamped.h"
@@ -197,6 +199,9 @@ struct GatewayNode::Impl {
 
   // replay source
   std::unique_ptr<recorder::BagPlayer> player;
+  // The clouds' and images' writers: a participant sends one message at a time, so in the
+  // gateway's own a cloud's publish would hold up the IMU sample due meanwhile.
+  std::unique_ptr<dds::Node> replay_large_node;
   std::map<std::string, std::unique_ptr<dds::Publisher<dds::RawMessage>>> replay_publishers;  // by bag topic
   std::unique_ptr<dds::Publisher<rosgraph_msgs::msg::Clock>> replay_clock;
 };
@@ -423,17 +428,25 @@ void GatewayNode::Impl::RunRos2(const std::atomic<bool>& stop) {
   while (!stop) std::this_thread::sleep_for(std::chrono::milliseconds(50));
 }
 
+static_assert(kDefaultReplayRealtimePriority == recorder::PlayOptions::kDefaultRealtimePriority,
+              "the replay source plays with svr bag play's real-time priority by default");
+
 void GatewayNode::Impl::CreateReplay() {
   recorder::PlayOptions options;
   options.rate = config.replay.rate;
   options.start_offset_s = config.replay.start_offset_s;
   options.loop = config.replay.loop;
+  // As `svr bag play`: a cloud's or an image's publish (up to milliseconds) on a thread of its
+  // own, so it does not delay the IMU; real-time priority where permitted.
+  options.own_thread_min_bytes = recorder::PlayOptions::kLargeMessageBytes;
+  options.realtime_priority = config.replay.realtime_priority;
   std::map<std::string, std::string> renames;  // robot driver name -> SVR name
   for (const TopicRoute& route : config.ros2.topics.SensorRoutes()) renames[route.from] = route.to;
   // Only the robot's sensors come out of a replay (and the sim's ground truth, for
   // evaluation): the bag's commands, poses and virtual topics were another run's outputs.
   player = std::make_unique<recorder::BagPlayer>(config.replay.bag, recorder::PlayOptions{});
   std::vector<std::string> skipped;
+  std::map<std::string, std::pair<std::string, std::string>> routes;  // bag topic -> (SVR topic, DDS type)
   for (const auto& [topic, count] : player->info().topics) {
     std::string out;
     if (renames.count(topic.name) != 0) {
@@ -447,7 +460,7 @@ void GatewayNode::Impl::CreateReplay() {
     }
     const std::optional<std::string> dds_type = dds::DdsTypeNameFromRos(topic.type);
     if (!dds_type) throw std::invalid_argument("replay: topic " + topic.name + " has type '" + topic.type + "'");
-    replay_publishers[topic.name] = node.CreateRawPublisher(out, *dds_type, dds::QosOf(out));
+    routes[topic.name] = {out, *dds_type};
     options.topics.push_back(topic.name);
     spdlog::info("replay: {} ({} messages) -> {}", topic.name, count, out);
   }
@@ -457,6 +470,27 @@ void GatewayNode::Impl::CreateReplay() {
                                 config.ros2.topics.imu + ", /svr/real/..., ...)");
   }
   player = std::make_unique<recorder::BagPlayer>(config.replay.bag, options);
+  const std::vector<std::string> own_thread = player->own_thread_topics();
+  for (const auto& [topic, route] : routes) {
+    const bool large = std::find(own_thread.begin(), own_thread.end(), topic) != own_thread.end();
+    if (large && !replay_large_node) {
+      dds::NodeOptions large_options;
+      large_options.name = node.name() + "_replay_large";
+      large_options.domain_id = node.domain_id();
+      large_options.heartbeat_period = std::chrono::milliseconds(0);
+      replay_large_node = std::make_unique<dds::Node>(large_options);
+    }
+    replay_publishers[topic] =
+        (large ? *replay_large_node : node).CreateRawPublisher(route.first, route.second, dds::QosOf(route.first));
+    if (large) spdlog::info("replay: {} from a thread and a DDS participant of its own (large messages)", topic);
+  }
+  const std::string refusal = recorder::RealtimePriorityRefusal(options.realtime_priority);
+  if (!refusal.empty()) {
+    spdlog::warn("replay: real-time priority {} refused ({}): playing with the normal scheduler, whose wake-ups are "
+                 "late by milliseconds on a busy machine (the shipped unit has RestrictRealtime=yes: a drop-in with "
+                 "RestrictRealtime=no and LimitRTPRIO={} allows it; replay.realtime_priority: 0 skips the attempt)",
+                 options.realtime_priority, refusal, options.realtime_priority);
+  }
   replay_clock = node.CreatePublisher<rosgraph_msgs::msg::Clock>(topics::kClock, dds::QosOf(topics::kClock));
   sim_now_ns = player->info().starting_time_ns;
 }

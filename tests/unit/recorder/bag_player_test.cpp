@@ -179,6 +179,19 @@ TEST(BagPlayerRealtime, TheSmallTopicsThreadRunsOneAboveTheLargeTopicsThreads) {
   EXPECT_THAT(priorities["/big"], ElementsAre(4));
 }
 
+TEST(BagPlayerRealtime, TheRefusalProbeAgreesWithPlayAndLeavesTheCallerAlone) {
+  EXPECT_EQ(RealtimePriorityRefusal(0), "");
+  const int policy_before = sched_getscheduler(0);
+  const std::string refusal = RealtimePriorityRefusal(1);
+  EXPECT_EQ(sched_getscheduler(0), policy_before);
+  PlayOptions options;
+  options.realtime_priority = 1;
+  BagPlayer player(MakeBag("player_realtime_probe"), options);
+  const PlayStats stats = player.Play([](const BagMessage&) {}, [] { return false; });
+  EXPECT_EQ(stats.realtime, refusal.empty()) << refusal;
+  EXPECT_EQ(stats.realtime_error, refusal);
+}
+
 TEST(BagPlayerRealtime, OffByDefault) {
   BagPlayer player(MakeBag("player_realtime_off"), PlayOptions{});
   std::atomic<int> fifo_calls{0};

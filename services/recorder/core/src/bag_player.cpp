@@ -245,6 +245,12 @@ class ClockGate {
 
 }  // namespace
 
+std::string RealtimePriorityRefusal(int priority) {
+  std::string error;
+  std::thread([&] { error = RealtimeScope(priority).error(); }).join();
+  return error;
+}
+
 void PlayOptions::Validate() const {
   if (!(rate > 0) || !std::isfinite(rate)) throw std::invalid_argument("play: rate must be > 0, got " + std::to_string(rate));
   if (!(spin_s >= 0 && spin_s <= 0.1)) throw std::invalid_argument("play: spin must be in [0, 0.1] s, got " + std::to_string(spin_s));

@@ -13,6 +13,13 @@
 namespace svr::recorder {
 
 struct PlayOptions {
+  /// What `svr bag play` and the sensor gateway's replay use for own_thread_min_bytes.
+  /// Publishing a few hundred bytes takes ~0.04 ms, an image or a cloud (230-634 KB) up to
+  /// milliseconds (docs/benchmarks.md, "Recorder", sink call); 64 KiB lies between the two.
+  static constexpr std::size_t kLargeMessageBytes = 64 * 1024;
+  /// What they use for realtime_priority (where the process may).
+  static constexpr int kDefaultRealtimePriority = 10;
+
   double rate = 1.0;            ///< > 0; 2 = twice as fast
   double start_offset_s = 0;    ///< >= 0; skip this much of the bag's beginning
   bool loop = false;            ///< start over at the end (until stopped)
@@ -66,6 +73,10 @@ struct PlayStats {
   /// Why the priority was refused ("" if it was not asked for or was applied).
   std::string realtime_error;
 };
+
+/// Why this process may not run a thread under SCHED_FIFO at @p priority ("" if it may, or if
+/// @p priority is 0): tried on a short-lived thread, so a player can say so before it plays.
+std::string RealtimePriorityRefusal(int priority);
 
 /// Hands every message of a bag to a sink at (recorded time - first time) / rate after the
 /// start, in recorded order (per thread, see PlayOptions::own_thread_min_bytes). Lateness is
