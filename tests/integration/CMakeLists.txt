@@ -51,7 +51,7 @@ if(TARGET svr_synthesis_node)
                LIBS svr_synthesis_node svr_msgs opencv_imgproc opencv_imgcodecs GTest::gmock)
 endif()
 svr_add_test(integration_cli_bag_export_test SOURCES cli_bag_export_test.cpp
-             LIBS svr_recorder_core svr_msgs svr_idl opencv_core opencv_imgcodecs)
+             LIBS svr_recorder_core svr_dds svr_msgs svr_idl opencv_core opencv_imgcodecs)
 add_dependencies(integration_cli_bag_export_test svr)
 svr_add_test(integration_cli_plot_trajectory_test SOURCES cli_plot_trajectory_test.cpp
              LIBS svr_recorder_core svr_dds svr_msgs opencv_core opencv_imgcodecs GTest::gmock)

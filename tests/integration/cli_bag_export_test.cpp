@@ -11,6 +11,7 @@
 
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
+#include "svr/dds/cdr.h"
 #include "svr/msgs/image.h"
 #include "svr/msgs/time.h"
 #include "svr/recorder/bag_writer.h"
@@ -25,14 +26,6 @@ using ::testing::HasSubstr;
 const std::string kSvr = std::string(SVR_BINARY_DIR) + "/tools/svr/svr";
 constexpr std::int64_t kT0 = 1'700'000'000'000'000'000LL;
 constexpr std::int64_t kMs = 1'000'000;
-
-template <class PubSubType, class Msg>
-std::vector<std::uint8_t> Serialize(Msg& message) {
-  PubSubType type;
-  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&message)());
-  EXPECT_TRUE(type.serialize(&message, &payload));
-  return {payload.data, payload.data + payload.length};
-}
 
 class CliBagExport : public ::testing::Test {
  protected:
@@ -62,21 +55,21 @@ class CliBagExport : public ::testing::Test {
         nav_msgs::msg::Odometry odom;
         odom.pose().pose().orientation().w(1.0);
         odom.twist().twist().linear().x(1.5);
-        writer.Write("/svr/real/wheel_odom", t, Serialize<nav_msgs::msg::OdometryPubSubType>(odom));
-        writer.Write("/svr/coloc/virtual_odom", t, Serialize<nav_msgs::msg::OdometryPubSubType>(odom));
+        writer.Write("/svr/real/wheel_odom", t, svr::dds::EncodeCdr<nav_msgs::msg::OdometryPubSubType>(odom));
+        writer.Write("/svr/coloc/virtual_odom", t, svr::dds::EncodeCdr<nav_msgs::msg::OdometryPubSubType>(odom));
       }
       if (commands && step % 5 == 0) {
         svr_msgs::msg::DriveCommand command;
         command.steer(0.5F);
         command.command(svr_msgs::msg::DriveCommand_Constants::COMMAND_LEFT);
-        writer.Write("/svr/drive/cmd", t, Serialize<svr_msgs::msg::DriveCommandPubSubType>(command));
+        writer.Write("/svr/drive/cmd", t, svr::dds::EncodeCdr<svr_msgs::msg::DriveCommandPubSubType>(command));
       }
       if (step * 3 >= image * 20 && step > 0) {  // 15 Hz: every 66.7 ms
         std_msgs::msg::Header header;
         header.stamp(svr::msgs::ToTimeMsg(t));
         cv::Mat rgb(48, 64, CV_8UC3, cv::Scalar(image, 100, 200));
         sensor_msgs::msg::Image message = svr::msgs::ToImageMsg(rgb, "rgb8", header);
-        writer.Write("/svr/real/camera/image", t, Serialize<sensor_msgs::msg::ImagePubSubType>(message));
+        writer.Write("/svr/real/camera/image", t, svr::dds::EncodeCdr<sensor_msgs::msg::ImagePubSubType>(message));
         ++image;
       }
     }

@@ -15,6 +15,7 @@
 #include "sensor_msgs/msg/ImuPubSubTypes.h"
 #include "sensor_msgs/msg/PointCloud2.h"
 #include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
+#include "svr/dds/cdr.h"
 #include "svr/dds/node.h"
 #include "svr/dds/topics.h"
 #include "svr/msgs/time.h"
@@ -25,14 +26,6 @@
 
 namespace svr::testing {
 namespace {
-
-template <class PubSubType, class Msg>
-std::vector<std::uint8_t> Serialize(const Msg& message) {
-  PubSubType type;
-  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(const_cast<Msg*>(&message))());
-  type.serialize(const_cast<Msg*>(&message), &payload);
-  return std::vector<std::uint8_t>(payload.data, payload.data + payload.length);
-}
 
 constexpr std::int64_t kStart = 1'700'000'000'000'000'000;
 constexpr int kImuCount = 100;  // 0.5 s at 200 Hz
@@ -58,18 +51,18 @@ std::string WriteRobotBag() {
       cloud.point_step(16);
       cloud.row_step(16 * kCloudPoints);
       cloud.data(std::vector<std::uint8_t>(16 * kCloudPoints, static_cast<std::uint8_t>(i / 20 + 1)));
-      writer.Write("/points", kStart + i * 5'000'000LL, Serialize<sensor_msgs::msg::PointCloud2PubSubType>(cloud));
+      writer.Write("/points", kStart + i * 5'000'000LL, dds::EncodeCdr<sensor_msgs::msg::PointCloud2PubSubType>(cloud));
     }
     sensor_msgs::msg::Imu imu;
     imu.header().stamp(msgs::ToTimeMsg(kStart + i * 5'000'000LL));
     imu.header().frame_id("imu_link");
     imu.angular_velocity().z(0.01 * i);
-    writer.Write("/imu", kStart + i * 5'000'000LL, Serialize<sensor_msgs::msg::ImuPubSubType>(imu));
+    writer.Write("/imu", kStart + i * 5'000'000LL, dds::EncodeCdr<sensor_msgs::msg::ImuPubSubType>(imu));
     if (i % 10 == 0) {
       svr_msgs::msg::DriveCommand command;
       command.header().stamp(msgs::ToTimeMsg(kStart + i * 5'000'000LL));
       writer.Write("/svr/drive/cmd", kStart + i * 5'000'000LL,
-                   Serialize<svr_msgs::msg::DriveCommandPubSubType>(command));
+                   dds::EncodeCdr<svr_msgs::msg::DriveCommandPubSubType>(command));
     }
   }
   writer.Close();

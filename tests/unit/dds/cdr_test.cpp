@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
 #include "svr_msgs/msg/ObstacleArrayPubSubTypes.h"
 
@@ -40,6 +42,26 @@ TEST(Cdr, DecodesASequenceOfStructs) {
   ASSERT_EQ(decoded.obstacles().size(), 2U);
   EXPECT_EQ(decoded.obstacles()[1].id(), "cutter");
   EXPECT_EQ(decoded.obstacles()[1].pose().position().y(), -0.5);
+}
+
+TEST(Cdr, AReusedBufferHoldsNothingOfTheMessageBefore) {
+  // DecodeCdr keeps its buffer per thread: a long message, then a truncated copy of it (the
+  // rest of the long one still in the buffer, past the new length), then a short one.
+  svr_msgs::msg::ObstacleArray many;
+  many.obstacles().resize(50);
+  for (std::size_t i = 0; i < many.obstacles().size(); ++i) many.obstacles()[i].id("obstacle_" + std::to_string(i));
+  std::vector<std::uint8_t> bytes = EncodeCdr<svr_msgs::msg::ObstacleArrayPubSubType>(many);
+  svr_msgs::msg::ObstacleArray decoded;
+  ASSERT_TRUE(DecodeCdr<svr_msgs::msg::ObstacleArrayPubSubType>(bytes, decoded));
+  EXPECT_EQ(decoded, many);
+  bytes.resize(bytes.size() - 40);
+  EXPECT_FALSE(DecodeCdr<svr_msgs::msg::ObstacleArrayPubSubType>(bytes, decoded));
+  svr_msgs::msg::ObstacleArray one;
+  one.obstacles().resize(1);
+  one.obstacles()[0].id("only");
+  ASSERT_TRUE(DecodeCdr<svr_msgs::msg::ObstacleArrayPubSubType>(EncodeCdr<svr_msgs::msg::ObstacleArrayPubSubType>(one),
+                                                                 decoded));
+  EXPECT_EQ(decoded, one);
 }
 
 TEST(Cdr, RefusesBytesThatDoNotDecode) {

@@ -8,4 +8,4 @@ svr_add_test(recorder_bag_crash_test SOURCES bag_crash_test.cpp LIBS ${svr_recor
 svr_add_test(recorder_bag_player_test SOURCES bag_player_test.cpp LIBS ${svr_recorder_test_libs})
 svr_add_test(recorder_bag_filter_test SOURCES bag_filter_test.cpp LIBS ${svr_recorder_test_libs})
 svr_add_test(recorder_dataset_export_test SOURCES dataset_export_test.cpp
-             LIBS svr_dataset svr_msgs svr_idl opencv_imgcodecs opencv_imgproc yaml-cpp GTest::gmock)
+             LIBS svr_dataset svr_dds svr_msgs svr_idl opencv_imgcodecs opencv_imgproc yaml-cpp GTest::gmock)

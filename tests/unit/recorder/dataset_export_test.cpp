@@ -15,6 +15,7 @@
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
 #include "recorder_test_util.h"
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
+#include "svr/dds/cdr.h"
 #include "svr/msgs/image.h"
 #include "svr/msgs/time.h"
 #include "svr/recorder/bag_writer.h"
@@ -43,14 +44,6 @@ constexpr int kHeight = 6;
 
 const char* kRealImage = "/svr/real/camera/image";
 const char* kArImage = "/svr/ar/camera/image";
-
-template <class PubSubType, class Msg>
-std::vector<std::uint8_t> Serialize(Msg& message) {
-  PubSubType type;
-  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&message)());
-  EXPECT_TRUE(type.serialize(&message, &payload));
-  return {payload.data, payload.data + payload.length};
-}
 
 std::int64_t ImageTime(int i) { return kT0 + kImageStartNs + i * kImagePeriodNs; }
 std::int64_t DriveTime(int j) { return kT0 + kDriveStartNs + j * kDrivePeriodNs; }
@@ -102,10 +95,10 @@ std::string MakeBag(const test::ScratchDir& dir, const BagSpec& spec = {}) {
     header.stamp(msgs::ToTimeMsg(ImageTime(i) - 10 * kMs));  // captured 10 ms before it arrived
     header.frame_id("camera_optical_frame");
     sensor_msgs::msg::Image real = msgs::ToImageMsg(Rgb(i, 0), "rgb8", header);
-    add(ImageTime(i), kRealImage, Serialize<sensor_msgs::msg::ImagePubSubType>(real));
+    add(ImageTime(i), kRealImage, dds::EncodeCdr<sensor_msgs::msg::ImagePubSubType>(real));
     if (spec.ar_images) {
       sensor_msgs::msg::Image ar = msgs::ToImageMsg(Rgb(i, 1), "rgb8", header);
-      add(ImageTime(i) + 1, kArImage, Serialize<sensor_msgs::msg::ImagePubSubType>(ar));
+      add(ImageTime(i) + 1, kArImage, dds::EncodeCdr<sensor_msgs::msg::ImagePubSubType>(ar));
     }
   }
   for (int j = 0; j < kDriveCount; ++j) {
@@ -116,35 +109,35 @@ std::string MakeBag(const test::ScratchDir& dir, const BagSpec& spec = {}) {
     command.brake(j == 3 ? 1.0F : 0.0F);
     command.command(static_cast<std::uint8_t>(j % 4));
     command.source(svr_msgs::msg::DriveCommand_Constants::SOURCE_EXPERT);
-    add(DriveTime(j), "/svr/drive/cmd", Serialize<svr_msgs::msg::DriveCommandPubSubType>(command));
+    add(DriveTime(j), "/svr/drive/cmd", dds::EncodeCdr<svr_msgs::msg::DriveCommandPubSubType>(command));
   }
   for (int k = 0; k < 100; ++k) {
     nav_msgs::msg::Odometry wheel;
     wheel.twist().twist().linear().x(0.125 * k);
-    add(OdomTime(k) + 1, "/svr/real/wheel_odom", Serialize<nav_msgs::msg::OdometryPubSubType>(wheel));
+    add(OdomTime(k) + 1, "/svr/real/wheel_odom", dds::EncodeCdr<nav_msgs::msg::OdometryPubSubType>(wheel));
     nav_msgs::msg::Odometry pose;
     pose.pose().pose().position().x(1.0 * k);
     pose.pose().pose().position().y(-2.0 * k);
     const double yaw = 0.01 * k;
     pose.pose().pose().orientation().z(std::sin(yaw / 2));
     pose.pose().pose().orientation().w(std::cos(yaw / 2));
-    add(OdomTime(k) + 2, "/svr/coloc/virtual_odom", Serialize<nav_msgs::msg::OdometryPubSubType>(pose));
+    add(OdomTime(k) + 2, "/svr/coloc/virtual_odom", dds::EncodeCdr<nav_msgs::msg::OdometryPubSubType>(pose));
   }
   for (int m = 0; m < 15; ++m) {
     svr_msgs::msg::RouteCommand route;
     route.command(static_cast<std::uint8_t>(m < 5 ? 0 : 1));
     route.distance_to_junction(20.0 - m);
-    add(kT0 + m * 100 * kMs + 3, "/svr/route/command", Serialize<svr_msgs::msg::RouteCommandPubSubType>(route));
+    add(kT0 + m * 100 * kMs + 3, "/svr/route/command", dds::EncodeCdr<svr_msgs::msg::RouteCommandPubSubType>(route));
     svr_msgs::msg::ScenarioState state;
     state.scenario("cut_in, \"fast\"");  // a comma and quotes: the CSV must quote it
     state.phase(svr_msgs::msg::ScenarioState_Constants::PHASE_RUNNING);
     state.scenario_time(0.1 * m);
-    add(kT0 + m * 100 * kMs + 4, "/svr/virtual/scenario_state", Serialize<svr_msgs::msg::ScenarioStatePubSubType>(state));
+    add(kT0 + m * 100 * kMs + 4, "/svr/virtual/scenario_state", dds::EncodeCdr<svr_msgs::msg::ScenarioStatePubSubType>(state));
   }
   svr_msgs::msg::CollisionEvent contact;
   contact.first("ego");
   contact.other("car_1");
-  add(kT0 + 700 * kMs, "/svr/virtual/collisions", Serialize<svr_msgs::msg::CollisionEventPubSubType>(contact));
+  add(kT0 + 700 * kMs, "/svr/virtual/collisions", dds::EncodeCdr<svr_msgs::msg::CollisionEventPubSubType>(contact));
   if (spec.corrupt) {
     // Between the commands of 470 and 520 ms (image 6 at 500 ms must still get the 470 ms one),
     // and between the odometry of 440 and 460 ms.
@@ -158,7 +151,7 @@ std::string MakeBag(const test::ScratchDir& dir, const BagSpec& spec = {}) {
     command.steer(0.75F);
     command.throttle(0.25F);
     command.source(svr_msgs::msg::DriveCommand_Constants::SOURCE_HUMAN);
-    add(ImageTime(9), "/svr/drive/cmd", Serialize<svr_msgs::msg::DriveCommandPubSubType>(command));
+    add(ImageTime(9), "/svr/drive/cmd", dds::EncodeCdr<svr_msgs::msg::DriveCommandPubSubType>(command));
   }
   // Receive-time order; at equal times the side message first (the tie case), as it was written.
   std::stable_sort(messages.begin(), messages.end(), [](const auto& a, const auto& b) {

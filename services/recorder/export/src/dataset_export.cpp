@@ -21,6 +21,7 @@
 
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
+#include "svr/dds/cdr.h"
 #include "svr/msgs/conversion_error.h"
 #include "svr/msgs/geometry.h"
 #include "svr/msgs/image.h"
@@ -38,27 +39,6 @@ namespace dc = svr_msgs::msg::DriveCommand_Constants;
 namespace ss = svr_msgs::msg::ScenarioState_Constants;
 
 constexpr const char* kImageType = "sensor_msgs/msg/Image";
-
-/// CDR bytes (with encapsulation) -> a generated message. Any failure, including exceptions
-/// other than the NotEnoughMemory the generated code catches (a bad encapsulation byte, an
-/// absurd sequence length), is a "does not decode", never a crash of the export.
-template <class PubSubType, class Msg>
-bool Decode(const std::vector<std::uint8_t>& bytes, Msg& out) {
-  static PubSubType type;  // stateless for deserialize(); one per message type
-  // Reused and grown to the largest message: a fresh 1 MB buffer per camera frame cost a
-  // calloc, page faults and an munmap each (a sixth of the export's time at 640 x 480).
-  static thread_local eprosima::fastrtps::rtps::SerializedPayload_t payload;
-  if (bytes.size() < 4) return false;
-  payload.reserve(static_cast<std::uint32_t>(bytes.size()));
-  std::memcpy(payload.data, bytes.data(), bytes.size());
-  payload.length = static_cast<std::uint32_t>(bytes.size());
-  payload.pos = 0;
-  try {
-    return type.deserialize(&payload, &out);
-  } catch (...) {
-    return false;
-  }
-}
 
 /// The latest decoded message of one side topic and when the recorder received it.
 template <class Msg>
@@ -439,7 +419,7 @@ ExportStats ExportDataset(const ExportOptions& options, const ExportProgress& pr
       if (now_ns < from) continue;
       ++stats.images_in_range;
       auto skip = [&](SkipReason reason) { ++stats.skipped[static_cast<std::size_t>(reason)]; };
-      if (!Decode<sensor_msgs::msg::ImagePubSubType>(message->serialized, image)) {
+      if (!dds::DecodeCdr<sensor_msgs::msg::ImagePubSubType>(message->serialized, image)) {
         ++counts.decode_failures;
         skip(SkipReason::kImageUndecodable);
         continue;
@@ -519,7 +499,7 @@ ExportStats ExportDataset(const ExportOptions& options, const ExportProgress& pr
       ++stats.frames_written;
     } else if (topic == t.drive_command) {
       svr_msgs::msg::DriveCommand command;
-      if (!Decode<svr_msgs::msg::DriveCommandPubSubType>(message->serialized, command)) {
+      if (!dds::DecodeCdr<svr_msgs::msg::DriveCommandPubSubType>(message->serialized, command)) {
         ++counts.decode_failures;  // the previous command stays, and ages out by max_age_s
         continue;
       }
@@ -527,7 +507,7 @@ ExportStats ExportDataset(const ExportOptions& options, const ExportProgress& pr
     } else if (topic == t.wheel_odom || topic == t.virtual_odom) {
       // Both may name one topic (e.g. the ground truth as pose and speed); each keeps its own state.
       nav_msgs::msg::Odometry odom;
-      if (!Decode<nav_msgs::msg::OdometryPubSubType>(message->serialized, odom)) {
+      if (!dds::DecodeCdr<nav_msgs::msg::OdometryPubSubType>(message->serialized, odom)) {
         ++counts.decode_failures;
         continue;
       }
@@ -542,14 +522,14 @@ ExportStats ExportDataset(const ExportOptions& options, const ExportProgress& pr
       if (topic == t.wheel_odom) wheel = {odom, now_ns};
     } else if (topic == t.route_command) {
       svr_msgs::msg::RouteCommand command;
-      if (!Decode<svr_msgs::msg::RouteCommandPubSubType>(message->serialized, command)) {
+      if (!dds::DecodeCdr<svr_msgs::msg::RouteCommandPubSubType>(message->serialized, command)) {
         ++counts.decode_failures;
         continue;
       }
       route = {std::move(command), now_ns};
     } else if (topic == t.scenario_state) {
       svr_msgs::msg::ScenarioState state;
-      if (!Decode<svr_msgs::msg::ScenarioStatePubSubType>(message->serialized, state)) {
+      if (!dds::DecodeCdr<svr_msgs::msg::ScenarioStatePubSubType>(message->serialized, state)) {
         ++counts.decode_failures;
         continue;
       }
@@ -561,7 +541,7 @@ ExportStats ExportDataset(const ExportOptions& options, const ExportProgress& pr
       scenario = {std::move(state), now_ns};
     } else if (topic == t.collisions) {
       svr_msgs::msg::CollisionEvent event;
-      if (!Decode<svr_msgs::msg::CollisionEventPubSubType>(message->serialized, event)) {
+      if (!dds::DecodeCdr<svr_msgs::msg::CollisionEventPubSubType>(message->serialized, event)) {
         ++counts.decode_failures;
         continue;
       }

@@ -17,13 +17,18 @@ namespace svr::dds {
 /// @return false when the bytes do not decode: fewer than the 4 header bytes, a bad
 ///         encapsulation, a truncated body or an absurd sequence length (whatever the
 ///         generated code or fastcdr throws is caught). @p out is unspecified then.
+/// The type support and the payload buffer are kept per thread and message type, the buffer
+/// grown to the largest message decoded: a fresh 1 MB buffer per camera frame cost a calloc,
+/// page faults and an munmap each (a sixth of `svr bag export`'s time at 640 x 480).
 template <class PubSubType, class Msg>
 bool DecodeCdr(const std::vector<std::uint8_t>& bytes, Msg& out) {
   if (bytes.size() < 4) return false;
-  PubSubType type;
-  eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(bytes.size()));
+  static thread_local PubSubType type;
+  static thread_local eprosima::fastrtps::rtps::SerializedPayload_t payload;
+  payload.reserve(static_cast<std::uint32_t>(bytes.size()));
   std::memcpy(payload.data, bytes.data(), bytes.size());
   payload.length = static_cast<std::uint32_t>(bytes.size());
+  payload.pos = 0;
   try {
     return type.deserialize(&payload, &out);
   } catch (...) {
