@@ -38,6 +38,11 @@ set(SVR_WARNING_FLAGS -Wall -Wextra -Wpedantic)
 add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(services)
+# The in-process loop harness (physical world, twin, colocation, synthesis, policy without DDS)
+# uses the service cores through their public headers; benchmarks and tests build on it.
+if(TARGET svr_policy_core)
+  add_subdirectory(eval)
+endif()
 add_subdirectory(tools)
 
 if(SVR_BUILD_BENCHMARKS)

@@ -8,8 +8,12 @@ add_subdirectory(geometry)
 add_subdirectory(base)
 add_subdirectory(msgs)
 add_subdirectory(dds)
-# The world engine (issue 3): world description, ray-cast sensors, vehicle models. No DDS.
-foreach(module world sim vehicle scenario)
+# The world engine: world description, ray-cast sensors and the physical world's simulation,
+# vehicle models, scenarios. No DDS.
+#   bag/      svr_bag      rosbag2 (SQLite3) writer, reader, player schedule, filter, reindex
+#   dataset/  svr_dataset  bag -> PNG + CSV training dataset (`svr bag export`)
+#   metrics/  svr_metrics  evaluation metrics shared by benchmarks and tools (object deviation)
+foreach(module world vehicle sim scenario bag dataset metrics)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

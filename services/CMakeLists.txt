@@ -8,7 +8,3 @@ foreach(service ${SVR_SERVICES})
     add_subdirectory(${service})
   endif()
 endforeach()
-# The gateway's replay source reads bags with the recorder's storage core.
-if("sensor_gateway" IN_LIST SVR_SERVICES AND NOT "recorder" IN_LIST SVR_SERVICES)
-  add_subdirectory(recorder/core)
-endif()

@@ -22,11 +22,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "docs_section.h"
-#include "svr/colocation/evaluation.h"
+#include "svr/eval/colocation_evaluation.h"
 
 namespace {
 
-using svr::colocation::eval::MethodResult;
+using svr::eval::MethodResult;
 
 // The 1-minute load average: latencies on a shared machine mean little without it.
 std::string LoadAverage() {
@@ -170,10 +170,10 @@ int main(int argc, char** argv) {
   if (collision_sequences.size() == 1 && collision_sequences.front() == "none") collision_sequences.clear();
   try {
     if (!docs.empty()) svr::bench::CheckDocsWritable(docs);
-    std::vector<svr::colocation::eval::Method> methods =
-        svr::colocation::eval::StandardMethods(svr::colocation::eval::RobotColocationConfig());
+    std::vector<svr::eval::Method> methods =
+        svr::eval::StandardMethods(svr::eval::RobotColocationConfig());
     if (!method_filter.empty()) {
-      const auto filtered_out = [&](const svr::colocation::eval::Method& m) {
+      const auto filtered_out = [&](const svr::eval::Method& m) {
         if (m.name.rfind("reference", 0) == 0) return false;
         return std::none_of(method_filter.begin(), method_filter.end(),
                             [&](const std::string& f) { return m.name.find(f) != std::string::npos; });
@@ -181,7 +181,7 @@ int main(int argc, char** argv) {
       methods.erase(std::remove_if(methods.begin(), methods.end(), filtered_out), methods.end());
     }
     const auto make_spec = [&](const std::string& name) {
-      svr::colocation::eval::SequenceSpec spec;
+      svr::eval::SequenceSpec spec;
       spec.name = name;
       spec.scenario_path = std::string(SVR_SOURCE_DIR) + "/deploy/scenarios/" + name + ".yaml";
       spec.duration_s = seconds;
@@ -192,9 +192,9 @@ int main(int argc, char** argv) {
     const std::string load_at_start = LoadAverage();
     std::vector<MethodResult> all;
     for (const std::string& name : sequences) {
-      const svr::colocation::eval::SequenceSpec spec = make_spec(name);
+      const svr::eval::SequenceSpec spec = make_spec(name);
       std::fprintf(stderr, "[colocation] %s ...\n", name.c_str());
-      const auto results = svr::colocation::eval::RunSequence(spec, methods, [](const std::string& line) {
+      const auto results = svr::eval::RunSequence(spec, methods, [](const std::string& line) {
         std::fprintf(stderr, "[colocation]   %s\n", line.c_str());
       });
       for (const auto& r : results) {
@@ -234,16 +234,16 @@ int main(int argc, char** argv) {
       contacts << "| sequence | method | truth contacts | matched (same agent, within 0.1 s) | missed | spurious | "
                   "max time error (s) |\n|---|---|---|---|---|---|---|\n";
       for (const std::string& name : collision_sequences) {
-        svr::colocation::eval::SequenceSpec spec = make_spec(name);
+        svr::eval::SequenceSpec spec = make_spec(name);
         spec.driver = "cruise";
         std::fprintf(stderr, "[colocation] %s, blind driver ...\n", name.c_str());
-        const auto results = svr::colocation::eval::RunSequence(spec, methods);
+        const auto results = svr::eval::RunSequence(spec, methods);
         const auto truth = std::find_if(results.begin(), results.end(),
                                         [](const auto& r) { return r.method.rfind("reference", 0) == 0; });
         if (truth == results.end()) throw std::runtime_error("the ground-truth reference did not run");
         for (const auto& r : results) {
           if (&r == &*truth) continue;
-          const auto c = svr::colocation::eval::CompareContacts(truth->contacts, r.contacts, 0.1);
+          const auto c = svr::eval::CompareContacts(truth->contacts, r.contacts, 0.1);
           contacts << "| " << name << " | " << r.method << " | " << c.truth << " | " << c.matched << " | " << c.missed
                    << " | " << c.spurious << " | " << (c.matched > 0 ? Cell(c.max_time_error_s, 2, 1) : "-") << " |\n";
         }

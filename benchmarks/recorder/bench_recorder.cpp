@@ -1,7 +1,7 @@
 // Recorder benchmark: svr_recorder (the product, as a child process) records what this process
 // publishes, reliable with deep enough histories, for two loads — the closed-loop set and a
 // stress set of four VGA cameras plus the lidar — and the bag afterwards says how much arrived.
-// Then the recorded closed-loop bag is played with svr::recorder::BagPlayer (what `svr bag
+// Then the recorded closed-loop bag is played with svr::bag::BagPlayer (what `svr bag
 // play` runs) into a no-op sink and into DDS raw publishers recorded by a second svr_recorder,
 // and the play lateness is reported; --lateness-csv writes every played message's lateness
 // and publish time, to see where the tail comes from (start-up, one topic, the machine).
@@ -49,8 +49,9 @@
 #include "svr/dds/topics.h"
 #include "svr/dds/type_registry.h"
 #include "svr/msgs/pointcloud2.h"
-#include "svr/recorder/bag_player.h"
-#include "svr/recorder/bag_reader.h"
+#include "svr/bag/bag_player.h"
+#include "svr/bag/bag_publisher.h"
+#include "svr/bag/bag_reader.h"
 #include "svr_msgs/msg/DriveCommand.h"
 #include "svr_msgs/msg/DriveStatus.h"
 #include "svr_msgs/msg/Heartbeat.h"
@@ -66,8 +67,8 @@ constexpr double kTargetMBps = 100.0;
 /// And `svr bag play` hands messages over at most this late at p99.
 constexpr double kTargetPlayP99Ms = 1.0;
 /// `svr bag play`'s settings (tools/svr/bag_commands.cpp).
-constexpr std::size_t kOwnThreadMinBytes = svr::recorder::PlayOptions::kLargeMessageBytes;
-constexpr int kRealtimePriority = svr::recorder::PlayOptions::kDefaultRealtimePriority;
+constexpr std::size_t kOwnThreadMinBytes = svr::bag::PlayOptions::kLargeMessageBytes;
+constexpr int kRealtimePriority = svr::bag::PlayOptions::kDefaultRealtimePriority;
 /// Lidar as the sim gateway publishes it: Spinning16-like, 28800 points of 22 bytes
 /// (svr::msgs::ToPointCloud2: x y z intensity ring time).
 constexpr std::size_t kLidarPoints = 28800;
@@ -303,8 +304,8 @@ LoadResult RecordLoad(const std::string& name, double target_mbps, std::vector<S
   result.recorder_exit = svr::bench::StopChild(recorder);
   publishers.clear();
 
-  svr::recorder::BagReader reader(bag);
-  const svr::recorder::BagInfo info = reader.Info();
+  svr::bag::BagReader reader(bag);
+  const svr::bag::BagInfo info = reader.Info();
   result.bag_bytes = info.size_bytes;
   result.bag_span_s = static_cast<double>(info.duration_ns) * 1e-9;
   for (Stream& stream : streams) {
@@ -391,7 +392,7 @@ double P99Ms(std::vector<std::int64_t> ns) {
 std::map<std::string, std::vector<std::int64_t>> LatenessByTopic(const std::string& bag,
                                                                  const std::vector<std::int64_t>& lateness_ns) {
   std::map<std::string, std::vector<std::int64_t>> by_topic;
-  svr::recorder::BagReader reader(bag);
+  svr::bag::BagReader reader(bag);
   for (const std::int64_t late : lateness_ns) {
     const auto message = reader.ReadNext();
     if (!message) break;
@@ -407,7 +408,7 @@ void AppendLatenessCsv(std::ostream* csv, const std::string& mode, int run, cons
                        const std::vector<std::int64_t>& lateness_ns,
                        const std::map<std::pair<std::string, std::int64_t>, std::int64_t>& sink_ns_by_message = {}) {
   if (csv == nullptr) return;
-  svr::recorder::BagReader reader(bag);
+  svr::bag::BagReader reader(bag);
   std::int64_t first_ns = -1;
   for (std::size_t i = 0; i < lateness_ns.size(); ++i) {
     const auto message = reader.ReadNext();
@@ -526,38 +527,24 @@ Lateness TimerBaseline(int n, Wait wait, double spin_s) {
 /// each topic with messages of 64 KiB or more.
 DdsRun PlayIntoDds(const std::string& bag, const std::string& copy, bool large_own_thread, double spin_s,
                    int realtime_priority, svr::dds::Node& node, std::ostream* csv, int run_index) {
-  svr::recorder::PlayOptions options;
+  svr::bag::PlayOptions options;
   options.spin_s = spin_s;
   options.realtime_priority = realtime_priority;
   options.own_thread_min_bytes = large_own_thread ? kOwnThreadMinBytes : 0;
-  svr::recorder::BagPlayer player(bag, options);
+  svr::bag::BagPlayer player(bag, options);
   fs::remove_all(copy);
   std::vector<std::string> args = {std::string(SVR_BINARY_DIR) + "/services/recorder/node/svr_recorder", "-o", copy,
                                    "--log-level", "warn"};
-  // As `svr bag play` does: the large topics' writers in a participant of their own (a
-  // participant sends one message at a time, so a cloud's send would hold up the IMU's).
-  std::unique_ptr<svr::dds::Node> large_node;
-  const std::vector<std::string> own_thread = player.own_thread_topics();
-  std::map<std::string, std::unique_ptr<svr::dds::Publisher<svr::dds::RawMessage>>> publishers;
+  // As `svr bag play` publishes (svr::bag::BagPublisher), for a bag recorded from reliable writers.
+  std::map<std::string, svr::bag::PublishRoute> routes;
   for (const auto& [topic, count] : player.info().topics) {
-    const bool large = std::find(own_thread.begin(), own_thread.end(), topic.name) != own_thread.end();
-    if (large && !large_node) {
-      svr::dds::NodeOptions options;
-      options.name = "svr_bench_recorder_large";
-      options.heartbeat_period = std::chrono::milliseconds(0);
-      large_node = std::make_unique<svr::dds::Node>(options);
-    }
-    // As `svr bag play` does for a bag recorded from reliable writers.
-    publishers[topic.name] = (large ? *large_node : node)
-                                 .CreateRawPublisher(topic.name, *svr::dds::DdsTypeNameFromRos(topic.type),
-                                                     svr::dds::TopicQos::State().WithReliable().WithDepth(100));
+    routes[topic.name] = {topic.name, svr::dds::TopicQos::State().WithReliable().WithDepth(100)};
     args.push_back(topic.name);
   }
+  auto publisher = std::make_unique<svr::bag::BagPublisher>(node, player.info(), routes, player.own_thread_topics());
   const pid_t recorder = svr::bench::SpawnLogged(args, copy + ".log");
   const auto give_up = Clock::now() + std::chrono::seconds(30);
-  auto all_matched = [&] {
-    return std::all_of(publishers.begin(), publishers.end(), [](const auto& p) { return p.second->MatchedReaders() > 0; });
-  };
+  auto all_matched = [&] { return publisher->AllMatched(); };
   while (!all_matched() && Clock::now() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   if (!all_matched()) {
     svr::bench::StopChild(recorder);
@@ -565,17 +552,14 @@ DdsRun PlayIntoDds(const std::string& bag, const std::string& copy, bool large_o
   }
   std::cerr << "play: " << bag << " into DDS raw publishers (" << (large_own_thread ? "large topics on threads of their own" : "one thread")
             << "), recorded by svr_recorder into " << copy << "\n";
-  std::atomic<std::uint64_t> failed{0};
   std::mutex sink_mutex;
   std::vector<std::int64_t> sink_ns;
   std::map<std::string, std::vector<std::int64_t>> sink_ns_by_topic;
   std::map<std::pair<std::string, std::int64_t>, std::int64_t> sink_ns_by_message;
   const auto stats = player.Play(
-      [&](const svr::recorder::BagMessage& message) {
+      [&](const svr::bag::BagMessage& message) {
         const std::int64_t begin = svr::SteadyNowNs();
-        svr::dds::RawMessage raw;  // per call: the sink runs on several threads
-        raw.bytes = message.serialized;
-        if (!publishers.at(message.topic)->Publish(raw)) failed.fetch_add(1);
+        publisher->Publish(message);
         const std::int64_t took = svr::SteadyNowNs() - begin;
         std::lock_guard<std::mutex> lock(sink_mutex);
         sink_ns.push_back(took);
@@ -586,8 +570,8 @@ DdsRun PlayIntoDds(const std::string& bag, const std::string& copy, bool large_o
   const double load = LoadAverage1Min();
   std::this_thread::sleep_for(std::chrono::seconds(2));  // reliable readers acknowledge the last samples
   svr::bench::StopChild(recorder);
-  publishers.clear();
-  large_node.reset();
+  const std::uint64_t failed = publisher->failed();
+  publisher.reset();
   std::string name = "DDS raw publishers, one thread";
   if (large_own_thread && realtime_priority == 0) {
     name = "DDS raw publishers, large topics on threads of their own (`svr bag play --realtime-priority 0`)";
@@ -603,10 +587,10 @@ DdsRun PlayIntoDds(const std::string& bag, const std::string& copy, bool large_o
   run.sink_ns = std::move(sink_ns);
   run.sink_by_topic = std::move(sink_ns_by_topic);
   run.load_1min = load;
-  run.received = svr::recorder::BagReader(copy).Info().message_count;
+  run.received = svr::bag::BagReader(copy).Info().message_count;
   run.lateness_by_topic = LatenessByTopic(bag, stats.lateness_ns);
   AppendLatenessCsv(csv, name, run_index, bag, stats.lateness_ns, sink_ns_by_message);
-  if (failed.load() > 0) std::cerr << "play: " << failed.load() << " publishes failed\n";
+  if (failed > 0) std::cerr << "play: " << failed << " publishes failed\n";
   return run;
 }
 
@@ -625,11 +609,11 @@ std::vector<Lateness> PlayBag(const std::string& bag, const std::string& copy, d
   results.push_back(TimerBaseline(1000, Wait::kSleepThenBusyWait, spin_s));
   results.push_back(TimerBaseline(1000, Wait::kSleepThenBusyWaitFifo, spin_s));
   {
-    svr::recorder::PlayOptions options;
+    svr::bag::PlayOptions options;
     options.spin_s = spin_s;
-    svr::recorder::BagPlayer player(bag, options);
+    svr::bag::BagPlayer player(bag, options);
     std::cerr << "play: " << bag << " into a no-op sink\n";
-    const auto stats = player.Play([](const svr::recorder::BagMessage&) {}, [] { return false; });
+    const auto stats = player.Play([](const svr::bag::BagMessage&) {}, [] { return false; });
     Lateness noop = Summarize("no-op sink (one thread)", stats.lateness_ns);
     const std::vector<std::int64_t> gaps = GapDeviations(LatenessByTopic(bag, stats.lateness_ns));
     noop.gap_deviation = Milliseconds(gaps);
@@ -724,7 +708,7 @@ std::string Render(const std::vector<LoadResult>& loads, const std::vector<Laten
     }
     first = end;
   }
-  out << "\nPlay timing: the recorded closed-loop bag played at rate 1 by `svr::recorder::BagPlayer` (what `svr bag "
+  out << "\nPlay timing: the recorded closed-loop bag played at rate 1 by `svr::bag::BagPlayer` (what `svr bag "
          "play` runs); lateness is how long after its schedule each message was handed to the sink "
          "(`PlayStats::lateness_ns`: from its scheduled time to the sink call, the same definition for every row). "
          "With DDS the sink publishes every message (reliable, keep-last 100) to a second `svr_recorder`, which "

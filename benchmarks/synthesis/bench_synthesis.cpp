@@ -36,7 +36,7 @@
 #include "svr/sim/camera.h"
 #include "svr/sim/robot_sensors.h"
 #include "svr/sim/scene.h"
-#include "svr/synthesis/object_deviation.h"
+#include "svr/metrics/object_deviation.h"
 #include "svr/synthesis/synthesizer.h"
 #include "svr/vehicle/bicycle.h"
 #include "svr/world/perturbation.h"
@@ -343,7 +343,7 @@ class WorldBench {
         std::vector<Eigen::Vector2d> virtual_landmarks;
         std::vector<Eigen::Vector2d> truth_landmarks;
         // The agent's frame A is the centre of its bottom face.
-        for (const Eigen::Vector3d& corner : syn::BoxCorners(object.size, 0.0)) {
+        for (const Eigen::Vector3d& corner : svr::metrics::BoxCorners(object.size, 0.0)) {
           const auto v = virtual_intrinsics_.Project(X_virtualcam_object * corner);
           const auto g = intrinsics_.Project(X_realcam_object * corner);
           if (v && g) {
@@ -435,7 +435,7 @@ class WorldBench {
               const cv::Vec3d q = H * cv::Vec3d(v.x(), v.y(), 1);
               synthesized.emplace_back(q[0] / q[2], q[1] / q[2]);
             }
-            score.od = syn::ObjectDeviation(truth_landmarks, synthesized, real_frame.rgb.cols, real_frame.rgb.rows);
+            score.od = svr::metrics::ObjectDeviation(truth_landmarks, synthesized, real_frame.rgb.cols, real_frame.rgb.rows);
             score.od_valid = true;
           }
           run.scores[m].push_back(score);

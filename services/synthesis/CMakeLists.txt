@@ -1,6 +1,5 @@
 # Synthesis service (DVSN, issue 7): core (pairing, registration, motion-aware filter,
 # segmentation, compositing; no DDS) and, when present, node (DDS wiring) and main.
-add_subdirectory(metrics)
 add_subdirectory(core)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/node/CMakeLists.txt)
   add_subdirectory(node)

@@ -14,7 +14,7 @@
 #include "svr/dds/cdr.h"
 #include "svr/msgs/image.h"
 #include "svr/msgs/time.h"
-#include "svr/recorder/bag_writer.h"
+#include "svr/bag/bag_writer.h"
 #include "svr_msgs/msg/DriveCommandPubSubTypes.h"
 #include "test_process.h"
 
@@ -40,9 +40,9 @@ class CliBagExport : public ::testing::Test {
   /// @p commands is false) and both odometries at 50 Hz for the whole time. With commands,
   /// every frame is exportable.
   std::string MakeBag(bool commands = true) {
-    svr::recorder::BagWriterConfig config;
+    svr::bag::BagWriterConfig config;
     config.directory = Path("bag");
-    svr::recorder::BagWriter writer(config);
+    svr::bag::BagWriter writer(config);
     writer.AddTopic({"/svr/real/camera/image", "sensor_msgs/msg/Image", "cdr", ""});
     writer.AddTopic({"/svr/drive/cmd", "svr_msgs/msg/DriveCommand", "cdr", ""});
     writer.AddTopic({"/svr/real/wheel_odom", "nav_msgs/msg/Odometry", "cdr", ""});

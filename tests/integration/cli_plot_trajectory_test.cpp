@@ -19,7 +19,7 @@
 #include "svr/msgs/geometry.h"
 #include "svr/msgs/header.h"
 #include "svr/msgs/sensor_info.h"
-#include "svr/recorder/bag_writer.h"
+#include "svr/bag/bag_writer.h"
 #include "svr_msgs/msg/ObstacleArrayPubSubTypes.h"
 #include "svr_msgs/msg/ScenarioStatePubSubTypes.h"
 #include "test_process.h"
@@ -65,9 +65,9 @@ class CliPlotTrajectory : public ::testing::Test {
   /// twin at 200 Hz kTwinOffsetM to its left (one twin pose with a zero quaternion, which does
   /// not decode), an agent driving -y at x = 3 m, and the scenario state naming @p content.world.
   std::string MakeBag(const std::string& name, const BagContent& content) {
-    svr::recorder::BagWriterConfig config;
+    svr::bag::BagWriterConfig config;
     config.directory = Path(name);
-    svr::recorder::BagWriter writer(config);
+    svr::bag::BagWriter writer(config);
     writer.AddTopic({topics::kSimGroundTruthOdom, "nav_msgs/msg/Odometry", "cdr", ""});
     writer.AddTopic({topics::kSimVirtualFromReal, "geometry_msgs/msg/TransformStamped", "cdr", ""});
     writer.AddTopic({topics::kVirtualOdom, "nav_msgs/msg/Odometry", "cdr", ""});

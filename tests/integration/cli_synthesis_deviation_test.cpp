@@ -25,7 +25,7 @@
 #include "svr/msgs/header.h"
 #include "svr/msgs/image.h"
 #include "svr/msgs/sensor_info.h"
-#include "svr/recorder/bag_writer.h"
+#include "svr/bag/bag_writer.h"
 #include "svr_msgs/msg/ObstacleArrayPubSubTypes.h"
 #include "svr_msgs/msg/SynthesisReportPubSubTypes.h"
 #include "test_process.h"
@@ -87,9 +87,9 @@ class CliSynthesisDeviation : public ::testing::Test {
   /// after each real frame, each with its render pose, instance image and obstacles; one
   /// synthesis report per real frame, alternately estimated and fallback.
   std::string MakeBag(const std::string& name, const BagContent& content) {
-    svr::recorder::BagWriterConfig config;
+    svr::bag::BagWriterConfig config;
     config.directory = (root_ / name).string();
-    svr::recorder::BagWriter writer(config);
+    svr::bag::BagWriter writer(config);
     writer.AddTopic({topics::kSimGroundTruthOdom, "nav_msgs/msg/Odometry", "cdr", ""});
     writer.AddTopic({topics::kSimVirtualFromReal, "geometry_msgs/msg/TransformStamped", "cdr", ""});
     writer.AddTopic({topics::kVirtualCameraPose, "geometry_msgs/msg/PoseStamped", "cdr", ""});

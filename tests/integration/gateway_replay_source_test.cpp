@@ -19,7 +19,7 @@
 #include "svr/dds/node.h"
 #include "svr/dds/topics.h"
 #include "svr/msgs/time.h"
-#include "svr/recorder/bag_writer.h"
+#include "svr/bag/bag_writer.h"
 #include "svr_msgs/msg/DriveCommand.h"
 #include "svr_msgs/msg/DriveCommandPubSubTypes.h"
 #include "test_domain.h"
@@ -35,9 +35,9 @@ constexpr std::uint32_t kCloudPoints = 6000;  // 16 B each: 96 kB, above PlayOpt
 std::string WriteRobotBag() {
   const std::string path = ::testing::TempDir() + "/svr_replay_bag_" + std::to_string(::getpid());
   std::filesystem::remove_all(path);
-  recorder::BagWriterConfig config;
+  bag::BagWriterConfig config;
   config.directory = path;
-  recorder::BagWriter writer(config);
+  bag::BagWriter writer(config);
   writer.AddTopic({"/imu", "sensor_msgs/msg/Imu", "cdr", ""});
   writer.AddTopic({"/svr/drive/cmd", "svr_msgs/msg/DriveCommand", "cdr", ""});
   writer.AddTopic({"/points", "sensor_msgs/msg/PointCloud2", "cdr", ""});
@@ -167,9 +167,9 @@ TEST(GatewayReplaySource, ABagWithoutRobotTopicsIsAClearError) {
   const std::string path = ::testing::TempDir() + "/svr_replay_empty_" + std::to_string(::getpid());
   std::filesystem::remove_all(path);
   {
-    recorder::BagWriterConfig config;
+    bag::BagWriterConfig config;
     config.directory = path;
-    recorder::BagWriter writer(config);
+    bag::BagWriter writer(config);
     writer.AddTopic({"/svr/drive/cmd", "svr_msgs/msg/DriveCommand", "cdr", ""});
     writer.Close();
   }

@@ -24,7 +24,7 @@
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
 #include "svr/dds/node.h"
 #include "svr/msgs/time.h"
-#include "svr/recorder/bag_reader.h"
+#include "svr/bag/bag_reader.h"
 #include "test_domain.h"
 #include "test_process.h"
 
@@ -221,7 +221,7 @@ TEST(RecorderCrash, SigkillUnderLoadKeepsEveryMessageOlderThanTheFlushIntervalAf
 
     // Every message in the bag, per stream: the next sequence number (in order, no gap), a
     // checksum that matches, the very bytes published and the publish time as its stamp.
-    svr::recorder::BagReader reader(bag);
+    svr::bag::BagReader reader(bag);
     std::vector<StreamCheck> checks(load.topics().size());
     sensor_msgs::msg::ImagePubSubType type;
     std::int64_t previous_receive_ns = 0;

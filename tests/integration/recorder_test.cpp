@@ -14,7 +14,7 @@
 #include <thread>
 
 #include "sensor_msgs/msg/ImuPubSubTypes.h"
-#include "svr/recorder/bag_reader.h"
+#include "svr/bag/bag_reader.h"
 #include "test_domain.h"
 #include "test_process.h"
 
@@ -53,8 +53,8 @@ TEST(Recorder, RecordsLateTopicsOfAnotherProcessAndClosesCleanly) {
   EXPECT_EQ(demo_exit, 0);
   ASSERT_TRUE(std::filesystem::exists(bag + "/metadata.yaml"));
 
-  svr::recorder::BagReader reader(bag);
-  const svr::recorder::BagInfo info = reader.Info();
+  svr::bag::BagReader reader(bag);
+  const svr::bag::BagInfo info = reader.Info();
   std::map<std::string, std::pair<std::string, std::uint64_t>> topics;
   for (const auto& [topic, count] : info.topics) topics[topic.name] = {topic.type, count};
   ASSERT_EQ(topics.count("/svr/demo/imu"), 1U);

@@ -31,7 +31,7 @@
 #include "svr/dds/node.h"
 #include "svr/dds/topics.h"
 #include "svr/msgs/time.h"
-#include "svr/recorder/bag_reader.h"
+#include "svr/bag/bag_reader.h"
 #include "svr/vehicle/bicycle.h"
 #include "svr_msgs/msg/DriveCommand.h"
 #include "svr_msgs/msg/DriveStatus.h"
@@ -82,7 +82,7 @@ std::map<std::string, long> BagCounts(const std::string& bag) {
 /// same header stamp (the AR image carries the real frame's header), ms: both received by the
 /// recorder, so the link's trip from the robot is not in it.
 std::vector<double> CameraToArMs(const std::string& bag) {
-  recorder::BagReader reader(bag);
+  bag::BagReader reader(bag);
   reader.SetTopicFilter({dds::topics::kRealCameraImage, dds::topics::kArCameraImage});
   std::map<std::int64_t, std::int64_t> camera_received;  // stamp -> receive time
   std::vector<std::pair<std::int64_t, std::int64_t>> ar;  // stamp, receive time

@@ -5,14 +5,13 @@
 #include <sstream>
 
 #include "geometry_msgs/msg/TransformStamped.h"
-#include "recorder_node.h"
 #include "sensor_msgs/msg/Image.h"
 #include "sensor_msgs/msg/Imu.h"
 #include "sensor_msgs/msg/PointCloud2.h"
 #include "svr/dds/type_registry.h"
 #include "svr/msgs/pointcloud2.h"
 #include "svr/msgs/time.h"
-#include "svr/recorder/bag_writer.h"
+#include "svr/bag/bag_writer.h"
 #include "tf2_msgs/msg/TFMessage.h"
 
 namespace {
@@ -35,13 +34,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: %s <bag folder (new)> <expected.json>\n", argv[0]);
     return 2;
   }
-  svr::recorder::BagWriterConfig config;
+  svr::bag::BagWriterConfig config;
   config.directory = argv[1];
-  svr::recorder::BagWriter writer(config);
-  writer.AddTopic({"/svr/real/imu", "sensor_msgs/msg/Imu", "cdr", svr::recorder::OfferedQosYaml(true, false)});
-  writer.AddTopic({"/svr/real/lidar/points", "sensor_msgs/msg/PointCloud2", "cdr", svr::recorder::OfferedQosYaml(false, false)});
-  writer.AddTopic({"/svr/real/camera/image", "sensor_msgs/msg/Image", "cdr", svr::recorder::OfferedQosYaml(false, false)});
-  writer.AddTopic({"/tf", "tf2_msgs/msg/TFMessage", "cdr", svr::recorder::OfferedQosYaml(false, false)});
+  svr::bag::BagWriter writer(config);
+  writer.AddTopic({"/svr/real/imu", "sensor_msgs/msg/Imu", "cdr", svr::bag::OfferedQosYaml(true, false)});
+  writer.AddTopic({"/svr/real/lidar/points", "sensor_msgs/msg/PointCloud2", "cdr", svr::bag::OfferedQosYaml(false, false)});
+  writer.AddTopic({"/svr/real/camera/image", "sensor_msgs/msg/Image", "cdr", svr::bag::OfferedQosYaml(false, false)});
+  writer.AddTopic({"/tf", "tf2_msgs/msg/TFMessage", "cdr", svr::bag::OfferedQosYaml(false, false)});
 
   const std::int64_t t0 = 1'700'000'000'000'000'000LL;
   std::ostringstream imu_expect, cloud_expect, image_expect, tf_expect;

@@ -17,10 +17,11 @@
 #include "svr/dds/node.h"
 #include "svr/dds/topic_names.h"
 #include "svr/dds/topics.h"
-#include "svr/recorder/bag_filter.h"
-#include "svr/recorder/bag_player.h"
-#include "svr/recorder/bag_reader.h"
-#include "svr/recorder/dataset_export.h"
+#include "svr/bag/bag_filter.h"
+#include "svr/bag/bag_player.h"
+#include "svr/bag/bag_publisher.h"
+#include "svr/bag/bag_reader.h"
+#include "svr/dataset/dataset_export.h"
 
 namespace svr::cli {
 namespace {
@@ -37,7 +38,7 @@ std::string Bytes(double bytes) {
   return text;
 }
 
-void PrintInfo(const recorder::BagInfo& info) {
+void PrintInfo(const bag::BagInfo& info) {
   const double duration_s = static_cast<double>(info.duration_ns) * 1e-9;
   std::printf("Files:             %zu\n", info.files.size());
   for (const auto& file : info.files) {
@@ -78,13 +79,13 @@ std::pair<int, int> ParseSize(const std::string& text) {
 }  // namespace
 
 int BagInfo(const std::string& path) {
-  recorder::BagReader reader(path);
+  bag::BagReader reader(path);
   PrintInfo(reader.Info());
   return 0;
 }
 
 int BagReindex(const std::string& path) {
-  const recorder::BagInfo info = recorder::Reindex(path);
+  const bag::BagInfo info = bag::Reindex(path);
   std::printf("rebuilt %s/metadata.yaml\n", path.c_str());
   PrintInfo(info);
   return 0;
@@ -92,11 +93,11 @@ int BagReindex(const std::string& path) {
 
 int BagFilter(const std::string& input, const std::string& output, std::optional<double> start_s,
               std::optional<double> end_s, const std::vector<std::string>& topics) {
-  recorder::FilterOptions options;
+  bag::FilterOptions options;
   options.start_s = start_s;
   options.end_s = end_s;
   options.topics = topics;
-  const recorder::BagInfo info = recorder::FilterBag(input, output, options);
+  const bag::BagInfo info = bag::FilterBag(input, output, options);
   std::printf("wrote %s\n", output.c_str());
   PrintInfo(info);
   return 0;
@@ -108,7 +109,7 @@ int BagPlay(const BagPlayCommand& command, ShutdownSignal& shutdown) {
   // core running a thread of this process). Keep them on the heap, as BagExport does.
   mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
   mallopt(M_TRIM_THRESHOLD, 256 * 1024 * 1024);
-  recorder::PlayOptions options;
+  bag::PlayOptions options;
   options.rate = command.rate;
   options.start_offset_s = command.start_offset_s;
   options.loop = command.loop;
@@ -117,9 +118,9 @@ int BagPlay(const BagPlayCommand& command, ShutdownSignal& shutdown) {
   // topics with messages of 64 KiB or more are published from threads of their own
   // (DataWriter::write is thread-safe; each topic's messages keep their order) and from a
   // participant of their own (below).
-  options.own_thread_min_bytes = recorder::PlayOptions::kLargeMessageBytes;
+  options.own_thread_min_bytes = bag::PlayOptions::kLargeMessageBytes;
   options.realtime_priority = command.realtime_priority;
-  recorder::BagPlayer player(command.path, options);
+  bag::BagPlayer player(command.path, options);
 
   std::map<std::string, std::string> remap;
   for (const std::string& rule : command.remaps) {
@@ -134,52 +135,28 @@ int BagPlay(const BagPlayCommand& command, ShutdownSignal& shutdown) {
   node_options.name = "svr_bag_play";
   node_options.heartbeat_period = std::chrono::milliseconds{0};
   dds::Node node(node_options);
-  // The large topics' writers live in a participant of their own: a participant sends one
-  // message at a time (Fast DDS's per-participant send mutex), and with the 4 MiB shared-memory
-  // messages a 634 KB cloud is one send, so in the same participant the IMU's publish waits for it.
-  const std::vector<std::string> own_thread = player.own_thread_topics();
-  std::unique_ptr<dds::Node> large_node;
-  if (!own_thread.empty()) {
-    dds::NodeOptions large_options = node_options;
-    large_options.name = "svr_bag_play_large";
-    large_node = std::make_unique<dds::Node>(large_options);
-  }
-  std::map<std::string, std::unique_ptr<dds::Publisher<dds::RawMessage>>> publishers;
+  // Replayed as offered when recorded; large topics from a participant of their own.
+  std::map<std::string, bag::PublishRoute> routes;
   for (const auto& [topic, count] : player.info().topics) {
     if (!options.topics.empty() && std::find(options.topics.begin(), options.topics.end(), topic.name) == options.topics.end()) {
       continue;
     }
-    const auto dds_type = dds::DdsTypeNameFromRos(topic.type);
-    if (!dds_type) throw std::runtime_error("topic " + topic.name + " has type '" + topic.type + "', not pkg/msg/Name");
-    // Replay as offered when recorded (rmw enums: reliability 2 = best effort, durability
-    // 1 = transient local); reliable when the bag does not say.
-    const bool best_effort = topic.offered_qos_profiles.find("reliability: 2") != std::string::npos;
-    const bool transient_local = topic.offered_qos_profiles.find("durability: 1") != std::string::npos;
-    dds::TopicQos qos = transient_local ? dds::TopicQos::Static(1) : dds::TopicQos::State();
-    qos = qos.WithReliable(!best_effort).WithDepth(transient_local ? 1 : 100);
-    const std::string out_topic = remap.count(topic.name) != 0 ? remap[topic.name] : topic.name;
-    const bool large = std::find(own_thread.begin(), own_thread.end(), topic.name) != own_thread.end();
-    publishers[topic.name] = (large ? *large_node : node).CreateRawPublisher(out_topic, *dds_type, qos);
+    routes[topic.name] = {remap.count(topic.name) != 0 ? remap[topic.name] : topic.name, bag::RecordedQos(topic)};
   }
+  bag::BagPublisher publisher(node, player.info(), routes, player.own_thread_topics());
   std::unique_ptr<dds::Publisher<rosgraph_msgs::msg::Clock>> clock;
   if (command.clock) clock = node.CreatePublisher<rosgraph_msgs::msg::Clock>(dds::topics::kClock, dds::TopicQos::Sensor(1));
 
   if (command.wait_for_subscribers_s > 0) {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(command.wait_for_subscribers_s);
-    auto all_matched = [&] {
-      for (const auto& [topic, publisher] : publishers) {
-        if (publisher->MatchedReaders() == 0) return false;
-      }
-      return true;
-    };
-    while (!all_matched() && std::chrono::steady_clock::now() < deadline) {
+    while (!publisher.AllMatched() && std::chrono::steady_clock::now() < deadline) {
       if (shutdown.WaitFor(std::chrono::milliseconds(20))) return 0;
     }
-    if (!all_matched()) std::fprintf(stderr, "svr bag play: not every topic has a subscriber; playing anyway\n");
+    if (!publisher.AllMatched()) std::fprintf(stderr, "svr bag play: not every topic has a subscriber; playing anyway\n");
   }
 
   // Said before playing, not after: a long play should not be found out at its end.
-  const std::string refusal = recorder::RealtimePriorityRefusal(options.realtime_priority);
+  const std::string refusal = bag::RealtimePriorityRefusal(options.realtime_priority);
   if (!refusal.empty()) {
     std::fprintf(stderr,
                  "svr bag play: real-time priority %d refused (%s): playing with the normal scheduler, whose "
@@ -190,13 +167,8 @@ int BagPlay(const BagPlayCommand& command, ShutdownSignal& shutdown) {
   std::fprintf(stderr, "playing %s: %llu messages, %.1f s at rate %.2f\n", command.path.c_str(),
                static_cast<unsigned long long>(player.info().message_count),
                static_cast<double>(player.info().duration_ns) * 1e-9, options.rate);
-  std::atomic<std::uint64_t> failed{0};
-  const recorder::PlayStats stats = player.Play(
-      [&](const recorder::BagMessage& message) {
-        dds::RawMessage raw;
-        raw.bytes = message.serialized;
-        if (!publishers.at(message.topic)->Publish(raw)) failed.fetch_add(1);
-      },
+  const bag::PlayStats stats = player.Play(
+      [&](const bag::BagMessage& message) { publisher.Publish(message); },
       [&] { return shutdown.Requested(); },
       [&](std::int64_t bag_time_ns) {  // serialized and non-decreasing (BagPlayer::Play)
         if (!clock) return;
@@ -217,9 +189,9 @@ int BagPlay(const BagPlayCommand& command, ShutdownSignal& shutdown) {
   const std::string scheduler =
       stats.realtime ? "SCHED_FIFO " + std::to_string(options.realtime_priority) : std::string("the normal scheduler");
   std::printf("played %llu messages (%llu failed) with %s, lateness p50 %.3f ms, p99 %.3f ms, max %.3f ms\n",
-              static_cast<unsigned long long>(stats.messages), static_cast<unsigned long long>(failed.load()),
+              static_cast<unsigned long long>(stats.messages), static_cast<unsigned long long>(publisher.failed()),
               scheduler.c_str(), percentile(0.5), percentile(0.99), percentile(1.0));
-  return failed.load() == 0 ? 0 : 1;
+  return publisher.failed() == 0 ? 0 : 1;
 }
 
 int BagExport(const BagExportCommand& command) {
@@ -229,20 +201,20 @@ int BagExport(const BagExportCommand& command) {
   // heap: this process exits after the export, so the retained memory does not matter.
   mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
   mallopt(M_TRIM_THRESHOLD, 256 * 1024 * 1024);
-  recorder::ExportOptions options;
+  dataset::ExportOptions options;
   options.bag = command.bag;
   options.output_dir = command.output;
   options.image_topic = command.image_topic;
   options.max_age_s = command.max_age_s;
   options.start_s = command.start_s;
   options.end_s = command.end_s;
-  recorder::ExportStats stats;
+  dataset::ExportStats stats;
   // Bad arguments, a missing bag and an output that holds files are the caller's to fix: exit 2,
   // before anything is written. Failures while reading or writing are left to main (exit 1).
   try {
     if (!command.size.empty()) std::tie(options.resize_width, options.resize_height) = ParseSize(command.size);
     if (!std::filesystem::exists(command.bag)) throw std::invalid_argument("bag '" + command.bag + "' does not exist");
-    stats = recorder::ExportDataset(options, [](const recorder::ExportStats& so_far, double fraction) {
+    stats = dataset::ExportDataset(options, [](const dataset::ExportStats& so_far, double fraction) {
       std::fprintf(stderr, "svr bag export: %5.1f%%  %llu frames written, %llu skipped\n", 100.0 * fraction,
                    static_cast<unsigned long long>(so_far.frames_written),
                    static_cast<unsigned long long>(so_far.SkippedTotal()));
@@ -256,9 +228,9 @@ int BagExport(const BagExportCommand& command) {
               static_cast<unsigned long long>(stats.frames_written), stats.image_topic.c_str(),
               static_cast<unsigned long long>(stats.images_in_range), stats.elapsed_s,
               stats.elapsed_s > 0 ? static_cast<double>(stats.frames_written) / stats.elapsed_s : 0.0);
-  for (std::size_t i = 0; i < recorder::kSkipReasonCount; ++i) {
+  for (std::size_t i = 0; i < bag::kSkipReasonCount; ++i) {
     if (stats.skipped[i] == 0) continue;
-    std::printf("  skipped %-22s %llu\n", recorder::SkipReasonName(static_cast<recorder::SkipReason>(i)),
+    std::printf("  skipped %-22s %llu\n", bag::SkipReasonName(static_cast<bag::SkipReason>(i)),
                 static_cast<unsigned long long>(stats.skipped[i]));
   }
   for (const auto& [topic, counts] : stats.topics) {

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "svr/recorder/bag_player.h"
+#include "svr/bag/bag_player.h"
 
 namespace svr {
 class ShutdownSignal;
@@ -32,7 +32,7 @@ struct BagPlayCommand {
   /// CAP_SYS_NICE or RLIMIT_RTPRIO), else the normal scheduler with a notice; 0: the normal
   /// scheduler. On by default: without it the play timing target is missed on a busy machine
   /// (docs/benchmarks.md, "Recorder").
-  int realtime_priority = recorder::PlayOptions::kDefaultRealtimePriority;
+  int realtime_priority = bag::PlayOptions::kDefaultRealtimePriority;
 };
 
 /// Copies a time range and/or some topics of a bag into a new bag. Returns the exit code.

@@ -10,8 +10,8 @@ namespace svr::cli {
 
 std::map<std::string, std::uint64_t> ReadTopics(const std::string& bag,
                                                 const std::map<std::string, std::string>& types,
-                                                const std::function<bool(const recorder::BagMessage&)>& decode) {
-  recorder::BagReader reader(bag);
+                                                const std::function<bool(const bag::BagMessage&)>& decode) {
+  bag::BagReader reader(bag);
   std::vector<std::string> wanted;
   for (const auto& [topic, count] : reader.Info().topics) {
     (void)count;
@@ -23,7 +23,7 @@ std::map<std::string, std::uint64_t> ReadTopics(const std::string& bag,
   for (const auto& [topic, type] : types) wanted.push_back(topic);
   reader.SetTopicFilter(wanted);
   std::map<std::string, std::uint64_t> failures;
-  while (const std::optional<recorder::BagMessage> message = reader.ReadNext()) {
+  while (const std::optional<bag::BagMessage> message = reader.ReadNext()) {
     bool decoded = false;
     try {
       decoded = decode(*message);

@@ -12,7 +12,7 @@
 #include <Eigen/Geometry>
 
 #include "nav_msgs/msg/Odometry.h"
-#include "svr/recorder/bag_reader.h"
+#include "svr/bag/bag_reader.h"
 
 namespace svr::cli {
 
@@ -29,7 +29,7 @@ struct StampedPose {
 ///         another type.
 std::map<std::string, std::uint64_t> ReadTopics(const std::string& bag,
                                                 const std::map<std::string, std::string>& types,
-                                                const std::function<bool(const recorder::BagMessage&)>& decode);
+                                                const std::function<bool(const bag::BagMessage&)>& decode);
 
 /// Appends @p odom's pose unless its stamp is not after the last one (the gateway repeats its
 /// start pose while it holds the start: the first is kept).

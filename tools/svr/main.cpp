@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
   world_render->add_option("--height", render.height, "image height (px)")->check(CLI::Range(16, 4096));
   world_render->add_option("--out", render.out_dir, "output folder (default out/world)");
   svr::cli::ScenarioOptions scenario;
-  CLI::App* world_scenario = world->add_subcommand("scenario", "run a scenario with a preview driver, save frames");
+  CLI::App* world_scenario = world->add_subcommand("scenario", "run a scenario in the loop harness with the expert, save frames");
   world_scenario->add_option("scenario", scenario.scenario_path, "scenario file (deploy/scenarios/...)")
       ->required()->check(CLI::ExistingFile);
   world_scenario->add_option("--out", scenario.out_dir, "output folder (default out/scenario)");

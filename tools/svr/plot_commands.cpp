@@ -21,7 +21,7 @@
 #include "svr/geometry/so3.h"
 #include "svr/msgs/geometry.h"
 #include "svr/msgs/time.h"
-#include "svr/recorder/bag_reader.h"
+#include "svr/bag/bag_reader.h"
 #include "svr/vehicle/bicycle.h"
 #include "svr/vehicle/footprint.h"
 #include "svr/world/world_loader.h"
@@ -74,7 +74,7 @@ Recorded ReadBag(const std::string& path) {
       {topics::kScenarioState, "svr_msgs/msg/ScenarioState"},
   };
   Recorded recorded;
-  recorded.decode_failures = ReadTopics(path, types, [&recorded](const recorder::BagMessage& message) {
+  recorded.decode_failures = ReadTopics(path, types, [&recorded](const bag::BagMessage& message) {
     const std::string& topic = message.topic;
     bool decoded = false;
     if (topic == topics::kSimGroundTruthOdom || topic == topics::kVirtualOdom) {

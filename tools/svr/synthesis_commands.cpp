@@ -25,7 +25,7 @@
 #include "svr/msgs/sensor_info.h"
 #include "svr/msgs/time.h"
 #include "svr/sim/robot_sensors.h"
-#include "svr/synthesis/object_deviation.h"
+#include "svr/metrics/object_deviation.h"
 #include "svr_msgs/msg/ObstacleArrayPubSubTypes.h"
 #include "svr_msgs/msg/SynthesisReportPubSubTypes.h"
 
@@ -105,7 +105,7 @@ Recorded ReadBag(const std::string& path) {
       {topics::kRealCameraInfo, "sensor_msgs/msg/CameraInfo"},
   };
   Recorded recorded;
-  recorded.decode_failures = ReadTopics(path, types, [&recorded](const recorder::BagMessage& message) {
+  recorded.decode_failures = ReadTopics(path, types, [&recorded](const bag::BagMessage& message) {
     const std::string& topic = message.topic;
     bool decoded = false;
     if (topic == topics::kSimGroundTruthOdom) {
@@ -238,7 +238,7 @@ Tally Evaluate(const Recorded& recorded, const msgs::PinholeIntrinsics& camera, 
     const Eigen::Isometry3d X_camera_virtual_true =
         (*recorded.X_virtual_physical * *X_physical_base * X_base_camera).inverse();
     const auto project = [&camera](const Eigen::Vector3d& p_camera) {
-      return synthesis::ProjectPinhole(p_camera, camera.fx, camera.fy, camera.cx, camera.cy);
+      return metrics::ProjectPinhole(p_camera, camera.fx, camera.fy, camera.cx, camera.cy);
     };
     bool any = false;
     for (const Box& box : *boxes) {
@@ -252,20 +252,20 @@ Tally Evaluate(const Recorded& recorded, const msgs::PinholeIntrinsics& camera, 
       // v in the real camera's pixels is where the object is without registration; the
       // virtual image (and so H) has the overscan margin on top.
       const Eigen::Vector2d overscan(report.overscan_px, report.overscan_px);
-      for (const Eigen::Vector3d& corner : synthesis::BoxCorners(box.size, -box.size.z() / 2)) {
+      for (const Eigen::Vector3d& corner : metrics::BoxCorners(box.size, -box.size.z() / 2)) {
         const Eigen::Vector3d p_virtual = box.X_virtual_box * corner;
         const auto v = project(X_camera_virtual_rendered * p_virtual);
         const auto g = project(X_camera_virtual_true * p_virtual);
         if (!v || !g) continue;  // behind either camera: left out, as in the benchmark
-        const auto s = synthesis::ApplyHomography(H, *v + overscan);
+        const auto s = metrics::ApplyHomography(H, *v + overscan);
         if (!s) continue;
         truth.push_back(*g);
         synthesized.push_back(*s);
         unregistered.push_back(*v);
       }
       if (truth.size() < 4) continue;
-      tally.objects.push_back({synthesis::ObjectDeviation(truth, synthesized, camera.width, camera.height),
-                               synthesis::ObjectDeviation(truth, unregistered, camera.width, camera.height),
+      tally.objects.push_back({metrics::ObjectDeviation(truth, synthesized, camera.width, camera.height),
+                               metrics::ObjectDeviation(truth, unregistered, camera.width, camera.height),
                                report.source});
       any = true;
     }

@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "svr/eval/closed_loop.h"
 #include "svr/scenario/scenario_runner.h"
 #include "svr/sim/camera.h"
 #include "svr/sim/lidar.h"
@@ -136,140 +137,96 @@ int WorldRender(const RenderOptions& options) {
   return 0;
 }
 
-namespace {
-
-/// A preview driver for pictures: pure pursuit along the start lane at the target speed,
-/// braking for anything in its lane ahead. Not the expert policy (that is the policy service).
-class PreviewDriver {
- public:
-  PreviewDriver(const scenario::Scenario& scenario, const world::World& world, const vehicle::VehicleParams& params)
-      : path_(world::LaneTravelPath(*world.FindRoad(scenario.ego.start.lane.road), scenario.ego.start.lane.lane)),
-        target_speed_(scenario.ego.target_speed_mps), params_(params) {}
-
-  vehicle::ActuatorCommand Command(const vehicle::VehicleState& ego, const std::vector<scenario::AgentState>& agents) const {
-    constexpr double kLookaheadM = 0.5;
-    constexpr double kStopGapM = 0.45;
-    const double s = path_.Project({ego.x, ego.y}).s_m;
-    const Eigen::Vector2d target = path_.PointAt(s + kLookaheadM);
-    const double alpha = std::atan2(target.y() - ego.y, target.x() - ego.x) - ego.yaw;
-    const double steer = std::atan2(2 * params_.wheelbase_m * std::sin(alpha), kLookaheadM);
-    double desired = target_speed_;
-    for (const auto& agent : agents) {
-      const world::PathProjection p = path_.Project(agent.footprint.center);
-      const double gap = p.s_m - s;
-      if (std::abs(p.lateral_m) < 0.3 && gap > 0 && gap < kStopGapM + 0.5) {
-        desired = std::min(desired, std::max(0.0, (gap - kStopGapM) * 1.5));
-      }
-    }
-    vehicle::ActuatorCommand command;
-    command.steer = std::clamp(steer / params_.max_steer_rad, -1.0, 1.0);
-    const double error = desired - ego.speed;
-    command.throttle = std::clamp(error * 2.0, 0.0, 1.0);
-    command.brake = std::clamp(-error * 2.0, 0.0, 1.0);
-    return command;
-  }
-
- private:
-  world::LanePath path_;
-  double target_speed_;
-  vehicle::VehicleParams params_;
-};
-
-}  // namespace
-
 int WorldScenario(const ScenarioOptions& options) {
   std::filesystem::create_directories(options.out_dir);
-  const auto [world_path, physical_path] = scenario::ScenarioWorldPaths(options.scenario_path);
-  const world::World twin = world::LoadWorld(world_path);
-  const scenario::Scenario spec = scenario::LoadScenario(options.scenario_path, twin);
-  const vehicle::VehicleParams params;
-  const vehicle::BicycleModel model(params);
+  // The harness with the expert (what the closed-loop tests and benchmarks drive with); only
+  // the ground truth of the physical world is simulated, the pictures are of the twin.
+  eval::LoopConfig config;
+  config.scenario_path = options.scenario_path;
+  config.sim = eval::LoopConfig::TruthOnly();
+  config.start_at_rest = false;
+  config.driver = "expert";
+  eval::ClosedLoop loop(config);
+  const world::World& twin = loop.twin();
+  const scenario::Scenario& spec = loop.scenario();
+  const vehicle::VehicleParams& params = loop.params();
 
-  // Agents get instance ids above every static object's.
-  world::InstanceId first_agent = 1;
-  for (world::InstanceId id = 1; id < 60000; ++id) {
-    if (twin.ObjectIdOf(id).empty()) {
-      first_agent = id;
-      break;
-    }
-  }
-  scenario::ScenarioRunner runner(spec, twin, params, first_agent);
   sim::Scene scene(twin);
   std::vector<sim::AgentHandle> handles;
-  for (const auto& agent : runner.agents()) {
+  for (const auto& agent : loop.runner().agents()) {
     handles.push_back(scene.AddAgent(agent.size, twin.MaterialNamed(spec.agents[handles.size()].material), agent.instance));
   }
   const sim::CameraModel camera(PreviewCamera(320, 240));
-  const PreviewDriver driver(spec, twin, params);
 
-  vehicle::VehicleState ego = scenario::ScenarioRunner::InitialEgoState(spec, twin, params);
-  constexpr double kDt = 0.02;
   std::vector<Eigen::Vector2d> trajectory;
   std::vector<cv::Mat> strip;
   const int total_frames = static_cast<int>(spec.duration_s / options.frame_period_s);
   const int strip_every = std::max(1, total_frames / std::max(1, options.strip_frames));
   int frame = 0;
   double next_frame_t = 0;
-  std::printf("scenario %s on %s: %.0f s, %zu agents\n", spec.name.c_str(), twin.name.c_str(), spec.duration_s,
-              spec.agents.size());
-  while (!runner.finished()) {
-    if (runner.time_s() + 1e-9 >= next_frame_t) {
-      MapOverlay overlay;
-      overlay.time_s = runner.time_s();
-      overlay.trajectory = trajectory;
-      overlay.egos.push_back(vehicle::FootprintOf(ego, params));
-      for (const auto& agent : runner.agents()) overlay.agents.push_back(agent.footprint);
-      char caption[128];
-      std::snprintf(caption, sizeof(caption), "%s  t = %.1f s  ego %.2f m/s", spec.name.c_str(), runner.time_s(),
-                    ego.speed);
-      overlay.caption = caption;
-      const cv::Mat full = DrawTopDown(twin, overlay, 40);
-      const auto [lo, hi] = ContentBounds(twin);
-      const cv::Mat map = CropTopDown(full, twin, (lo + hi) / 2, hi.x() - lo.x(), hi.y() - lo.y());
-      char name[64];
-      std::snprintf(name, sizeof(name), "/frame_%03d", frame);
-      Save(options.out_dir + name + "_top_down.png", map);
-      if (options.camera) {
-        for (std::size_t i = 0; i < handles.size(); ++i) {
-          const auto& pose = runner.agents()[i].pose;
-          Eigen::Isometry3d X = world::Pose2{pose.x, pose.y, pose.yaw}.ToIsometry();
-          X.translation().z() = 0;
-          scene.SetAgentPose(handles[i], X);
-        }
-        scene.SetTime(runner.time_s());
-        Save(options.out_dir + name + "_camera.png", RgbToBgr(camera.Render(scene, vehicle::Pose3(ego, 0)).rgb));
-      }
-      if (frame % strip_every == 0 && static_cast<int>(strip.size()) < options.strip_frames) {
-        // A 6 m x 3 m window around the ego, a little ahead of it, with the time on it.
-        const Eigen::Vector2d ahead = Eigen::Vector2d(ego.x, ego.y) + 1.0 * Eigen::Vector2d(std::cos(ego.yaw), std::sin(ego.yaw));
-        cv::Mat window = CropTopDown(full, twin, ahead + Eigen::Vector2d(0, 0.5), 6.0, 3.0);
-        char time_text[32];
-        std::snprintf(time_text, sizeof(time_text), "t = %.1f s", runner.time_s());
-        const std::string caption(time_text);
-        if (!strip.empty() && window.size() != strip.front().size()) cv::resize(window, window, strip.front().size());
-        cv::putText(window, caption, {6, 112}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 3, cv::LINE_AA);
-        cv::putText(window, caption, {6, 112}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
-        cv::line(window, {window.cols - 1, 0}, {window.cols - 1, window.rows - 1}, cv::Scalar(255, 255, 255), 2);
-        strip.push_back(window);
-      }
-      ++frame;
-      next_frame_t += options.frame_period_s;
-    }
-    ego = model.Step(ego, driver.Command(ego, runner.agents()), kDt);
+  std::printf("scenario %s on %s: %.0f s, %zu agents, driven by the expert\n", spec.name.c_str(), twin.name.c_str(),
+              spec.duration_s, spec.agents.size());
+  while (loop.Step()) {
+    const vehicle::VehicleState ego = loop.ego_in_twin();
     trajectory.emplace_back(ego.x, ego.y);
-    runner.Step(kDt, ego);
+    const scenario::ScenarioRunner& runner = loop.runner();
+    if (runner.time_s() + 1e-9 < next_frame_t) continue;
+    MapOverlay overlay;
+    overlay.time_s = runner.time_s();
+    overlay.trajectory = trajectory;
+    overlay.egos.push_back(vehicle::FootprintOf(ego, params));
+    for (const auto& agent : runner.agents()) overlay.agents.push_back(agent.footprint);
+    char caption[160];
+    std::snprintf(caption, sizeof(caption), "%s  t = %.1f s  ego %.2f m/s  %s", spec.name.c_str(), runner.time_s(),
+                  ego.speed, loop.decision().reason.substr(0, 40).c_str());
+    overlay.caption = caption;
+    const cv::Mat full = DrawTopDown(twin, overlay, 40);
+    const auto [lo, hi] = ContentBounds(twin);
+    const cv::Mat map = CropTopDown(full, twin, (lo + hi) / 2, hi.x() - lo.x(), hi.y() - lo.y());
+    char name[64];
+    std::snprintf(name, sizeof(name), "/frame_%03d", frame);
+    Save(options.out_dir + name + "_top_down.png", map);
+    if (options.camera) {
+      for (std::size_t i = 0; i < handles.size(); ++i) {
+        const auto& pose = runner.agents()[i].pose;
+        Eigen::Isometry3d X = world::Pose2{pose.x, pose.y, pose.yaw}.ToIsometry();
+        X.translation().z() = 0;
+        scene.SetAgentPose(handles[i], X);
+      }
+      scene.SetTime(runner.time_s());
+      Save(options.out_dir + name + "_camera.png", RgbToBgr(camera.Render(scene, vehicle::Pose3(ego, 0)).rgb));
+    }
+    if (frame % strip_every == 0 && static_cast<int>(strip.size()) < options.strip_frames) {
+      // A 6 m x 3 m window around the ego, a little ahead of it, with the time on it.
+      const Eigen::Vector2d ahead = Eigen::Vector2d(ego.x, ego.y) + 1.0 * Eigen::Vector2d(std::cos(ego.yaw), std::sin(ego.yaw));
+      cv::Mat window = CropTopDown(full, twin, ahead + Eigen::Vector2d(0, 0.5), 6.0, 3.0);
+      char time_text[32];
+      std::snprintf(time_text, sizeof(time_text), "t = %.1f s", runner.time_s());
+      const std::string text(time_text);
+      if (!strip.empty() && window.size() != strip.front().size()) cv::resize(window, window, strip.front().size());
+      cv::putText(window, text, {6, 112}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 3, cv::LINE_AA);
+      cv::putText(window, text, {6, 112}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
+      cv::line(window, {window.cols - 1, 0}, {window.cols - 1, window.rows - 1}, cv::Scalar(255, 255, 255), 2);
+      strip.push_back(window);
+    }
+    ++frame;
+    next_frame_t += options.frame_period_s;
   }
   if (!strip.empty()) {
     cv::Mat row;
     cv::hconcat(strip, row);
     Save(options.out_dir + "/" + spec.name + "_strip.png", row);
   }
+  const scenario::ScenarioRunner& runner = loop.runner();
   std::printf("events:");
   for (const auto& event : runner.fired_events()) std::printf(" %s", event.c_str());
   std::printf("\ncollisions: %zu\n", runner.collisions().size());
   for (const auto& collision : runner.collisions()) {
     std::printf("  t = %.2f s: %s with %s\n", collision.time_s, collision.first.c_str(), collision.other.c_str());
   }
+  const scenario::EpisodeOutcome outcome = loop.monitor().Outcome(0.0);
+  std::printf("expert: %.2f m along the route, min time-to-collision %.2f s, min gap %.3f m, %d road exits\n",
+              outcome.progress_m, outcome.min_ttc_s, outcome.min_gap_m, outcome.road_exits);
   return 0;
 }
 

@@ -27,8 +27,9 @@ struct ScenarioOptions {
 /// the same physical spot, and a top-down map with a lidar scan. Returns the exit code.
 int WorldRender(const RenderOptions& options);
 
-/// Runs a scenario with a preview lane-following ego and saves a frame sequence, a strip,
-/// and a summary (events, collisions). Returns the exit code.
+/// Runs a scenario in the loop harness (svr::eval::ClosedLoop) with the expert driver and saves
+/// a frame sequence, a strip, and a summary (events, collisions, the expert's outcome).
+/// Returns the exit code.
 int WorldScenario(const ScenarioOptions& options);
 
 }  // namespace svr::cli

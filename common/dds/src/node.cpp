@@ -46,7 +46,8 @@ namespace types = eprosima::fastrtps::types;
 namespace {
 
 // Shared memory sized for megabyte samples: Fast DDS's 512 KiB default segment drops
-// large point clouds and images (NOTES.md measured 1 MiB clouds at p50 0.5 ms this way).
+// large point clouds and images (1 MiB clouds at p50 0.68 ms between processes this way,
+// docs/benchmarks.md "DDS transport").
 constexpr std::uint32_t kShmSegmentBytes = 16U * 1024U * 1024U;
 constexpr std::uint32_t kShmMaxMessageBytes = 4U * 1024U * 1024U;
 // At most one log line per second per endpoint for dropped samples; counts are exact.

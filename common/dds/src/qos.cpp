@@ -80,7 +80,8 @@ void ApplyCommon(const TopicQos& qos, EndpointQos& out) {
     out.deadline().period = eprosima::fastrtps::Duration_t(static_cast<double>(qos.deadline.count()) * 1e-9);
   }
   // Unbounded sequences (PointCloud2, Image) need reallocation; data sharing is ruled out
-  // for them anyway (NOTES.md), so keep Fast DDS's default memory policy explicitly.
+  // for them anyway (Fast DDS needs bounded types for it), so keep Fast DDS's default
+  // memory policy explicitly.
   out.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   out.data_sharing().off();
 }

@@ -32,6 +32,14 @@ vehicle::Footprint RectangleFootprint(const Eigen::Vector2d& center, double yaw,
 
 }  // namespace
 
+world::InstanceId FirstAgentInstance(const world::World& world) {
+  constexpr std::uint32_t kLastInstance = 0xFFFF;  // instance masks are 16-bit images
+  for (std::uint32_t id = 1; id < kLastInstance; ++id) {
+    if (world.ObjectIdOf(static_cast<world::InstanceId>(id)).empty()) return static_cast<world::InstanceId>(id);
+  }
+  throw std::invalid_argument("world '" + world.name + "' uses every instance id below " + std::to_string(kLastInstance));
+}
+
 struct ScenarioRunner::AgentRuntime {
   const AgentSpec* spec = nullptr;
   world::InstanceId instance = world::kNoInstance;
@@ -121,6 +129,9 @@ ScenarioRunner::ScenarioRunner(Scenario scenario, const world::World& world, con
 }
 
 ScenarioRunner::~ScenarioRunner() = default;
+ScenarioRunner::ScenarioRunner(Scenario scenario, const world::World& world, const vehicle::VehicleParams& ego_params)
+    : ScenarioRunner(std::move(scenario), world, ego_params, FirstAgentInstance(world)) {}
+
 ScenarioRunner::ScenarioRunner(ScenarioRunner&&) noexcept = default;
 
 vehicle::VehicleState ScenarioRunner::InitialEgoState(const Scenario& scenario, const world::World& world,

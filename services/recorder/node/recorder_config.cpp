@@ -27,7 +27,7 @@ void RecorderConfig::Validate() const {
     }
   }
   if (discovery_period.count() <= 0) throw std::invalid_argument("recorder: discovery_period_ms must be > 0");
-  BagWriterConfig check = writer;
+  bag::BagWriterConfig check = writer;
   check.directory = output;
   check.Validate();
 }

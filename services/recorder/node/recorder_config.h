@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "svr/base/config.h"
-#include "svr/recorder/bag_writer.h"
+#include "svr/bag/bag_writer.h"
 
 namespace svr::recorder {
 
@@ -20,7 +20,7 @@ struct RecorderConfig {
   std::string exclude_regex;          ///< applied after the selection ("" = none)
   bool include_hidden = false;        ///< also ros_discovery_info and non-ROS DDS topics
   std::chrono::milliseconds discovery_period{200};  ///< how often new topics are looked for
-  BagWriterConfig writer;             ///< flush interval, queue bounds, splitting
+  bag::BagWriterConfig writer;             ///< flush interval, queue bounds, splitting
 
   /// True if @p ros_topic is to be recorded. @throws std::regex_error never (checked by Validate).
   bool Selects(const std::string& ros_topic) const;

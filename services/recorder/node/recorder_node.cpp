@@ -8,20 +8,9 @@
 
 namespace svr::recorder {
 
-std::string OfferedQosYaml(bool reliable, bool transient_local) {
-  // rmw's "infinite" durations, as `ros2 bag record` writes them.
-  constexpr const char* kInfinite = "\n    sec: 2147483647\n    nsec: 4294967295";
-  std::ostringstream yaml;
-  yaml << "- history: 1\n  depth: 0\n  reliability: " << (reliable ? 1 : 2)
-       << "\n  durability: " << (transient_local ? 1 : 2) << "\n  deadline:" << kInfinite << "\n  lifespan:" << kInfinite
-       << "\n  liveliness: 1\n  liveliness_lease_duration:" << kInfinite
-       << "\n  avoid_ros_namespace_conventions: false";
-  return yaml.str();
-}
-
 RecorderNode::RecorderNode(dds::Node& node, RecorderConfig config)
     : node_(node), config_((config.Validate(), std::move(config))), writer_([this] {
-        BagWriterConfig writer = config_.writer;
+        bag::BagWriterConfig writer = config_.writer;
         writer.directory = config_.output;
         return writer;
       }()) {
@@ -68,7 +57,7 @@ int RecorderNode::DiscoverTopics() {
     // get latched samples.
     dds::TopicQos qos = candidate.any_transient_local ? dds::TopicQos::Static(1) : dds::TopicQos::Sensor(100);
     qos = qos.WithReliable(candidate.all_reliable).WithDepth(100);
-    writer_.AddTopic({topic, *ros_type, "cdr", OfferedQosYaml(candidate.all_reliable, candidate.any_transient_local)});
+    writer_.AddTopic({topic, *ros_type, "cdr", bag::OfferedQosYaml(candidate.all_reliable, candidate.any_transient_local)});
     subscriptions_[topic] = node_.CreateRawSubscription(
         topic, candidate.dds_type, qos, [this, topic = topic](const dds::RawMessage& message, const dds::MessageInfo&) {
           // Receive time on the recorder's clock, as rosbag2 records it.
@@ -81,7 +70,7 @@ int RecorderNode::DiscoverTopics() {
 }
 
 void RecorderNode::ReportHealth() {
-  const WriterStats stats = writer_.stats();
+  const bag::WriterStats stats = writer_.stats();
   node_.GetCounter("recorder messages_written").store(stats.messages_written);
   node_.GetCounter("recorder bytes_written").store(stats.bytes_written);
   node_.GetCounter("recorder dropped_queue_full").store(stats.dropped_queue_full);
@@ -103,7 +92,7 @@ void RecorderNode::Close() {
   }
   subscriptions.clear();  // no callback runs after this
   writer_.Close();
-  const WriterStats stats = writer_.stats();
+  const bag::WriterStats stats = writer_.stats();
   spdlog::info("closed {}: {} messages, {} bytes, {} dropped (queue full), {} file(s)", config_.output,
                stats.messages_written, stats.bytes_written, stats.dropped_queue_full, stats.files);
 }

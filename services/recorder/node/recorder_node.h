@@ -8,12 +8,12 @@
 
 #include "recorder_config.h"
 #include "svr/dds/node.h"
-#include "svr/recorder/bag_writer.h"
+#include "svr/bag/bag_writer.h"
 
 namespace svr::recorder {
 
 /// Subscribes, as bytes, to every selected topic the domain shows — including topics that
-/// appear later — and hands each sample to the BagWriter with its receive time. Types need
+/// appear later — and hands each sample to the bag::BagWriter with its receive time. Types need
 /// not be compiled in: the DDS type name comes from discovery.
 class RecorderNode {
  public:
@@ -29,22 +29,17 @@ class RecorderNode {
   /// Stops the subscriptions and closes the bag (metadata.yaml written).
   void Close();
 
-  WriterStats stats() const { return writer_.stats(); }
+  bag::WriterStats stats() const { return writer_.stats(); }
   std::set<std::string> recorded_topics() const;
 
  private:
   dds::Node& node_;
   RecorderConfig config_;
-  BagWriter writer_;
+  bag::BagWriter writer_;
   mutable std::mutex mutex_;
   std::map<std::string, std::unique_ptr<dds::Subscription>> subscriptions_;  // by ROS topic
   std::set<std::string> refused_;  // topics seen but not recordable (logged once)
   bool closed_ = false;
 };
-
-/// rosbag2's `offered_qos_profiles` YAML for one writer with these properties (Humble
-/// layout; the enum values are rmw's: reliability 1 reliable / 2 best effort, durability
-/// 1 transient local / 2 volatile, history 1 keep last).
-std::string OfferedQosYaml(bool reliable, bool transient_local);
 
 }  // namespace svr::recorder

@@ -1,9 +1,9 @@
-# svr_gateway_core: drive-command arbitration, the `sim` source's physical simulator and its
-# real-time pacer, the sim source's configuration and the DDS-free part of the `ros2` source.
+# svr_gateway_core: drive-command arbitration, the `sim` source's configuration and real-time
+# pacer (its simulator is svr::sim::PhysicalSim in common/sim) and the DDS-free part of the
+# `ros2` source.
 # No DDS and no IDL types on the link line: the node converts messages.
 add_library(svr_gateway_core STATIC
   src/command_arbiter.cpp
-  src/physical_sim.cpp
   src/real_time_pacer.cpp
   src/ros2_topic_map.cpp
   src/sim_source_config.cpp

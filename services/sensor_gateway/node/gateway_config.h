@@ -38,7 +38,7 @@ struct Ros2SourceConfig {
   CommandOutput command_output = CommandOutput::kTwist;
 };
 
-/// recorder::PlayOptions::kDefaultRealtimePriority, as `svr bag play` (static_assert in
+/// bag::PlayOptions::kDefaultRealtimePriority, as `svr bag play` (static_assert in
 /// gateway_node.cpp; this header stays free of the recorder's).
 inline constexpr int kDefaultReplayRealtimePriority = 10;
 

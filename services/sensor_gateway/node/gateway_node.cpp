@@ -33,9 +33,10 @@
 #include "svr/msgs/sensor_info.h"
 #include "svr/msgs/header.h"
 #include "svr/msgs/time.h"
-#include "svr/gateway/physical_sim.h"
+#include "svr/sim/physical_sim.h"
 #include "svr/gateway/real_time_pacer.h"
-#include "svr/recorder/bag_player.h"
+#include "svr/bag/bag_player.h"
+#include "svr/bag/bag_publisher.h"
 #include "svr/vehicle/wheel_odometry.h"
 #include "svr_msgs/msg/DriveCommand.h"
 #include "svr_msgs/msg/DriveMode.h"
@@ -58,9 +59,9 @@ constexpr std::chrono::milliseconds kHoldRepeatPeriod{50};
 }  // namespace
 
 /// Publishes the physical simulator's samples as the robot's sensor topics.
-class SimPublisher : public SimSink {
+class SimPublisher : public sim::SimSink {
  public:
-  SimPublisher(dds::Node& node, const PhysicalSim& sim) : sim_(sim) {
+  SimPublisher(dds::Node& node, const sim::PhysicalSim& sim) : sim_(sim) {
     imu_ = node.CreatePublisher<sensor_msgs::msg::Imu>(topics::kRealImu, dds::QosOf(topics::kRealImu).WithDepth(20));
     lidar_ = node.CreatePublisher<sensor_msgs::msg::PointCloud2>(topics::kRealLidar, dds::QosOf(topics::kRealLidar));
     camera_ = node.CreatePublisher<sensor_msgs::msg::Image>(topics::kRealCameraImage,
@@ -91,7 +92,7 @@ class SimPublisher : public SimSink {
   /// The state at rest before the start: clock and ground truth only.
   void PublishHold(Nanoseconds now_ns) {
     OnClock(now_ns);
-    GroundTruthEvent truth;
+    sim::GroundTruthEvent truth;
     truth.stamp_ns = now_ns;
     truth.state = sim_.state();
     truth.X_physical_base = vehicle::Pose3(sim_.state(), sim_.config().base_height_m);
@@ -99,7 +100,7 @@ class SimPublisher : public SimSink {
     OnGroundTruth(truth);
   }
 
-  void OnImu(const ImuEvent& event) override {
+  void OnImu(const sim::ImuEvent& event) override {
     sensor_msgs::msg::Imu imu;
     imu.header(MakeHeader(event.stamp_ns, frames::kImu));
     imu.orientation().w(1.0);
@@ -109,15 +110,15 @@ class SimPublisher : public SimSink {
     imu_->Publish(imu);
   }
 
-  void OnLidar(const LidarEvent& event) override {
+  void OnLidar(const sim::LidarEvent& event) override {
     lidar_->Publish(msgs::ToPointCloud2(event.scan.points, MakeHeader(event.stamp_ns, frames::kLidar)));
   }
 
-  void OnCamera(const CameraEvent& event) override {
+  void OnCamera(const sim::CameraEvent& event) override {
     camera_->Publish(msgs::ToImageMsg(event.frame.rgb, "rgb8", MakeHeader(event.stamp_ns, frames::kCamera)));
   }
 
-  void OnWheelOdometry(const WheelOdometryEvent& event) override {
+  void OnWheelOdometry(const sim::WheelOdometryEvent& event) override {
     reckoner_.Update(event.sample);
     const vehicle::PlanarPose& pose = reckoner_.pose();
     Eigen::Isometry3d X_odom_base = Eigen::Isometry3d::Identity();
@@ -128,7 +129,7 @@ class SimPublisher : public SimSink {
                                              Eigen::Vector3d(0, 0, event.sample.yaw_rate_rad_s)));
   }
 
-  void OnGroundTruth(const GroundTruthEvent& event) override {
+  void OnGroundTruth(const sim::GroundTruthEvent& event) override {
     ground_truth_->Publish(msgs::ToOdometryMsg(MakeHeader(event.stamp_ns, frames::kPhysicalWorld), frames::kBase,
                                                event.X_physical_base, event.twist.linear_base,
                                                event.twist.angular_base));
@@ -141,7 +142,7 @@ class SimPublisher : public SimSink {
   }
 
  private:
-  const PhysicalSim& sim_;
+  const sim::PhysicalSim& sim_;
   vehicle::DeadReckoner reckoner_;
   std::unique_ptr<dds::Publisher<sensor_msgs::msg::Imu>> imu_;
   std::unique_ptr<dds::Publisher<sensor_msgs::msg::PointCloud2>> lidar_;
@@ -172,7 +173,7 @@ struct GatewayNode::Impl {
   std::vector<std::unique_ptr<dds::Subscription>> subscriptions;
 
   // sim source
-  std::unique_ptr<PhysicalSim> sim;
+  std::unique_ptr<sim::PhysicalSim> sim;
   std::unique_ptr<SimPublisher> sim_publisher;
   PacerStats pacer_stats;
   mutable std::mutex stats_mutex;
@@ -198,11 +199,10 @@ struct GatewayNode::Impl {
   void RunReplay(const std::atomic<bool>& stop);
 
   // replay source
-  std::unique_ptr<recorder::BagPlayer> player;
+  std::unique_ptr<bag::BagPlayer> player;
   // The clouds' and images' writers: a participant sends one message at a time, so in the
   // gateway's own a cloud's publish would hold up the IMU sample due meanwhile.
-  std::unique_ptr<dds::Node> replay_large_node;
-  std::map<std::string, std::unique_ptr<dds::Publisher<dds::RawMessage>>> replay_publishers;  // by bag topic
+  std::unique_ptr<bag::BagPublisher> replay_publisher;
   std::unique_ptr<dds::Publisher<rosgraph_msgs::msg::Clock>> replay_clock;
 };
 
@@ -428,25 +428,25 @@ void GatewayNode::Impl::RunRos2(const std::atomic<bool>& stop) {
   while (!stop) std::this_thread::sleep_for(std::chrono::milliseconds(50));
 }
 
-static_assert(kDefaultReplayRealtimePriority == recorder::PlayOptions::kDefaultRealtimePriority,
+static_assert(kDefaultReplayRealtimePriority == bag::PlayOptions::kDefaultRealtimePriority,
               "the replay source plays with svr bag play's real-time priority by default");
 
 void GatewayNode::Impl::CreateReplay() {
-  recorder::PlayOptions options;
+  bag::PlayOptions options;
   options.rate = config.replay.rate;
   options.start_offset_s = config.replay.start_offset_s;
   options.loop = config.replay.loop;
   // As `svr bag play`: a cloud's or an image's publish (up to milliseconds) on a thread of its
   // own, so it does not delay the IMU; real-time priority where permitted.
-  options.own_thread_min_bytes = recorder::PlayOptions::kLargeMessageBytes;
+  options.own_thread_min_bytes = bag::PlayOptions::kLargeMessageBytes;
   options.realtime_priority = config.replay.realtime_priority;
   std::map<std::string, std::string> renames;  // robot driver name -> SVR name
   for (const TopicRoute& route : config.ros2.topics.SensorRoutes()) renames[route.from] = route.to;
   // Only the robot's sensors come out of a replay (and the sim's ground truth, for
   // evaluation): the bag's commands, poses and virtual topics were another run's outputs.
-  player = std::make_unique<recorder::BagPlayer>(config.replay.bag, recorder::PlayOptions{});
+  player = std::make_unique<bag::BagPlayer>(config.replay.bag, bag::PlayOptions{});
   std::vector<std::string> skipped;
-  std::map<std::string, std::pair<std::string, std::string>> routes;  // bag topic -> (SVR topic, DDS type)
+  std::map<std::string, bag::PublishRoute> routes;  // bag topic -> SVR topic
   for (const auto& [topic, count] : player->info().topics) {
     std::string out;
     if (renames.count(topic.name) != 0) {
@@ -458,9 +458,10 @@ void GatewayNode::Impl::CreateReplay() {
       skipped.push_back(topic.name);
       continue;
     }
-    const std::optional<std::string> dds_type = dds::DdsTypeNameFromRos(topic.type);
-    if (!dds_type) throw std::invalid_argument("replay: topic " + topic.name + " has type '" + topic.type + "'");
-    routes[topic.name] = {out, *dds_type};
+    if (!dds::DdsTypeNameFromRos(topic.type)) {
+      throw std::invalid_argument("replay: topic " + topic.name + " has type '" + topic.type + "'");
+    }
+    routes[topic.name] = {out, dds::QosOf(out)};
     options.topics.push_back(topic.name);
     spdlog::info("replay: {} ({} messages) -> {}", topic.name, count, out);
   }
@@ -469,22 +470,13 @@ void GatewayNode::Impl::CreateReplay() {
     throw std::invalid_argument("replay: bag " + config.replay.bag + " has no robot sensor topic (" +
                                 config.ros2.topics.imu + ", /svr/real/..., ...)");
   }
-  player = std::make_unique<recorder::BagPlayer>(config.replay.bag, options);
+  player = std::make_unique<bag::BagPlayer>(config.replay.bag, options);
   const std::vector<std::string> own_thread = player->own_thread_topics();
-  for (const auto& [topic, route] : routes) {
-    const bool large = std::find(own_thread.begin(), own_thread.end(), topic) != own_thread.end();
-    if (large && !replay_large_node) {
-      dds::NodeOptions large_options;
-      large_options.name = node.name() + "_replay_large";
-      large_options.domain_id = node.domain_id();
-      large_options.heartbeat_period = std::chrono::milliseconds(0);
-      replay_large_node = std::make_unique<dds::Node>(large_options);
-    }
-    replay_publishers[topic] =
-        (large ? *replay_large_node : node).CreateRawPublisher(route.first, route.second, dds::QosOf(route.first));
-    if (large) spdlog::info("replay: {} from a thread and a DDS participant of its own (large messages)", topic);
+  replay_publisher = std::make_unique<bag::BagPublisher>(node, player->info(), routes, own_thread, "_replay_large");
+  for (const std::string& topic : own_thread) {
+    spdlog::info("replay: {} from a thread and a DDS participant of its own (large messages)", topic);
   }
-  const std::string refusal = recorder::RealtimePriorityRefusal(options.realtime_priority);
+  const std::string refusal = bag::RealtimePriorityRefusal(options.realtime_priority);
   if (!refusal.empty()) {
     spdlog::warn("replay: real-time priority {} refused ({}): playing with the normal scheduler, whose wake-ups are "
                  "late by milliseconds on a busy machine (the shipped unit has RestrictRealtime=yes: a drop-in with "
@@ -503,11 +495,9 @@ void GatewayNode::Impl::RunReplay(const std::atomic<bool>& stop) {
       static_cast<Nanoseconds>(std::llround(static_cast<double>(kNanosecondsPerSecond) / config.status_rate_hz));
   Nanoseconds next_status = 0;
   dds::Counter& failed = node.GetCounter("replay publish_failed");
-  const recorder::PlayStats stats = player->Play(
-      [&](const recorder::BagMessage& message) {
-        dds::RawMessage raw;
-        raw.bytes = message.serialized;
-        if (!replay_publishers.at(message.topic)->Publish(raw)) failed.fetch_add(1);
+  const bag::PlayStats stats = player->Play(
+      [&](const bag::BagMessage& message) {
+        if (!replay_publisher->Publish(message)) failed.fetch_add(1);
         relayed.fetch_add(1);
       },
       [&] { return stop.load(); },
@@ -535,7 +525,7 @@ GatewayNode::GatewayNode(dds::Node& node, const GatewayConfig& config) : impl_(s
     case SourceKind::kSim: {
       if (!config.sim) throw std::invalid_argument("sim source without a sim configuration");
       SimWorldSetup setup = LoadSimWorld(*config.sim, impl_->params);
-      impl_->sim = std::make_unique<PhysicalSim>(setup.physical, impl_->params, setup.initial_state, config.sim->sim);
+      impl_->sim = std::make_unique<sim::PhysicalSim>(setup.physical, impl_->params, setup.initial_state, config.sim->sim);
       impl_->sim_now_ns = impl_->sim->now();
       impl_->sim_publisher = std::make_unique<SimPublisher>(node, *impl_->sim);
       spdlog::info("sim source: physical world '{}'{}, real-time factor {}", setup.physical.name,

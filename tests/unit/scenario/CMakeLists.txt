@@ -1,3 +1,5 @@
 svr_add_test(scenario_loader_test SOURCES scenario_loader_test.cpp LIBS svr_scenario)
 svr_add_test(scenario_runner_test SOURCES scenario_runner_test.cpp LIBS svr_scenario)
 svr_add_test(scenario_shipped_test SOURCES shipped_scenarios_test.cpp LIBS svr_scenario)
+svr_add_test(scenario_route_test SOURCES route_test.cpp LIBS svr_scenario GTest::gmock)
+svr_add_test(scenario_episode_monitor_test SOURCES episode_monitor_test.cpp LIBS svr_scenario GTest::gmock)

@@ -1,6 +1,5 @@
 # svr_gateway_core: one executable per unit; every TEST is its own ctest entry.
 svr_add_test(gateway_command_arbiter_test SOURCES command_arbiter_test.cpp LIBS svr_gateway_core)
-svr_add_test(gateway_physical_sim_test SOURCES physical_sim_test.cpp LIBS svr_gateway_core)
 svr_add_test(gateway_real_time_pacer_test SOURCES real_time_pacer_test.cpp LIBS svr_gateway_core)
 svr_add_test(gateway_sim_source_config_test SOURCES sim_source_config_test.cpp LIBS svr_gateway_core)
 svr_add_test(gateway_ros2_topic_map_test SOURCES ros2_topic_map_test.cpp LIBS svr_gateway_core)

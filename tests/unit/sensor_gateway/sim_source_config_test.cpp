@@ -3,6 +3,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <vector>
+
 namespace svr::gateway {
 namespace {
 
@@ -32,7 +37,7 @@ TEST(SimSourceConfig, ReadsAGoodFile) {
   EXPECT_EQ(c.sim.start_ns, 1'700'000'000'000'000'000);
   EXPECT_EQ(c.pacer.real_time_factor, 0.5);
   EXPECT_EQ(c.seed, 42u);
-  EXPECT_EQ(c.noise, NoisePreset::kIdeal);
+  EXPECT_EQ(c.noise, sim::NoisePreset::kIdeal);
   EXPECT_EQ(c.sim.imu_model.noise.accel_noise_density, 0.0);
   EXPECT_EQ(c.sim.lidar.range_noise_sigma_m, 0.0);
   EXPECT_EQ(c.sim.physics_rate_hz, 400);
@@ -60,7 +65,7 @@ TEST(SimSourceConfig, DefaultsAreTheDocumentedRates) {
   EXPECT_EQ(c.sim.camera_model.height, 240);
   EXPECT_EQ(c.sim.wheel_odometry.rate_hz, 50);
   EXPECT_EQ(c.pacer.real_time_factor, 1.0);
-  EXPECT_EQ(c.noise, NoisePreset::kRealistic);
+  EXPECT_EQ(c.noise, sim::NoisePreset::kRealistic);
   EXPECT_GT(c.sim.imu_model.noise.accel_noise_density, 0.0);
   // One seed, different streams per sensor.
   EXPECT_NE(c.sim.lidar.seed, c.sim.imu_model.noise.seed);
@@ -97,6 +102,54 @@ TEST(SimSourceConfig, LoadSimWorldStartsOnTheScenariosLaneInThePhysicalWorld) {
   // The physical world is perturbed: its calibration offset is not the identity.
   EXPECT_FALSE(setup.physical.X_physical_virtual.isApprox(Eigen::Isometry3d::Identity()));
   EXPECT_DOUBLE_EQ(setup.initial_state.speed, 0.5);  // ego speed_mps of the scenario
+}
+
+constexpr Nanoseconds kSecondNs = 1'000'000'000;
+
+// Counts the sim's samples; keeps each scan's point count.
+struct SensorCounter : sim::SimSink {
+  std::size_t imu = 0;
+  std::size_t camera = 0;
+  std::vector<std::size_t> lidar_scans;
+  void OnImu(const sim::ImuEvent&) override { ++imu; }
+  void OnCamera(const sim::CameraEvent&) override { ++camera; }
+  void OnLidar(const sim::LidarEvent& e) override { lidar_scans.push_back(e.scan.points.size()); }
+};
+
+// The cost of the full sensor set in the city world, for deciding whether the loop keeps real
+// time: Spinning16 at 20 Hz, IMU 200 Hz, camera 320 x 240 at 15 Hz, odometry, ground truth.
+// Asserts the counts; prints the wall time per simulated second.
+TEST(PhysicalSimCost, MocamCityFullSensorSetPerSimulatedSecond) {
+  SimSourceConfig source;
+  source.scenario_path = std::string(SVR_SOURCE_DIR) + "/deploy/scenarios/car_following.yaml";
+  const vehicle::VehicleParams params;
+  const SimWorldSetup setup = LoadSimWorld(source, params);
+  // threads 0: the ray casters use every core; 1: what one core costs.
+  for (const int threads : {0, 1}) {
+    sim::PhysicalSimConfig config = source.sim;
+    config.lidar.threads = threads;
+    config.camera_model.threads = threads;
+    sim::PhysicalSim sim(setup.physical, params, setup.initial_state, config);
+    vehicle::ActuatorCommand cmd;
+    cmd.throttle = 0.6;
+    sim.SetCommand(cmd);
+    SensorCounter rec;
+    const auto wall_start = std::chrono::steady_clock::now();
+    sim.AdvanceTo(2 * kSecondNs, rec);
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    EXPECT_EQ(rec.imu, 400u);
+    EXPECT_EQ(rec.lidar_scans.size(), 39u);
+    EXPECT_EQ(rec.camera, 30u);
+    ASSERT_FALSE(rec.lidar_scans.empty());
+    EXPECT_GT(rec.lidar_scans.back(), 5000u);
+    const double per_sim_s = wall_s / 2.0;
+    const sim::PhysicalSimStats& stats = sim.stats();
+    std::printf("PhysicalSim mocam_city, threads %d: %.3f s wall per simulated second (lidar %.3f s, camera %.3f s, "
+                "rest %.3f s); %zu points per scan\n",
+                threads, per_sim_s, stats.lidar_wall_s / 2, stats.camera_wall_s / 2,
+                per_sim_s - (stats.lidar_wall_s + stats.camera_wall_s) / 2, rec.lidar_scans.back());
+    RecordProperty("wall_s_per_sim_s_threads_" + std::to_string(threads), std::to_string(per_sim_s));
+  }
 }
 
 }  // namespace

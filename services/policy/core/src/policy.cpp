@@ -44,4 +44,15 @@ std::vector<Obstacle> ObstaclesFrom(const std::vector<scenario::AgentState>& age
   return obstacles;
 }
 
+PolicyInput PrivilegedInput(const scenario::ScenarioRunner& runner, const world::World& world,
+                            const vehicle::VehicleState& ego) {
+  PolicyInput input;
+  input.time_s = runner.time_s();
+  input.ego_pose = {ego.x, ego.y, ego.yaw};
+  input.ego_speed_mps = ego.speed;
+  input.obstacles = ObstaclesFrom(runner.agents());
+  for (const world::TrafficLight& light : world.traffic_lights) input.lights[light.id] = runner.LightStateOf(light.id);
+  return input;
+}
+
 }  // namespace svr::policy

@@ -19,16 +19,8 @@ std::string ResolveRelativeTo(const std::string& origin, const std::string& path
   return (std::filesystem::path(origin).parent_path() / path).lexically_normal().string();
 }
 
-/// SplitMix64 of (seed, stream): independent-looking seeds for each sensor from one seed.
-std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream) {
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (stream + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
-
 /// enabled / rate_hz of an optional stream section; other keys are read by the caller.
-StreamConfig ReadStream(const std::optional<ConfigNode>& node, StreamConfig stream) {
+sim::StreamConfig ReadStream(const std::optional<ConfigNode>& node, sim::StreamConfig stream) {
   if (!node) return stream;
   stream.enabled = node->Get<bool>("enabled", stream.enabled);
   stream.rate_hz = node->GetInRange<double>("rate_hz", 1e-3, kMaxRateHz, stream.rate_hz);
@@ -36,25 +28,6 @@ StreamConfig ReadStream(const std::optional<ConfigNode>& node, StreamConfig stre
 }
 
 }  // namespace
-
-void ApplyNoise(std::uint64_t seed, NoisePreset noise, PhysicalSimConfig& sim) {
-  if (noise == NoisePreset::kIdeal) {
-    sim.imu_model.noise = vehicle::ImuNoise::Ideal();
-    sim.lidar.range_noise_sigma_m = 0;
-    sim.lidar.dropout_probability = 0;
-    sim.wheel_odometry_model.speed_slip_std = 0;
-    sim.wheel_odometry_model.speed_noise_std_m_s = 0;
-    sim.wheel_odometry_model.yaw_rate_slip_std = 0;
-    sim.wheel_odometry_model.yaw_rate_noise_std_rad_s = 0;
-  } else {
-    sim.imu_model.noise = vehicle::ImuNoise::ConsumerMems();
-    sim.wheel_odometry_model = vehicle::WheelOdometryConfig{};
-  }
-  sim.imu_model.noise.seed = DeriveSeed(seed, 0);
-  sim.lidar.seed = DeriveSeed(seed, 1);
-  sim.camera_model.seed = DeriveSeed(seed, 2);
-  sim.wheel_odometry_model.seed = DeriveSeed(seed, 3);
-}
 
 SimSourceConfig SimSourceConfig::FromConfig(const ConfigNode& root) {
   SimSourceConfig c;
@@ -79,7 +52,7 @@ SimSourceConfig SimSourceConfig::FromConfig(const ConfigNode& root) {
     }
   }
 
-  PhysicalSimConfig& sim = c.sim;
+  sim::PhysicalSimConfig& sim = c.sim;
   sim.start_ns = root.GetInRange<std::int64_t>("start_time_ns", 0, std::int64_t{1} << 62, sim.start_ns);
   c.pacer.real_time_factor = root.GetInRange<double>("real_time_factor", 0.0, 100.0, c.pacer.real_time_factor);
   c.pacer.max_lag_s = root.GetInRange<double>("max_lag_s", 1e-3, 60.0, c.pacer.max_lag_s);
@@ -87,9 +60,9 @@ SimSourceConfig SimSourceConfig::FromConfig(const ConfigNode& root) {
   c.start_at_rest = root.Get<bool>("start_at_rest", c.start_at_rest);
   const std::string noise = root.Get<std::string>("noise", "realistic");
   if (noise == "realistic") {
-    c.noise = NoisePreset::kRealistic;
+    c.noise = sim::NoisePreset::kRealistic;
   } else if (noise == "ideal") {
-    c.noise = NoisePreset::kIdeal;
+    c.noise = sim::NoisePreset::kIdeal;
   } else {
     throw root.Error("noise", "must be 'realistic' or 'ideal', got '" + noise + "'");
   }
@@ -112,7 +85,7 @@ SimSourceConfig SimSourceConfig::FromConfig(const ConfigNode& root) {
     } else if (model != "spinning16") {
       throw lidar->Error("model", "must be 'spinning16' or 'planar2d', got '" + model + "'");
     }
-    const StreamConfig stream = ReadStream(lidar, {sim.lidar_enabled, sim.lidar.rate_hz});
+    const sim::StreamConfig stream = ReadStream(lidar, {sim.lidar_enabled, sim.lidar.rate_hz});
     sim.lidar_enabled = stream.enabled;
     sim.lidar.rate_hz = stream.rate_hz;
   }
@@ -131,7 +104,7 @@ SimSourceConfig SimSourceConfig::FromConfig(const ConfigNode& root) {
   }
   sim.camera_model.threads = threads;
 
-  ApplyNoise(c.seed, c.noise, sim);
+  sim::ApplyNoise(c.seed, c.noise, sim);
   root.RejectUnknownKeys();
   try {
     sim.Validate();

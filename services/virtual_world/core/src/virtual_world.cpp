@@ -18,14 +18,6 @@
 namespace svr::virtual_world {
 namespace {
 
-/// Lowest instance id no static object uses: agents count up from it (as tools/svr does).
-world::InstanceId FirstFreeInstance(const world::World& twin) {
-  for (std::uint32_t id = 1; id < 0xFFFF; ++id) {
-    if (twin.ObjectIdOf(static_cast<world::InstanceId>(id)).empty()) return static_cast<world::InstanceId>(id);
-  }
-  throw std::invalid_argument("VirtualWorld: world '" + twin.name + "' uses every instance id");
-}
-
 sim::LidarConfig NoiseFree(sim::LidarConfig config) {
   config.range_noise_sigma_m = 0;
   config.dropout_probability = 0;
@@ -99,7 +91,7 @@ struct VirtualWorld::Impl {
       : config(config_in),
         twin(std::move(twin_in)),
         scenario(std::move(scenario_in)),
-        first_instance(FirstFreeInstance(twin)),
+        first_instance(scenario::FirstAgentInstance(twin)),
         runner(scenario, twin, config.ego, first_instance),
         scene(twin) {
     if (config.lidar_enabled) lidar.emplace(NoiseFree(config.lidar));

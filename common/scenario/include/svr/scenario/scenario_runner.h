@@ -46,6 +46,11 @@ struct Collision {
 /// lines of their starting lane: after a lane change on a curved road the stop point is
 /// approximate).
 /// Waypoint agents (pedestrians, say) walk the polyline at their speed.
+/// The lowest instance id no static object of @p world uses: the first agent's (agents count
+/// up from it), so instance masks and lidar returns tell agents from the world.
+/// @throws std::invalid_argument if the world uses every 16-bit id.
+world::InstanceId FirstAgentInstance(const world::World& world);
+
 class ScenarioRunner {
  public:
   /// @param world the world the scenario was loaded against (twin or physical: the agents
@@ -54,6 +59,8 @@ class ScenarioRunner {
   ///        Pick it above every static object's id.
   ScenarioRunner(Scenario scenario, const world::World& world, const vehicle::VehicleParams& ego_params,
                  world::InstanceId first_instance);
+  /// The same with the first agent at FirstAgentInstance(world), as every SVR program uses.
+  ScenarioRunner(Scenario scenario, const world::World& world, const vehicle::VehicleParams& ego_params);
   ~ScenarioRunner();
   ScenarioRunner(ScenarioRunner&&) noexcept;
   ScenarioRunner(const ScenarioRunner&) = delete;

@@ -87,4 +87,9 @@ std::unique_ptr<Policy> MakePolicy(const std::string& name, const PolicyContext&
 /// change shows as a lateral velocity).
 std::vector<Obstacle> ObstaclesFrom(const std::vector<scenario::AgentState>& agents);
 
+/// What a privileged driver sees in a loop without DDS: the runner's time, agents
+/// (ObstaclesFrom) and every light of @p world, with the ego's state in that world.
+PolicyInput PrivilegedInput(const scenario::ScenarioRunner& runner, const world::World& world,
+                            const vehicle::VehicleState& ego);
+
 }  // namespace svr::policy

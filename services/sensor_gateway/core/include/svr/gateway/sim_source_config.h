@@ -27,19 +27,13 @@
 #include <string>
 
 #include "svr/base/config.h"
-#include "svr/gateway/physical_sim.h"
+#include "svr/sim/physical_sim.h"
 #include "svr/gateway/real_time_pacer.h"
 #include "svr/scenario/scenario.h"
 #include "svr/vehicle/bicycle.h"
 #include "svr/world/world.h"
 
 namespace svr::gateway {
-
-/// Sensor noise levels.
-enum class NoisePreset {
-  kRealistic,  ///< ImuNoise::ConsumerMems, lidar 1.5 cm range noise, odometry slip and noise
-  kIdeal,      ///< no IMU, lidar or odometry noise (camera effects still come from the world)
-};
 
 struct SimSourceConfig {
   std::string scenario_path;  ///< absolute or relative to the working directory; "" if world_path
@@ -50,10 +44,10 @@ struct SimSourceConfig {
   /// robot does; colocation needs it to initialise from a static IMU interval.
   bool start_at_rest = false;
   std::uint64_t seed = 1;
-  NoisePreset noise = NoisePreset::kRealistic;
+  sim::NoisePreset noise = sim::NoisePreset::kRealistic;
   RealTimePacerConfig pacer;
   /// Rates, enable flags and models, with the seed and noise preset already applied.
-  PhysicalSimConfig sim;
+  sim::PhysicalSimConfig sim;
 
   /// Reads the keys above from `root` and checks every value; rejects unknown keys.
   /// @throws svr::ConfigError naming the file, key and line for an unknown key, a value of
@@ -64,10 +58,7 @@ struct SimSourceConfig {
   static SimSourceConfig LoadFile(const std::string& path);
 };
 
-/// Applies `seed` (one derived seed per sensor) and `noise` to the models of `sim`.
-void ApplyNoise(std::uint64_t seed, NoisePreset noise, PhysicalSimConfig& sim);
-
-/// What PhysicalSim needs besides its config.
+/// What sim::PhysicalSim needs besides its config.
 struct SimWorldSetup {
   world::World physical;  ///< the physical world (X_physical_virtual set)
   vehicle::VehicleState initial_state;  ///< in P

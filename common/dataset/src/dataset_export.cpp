@@ -1,0 +1,558 @@
+#include "svr/dataset/dataset_export.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <stdexcept>
+#include <system_error>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "nav_msgs/msg/OdometryPubSubTypes.h"
+#include "sensor_msgs/msg/ImagePubSubTypes.h"
+#include "svr/dds/cdr.h"
+#include "svr/msgs/conversion_error.h"
+#include "svr/msgs/geometry.h"
+#include "svr/msgs/image.h"
+#include "svr/bag/bag_reader.h"
+#include "svr_msgs/msg/CollisionEventPubSubTypes.h"
+#include "svr_msgs/msg/DriveCommandPubSubTypes.h"
+#include "svr_msgs/msg/RouteCommandPubSubTypes.h"
+#include "svr_msgs/msg/ScenarioStatePubSubTypes.h"
+
+namespace svr::dataset {
+namespace {
+
+namespace fs = std::filesystem;
+namespace dc = svr_msgs::msg::DriveCommand_Constants;
+namespace ss = svr_msgs::msg::ScenarioState_Constants;
+
+constexpr const char* kImageType = "sensor_msgs/msg/Image";
+
+/// The latest decoded message of one side topic and when the recorder received it.
+template <class Msg>
+struct Latest {
+  std::optional<Msg> message;
+  std::int64_t receive_time_ns = 0;
+};
+
+const char* CommandName(std::uint8_t command) {
+  switch (command) {
+    case dc::COMMAND_FOLLOW_LANE: return "FOLLOW_LANE";
+    case dc::COMMAND_LEFT: return "LEFT";
+    case dc::COMMAND_RIGHT: return "RIGHT";
+    case dc::COMMAND_STRAIGHT: return "STRAIGHT";
+    default: return "UNKNOWN";
+  }
+}
+
+const char* SourceName(std::uint8_t source) {
+  switch (source) {
+    case dc::SOURCE_HUMAN: return "HUMAN";
+    case dc::SOURCE_EXPERT: return "EXPERT";
+    case dc::SOURCE_POLICY: return "POLICY";
+    case dc::SOURCE_SAFETY: return "SAFETY";
+    default: return "UNKNOWN";
+  }
+}
+
+const char* PhaseName(std::uint8_t phase) {
+  switch (phase) {
+    case ss::PHASE_WAITING_FOR_EGO: return "WAITING_FOR_EGO";
+    case ss::PHASE_RUNNING: return "RUNNING";
+    case ss::PHASE_FINISHED: return "FINISHED";
+    default: return "UNKNOWN";
+  }
+}
+
+const char* OutcomeName(std::uint8_t outcome) {
+  switch (outcome) {
+    case ss::OUTCOME_PENDING: return "PENDING";
+    case ss::OUTCOME_PASSED: return "PASSED";
+    case ss::OUTCOME_FAILED: return "FAILED";
+    default: return "UNKNOWN";
+  }
+}
+
+/// RFC 4180: quoted only when it has to be, inner quotes doubled.
+std::string CsvText(const std::string& text) {
+  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (char c : text) {
+    if (c == '"') quoted += '"';
+    quoted += c;
+  }
+  return quoted + "\"";
+}
+
+/// 9 significant digits: round-trips a float exactly, and a double to ~1e-9 relative (10 um
+/// at 10 km), which is finer than any pose or speed we record.
+std::string Number(double value) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.9g", value);
+  return text;
+}
+
+[[noreturn]] void FailErrno(const std::string& what, const std::string& path) {
+  throw std::runtime_error("export: " + what + " '" + path + "': " + std::strerror(errno));
+}
+
+/// A file written under "<path>.tmp" and renamed onto @p path by Commit(), after fsync: the
+/// final name appears only with the whole content. Removed if never committed.
+class AtomicFile {
+ public:
+  explicit AtomicFile(std::string path) : path_(std::move(path)), tmp_(path_ + ".tmp") {
+    file_ = std::fopen(tmp_.c_str(), "wbe");
+    if (file_ == nullptr) FailErrno("cannot create", tmp_);
+  }
+  ~AtomicFile() {
+    if (file_ != nullptr) {
+      std::fclose(file_);
+      std::remove(tmp_.c_str());
+    }
+  }
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  void Write(const std::string& text) {
+    if (std::fwrite(text.data(), 1, text.size(), file_) != text.size()) FailErrno("cannot write", tmp_);
+  }
+  void Commit() {
+    if (std::fflush(file_) != 0 || ::fsync(::fileno(file_)) != 0) FailErrno("cannot flush", tmp_);
+    const int closed = std::fclose(file_);
+    file_ = nullptr;
+    if (closed != 0) FailErrno("cannot close", tmp_);
+    if (std::rename(tmp_.c_str(), path_.c_str()) != 0) FailErrno("cannot rename to", path_);
+  }
+
+ private:
+  std::string path_;
+  std::string tmp_;
+  std::FILE* file_ = nullptr;
+};
+
+/// Creates @p dir (and images/), refusing anything that already holds files.
+void PrepareOutput(const std::string& dir) {
+  std::error_code ec;
+  const fs::file_status status = fs::status(dir, ec);
+  if (fs::exists(status)) {
+    if (!fs::is_directory(status)) {
+      throw std::invalid_argument("export: output '" + dir + "' exists and is not a folder");
+    }
+    if (!fs::is_empty(dir, ec)) {
+      throw std::invalid_argument("export: output folder '" + dir +
+                                  "' already exists and is not empty; an export never overwrites");
+    }
+  }
+  fs::create_directories(fs::path(dir) / "images", ec);
+  if (ec) throw std::runtime_error("export: cannot create '" + dir + "/images': " + ec.message());
+}
+
+std::string ResolveImageTopic(const ExportOptions& options, const bag::BagInfo& info) {
+  auto type_of = [&](const std::string& name) -> std::optional<std::string> {
+    for (const auto& [topic, count] : info.topics) {
+      if (topic.name == name) return topic.type;
+    }
+    return std::nullopt;
+  };
+  std::string chosen = options.image_topic;
+  if (chosen.empty()) {
+    for (const char* candidate : kDefaultImageTopics) {
+      if (type_of(candidate)) {
+        chosen = candidate;
+        break;
+      }
+    }
+  }
+  if (chosen.empty() || !type_of(chosen)) {
+    std::string images;
+    for (const auto& [topic, count] : info.topics) {
+      if (topic.type == kImageType) images += (images.empty() ? "" : ", ") + topic.name;
+    }
+    throw std::invalid_argument("export: the bag " + options.bag + " has no image topic " +
+                                (chosen.empty() ? std::string(kDefaultImageTopics[0]) + " or " + kDefaultImageTopics[1]
+                                                : chosen) +
+                                " (its image topics: " + (images.empty() ? "none" : images) + ")");
+  }
+  if (*type_of(chosen) != kImageType) {
+    throw std::invalid_argument("export: topic " + chosen + " has type " + *type_of(chosen) + ", not " + kImageType);
+  }
+  return chosen;
+}
+
+/// The side topics present in the bag must have the type we decode them as: a wrong type
+/// would otherwise show up only as every message "failing to decode".
+void CheckSideTopicTypes(const ExportTopics& topics, const bag::BagInfo& info) {
+  const std::pair<const std::string*, const char*> expected[] = {
+      {&topics.drive_command, "svr_msgs/msg/DriveCommand"},   {&topics.wheel_odom, "nav_msgs/msg/Odometry"},
+      {&topics.virtual_odom, "nav_msgs/msg/Odometry"},        {&topics.route_command, "svr_msgs/msg/RouteCommand"},
+      {&topics.scenario_state, "svr_msgs/msg/ScenarioState"}, {&topics.collisions, "svr_msgs/msg/CollisionEvent"},
+  };
+  for (const auto& [name, type] : expected) {
+    for (const auto& [topic, count] : info.topics) {
+      if (topic.name == *name && topic.type != type) {
+        throw std::invalid_argument("export: topic " + *name + " has type " + topic.type + ", expected " + type);
+      }
+    }
+  }
+}
+
+double YawOf(const geometry_msgs::msg::Quaternion& q_msg) {
+  const Eigen::Quaterniond q = msgs::ToEigen(q_msg);  // throws ConversionError for a non-unit q
+  // Rotation about z of R_virtual_base (ZYX Euler), in (-pi, pi].
+  return std::atan2(2.0 * (q.w() * q.z() + q.x() * q.y()), 1.0 - 2.0 * (q.y() * q.y() + q.z() * q.z()));
+}
+
+/// An Image as 8-bit BGR(A-less) or grey, the layouts cv::imwrite stores as PNG.
+/// @throws msgs::ConversionError for bad size/step/data; returns an empty Mat for an
+///         encoding we do not export.
+cv::Mat ToPngLayout(const sensor_msgs::msg::Image& image) {
+  const std::string& encoding = image.encoding();
+  int conversion = -1;
+  if (encoding == "rgb8") conversion = cv::COLOR_RGB2BGR;
+  else if (encoding == "rgba8") conversion = cv::COLOR_RGBA2BGR;
+  else if (encoding == "bgra8") conversion = cv::COLOR_BGRA2BGR;
+  else if (encoding != "bgr8" && encoding != "mono8") return {};
+  cv::Mat mat = msgs::ToCvMat(image);
+  if (conversion < 0) return mat;
+  cv::Mat bgr;
+  cv::cvtColor(mat, bgr, conversion);
+  return bgr;
+}
+
+void WriteSummary(const std::string& path, const ExportOptions& options, const ExportStats& stats, const bag::BagInfo& info) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(9);  // 0.2, not 0.20000000000000001
+  out << YAML::BeginMap;
+  out << YAML::Key << "format" << YAML::Value << "svr_dataset 1 (images/*.png + index.csv)";
+  out << YAML::Key << "source_bag" << YAML::Value << fs::absolute(options.bag).lexically_normal().string();
+  out << YAML::Key << "bag_starting_time_ns" << YAML::Value << info.starting_time_ns;
+  out << YAML::Key << "bag_duration_s" << YAML::Value << static_cast<double>(info.duration_ns) * 1e-9;
+  out << YAML::Key << "options" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "image_topic" << YAML::Value << stats.image_topic;
+  out << YAML::Key << "resize" << YAML::Value
+      << (options.resize_width > 0 ? std::to_string(options.resize_width) + "x" + std::to_string(options.resize_height)
+                                   : std::string("none"));
+  out << YAML::Key << "max_age_s" << YAML::Value << options.max_age_s;
+  if (options.start_s) out << YAML::Key << "start_s" << YAML::Value << *options.start_s;
+  if (options.end_s) out << YAML::Key << "end_s" << YAML::Value << *options.end_s;
+  out << YAML::Key << "pairing" << YAML::Value
+      << "latest message of each side topic received at or before the image's receive time";
+  out << YAML::Key << "png_compression" << YAML::Value << options.png_compression;
+  out << YAML::EndMap;
+  out << YAML::Key << "images_in_range" << YAML::Value << stats.images_in_range;
+  out << YAML::Key << "frames_written" << YAML::Value << stats.frames_written;
+  out << YAML::Key << "skipped" << YAML::Value << YAML::BeginMap;
+  for (std::size_t i = 0; i < kSkipReasonCount; ++i) {
+    out << YAML::Key << SkipReasonName(static_cast<SkipReason>(i)) << YAML::Value << stats.skipped[i];
+  }
+  out << YAML::EndMap;
+  out << YAML::Key << "topics" << YAML::Value << YAML::BeginMap;
+  for (const auto& [name, topic] : stats.topics) {
+    out << YAML::Key << name << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "messages" << YAML::Value << topic.messages;
+    out << YAML::Key << "decode_failures" << YAML::Value << topic.decode_failures;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndMap;
+  out << YAML::Key << "columns" << YAML::Value << YAML::Flow << ExportColumns();
+  out << YAML::EndMap;
+  AtomicFile file(path);
+  file.Write(std::string(out.c_str()) + "\n");
+  file.Commit();
+}
+
+}  // namespace
+
+void ExportOptions::Validate() const {
+  auto fail = [](const std::string& message) { throw std::invalid_argument("ExportOptions." + message); };
+  if (bag.empty()) fail("bag must not be empty");
+  if (output_dir.empty()) fail("output_dir must not be empty");
+  if ((resize_width == 0) != (resize_height == 0) || resize_width < 0 || resize_height < 0 || resize_width > 16384 ||
+      resize_height > 16384) {
+    fail("resize must be 0x0 (none) or both in 1..16384 px (got " + std::to_string(resize_width) + "x" +
+         std::to_string(resize_height) + ")");
+  }
+  if (!(max_age_s > 0) || !std::isfinite(max_age_s)) fail("max_age_s must be > 0 s (got " + Number(max_age_s) + ")");
+  if (start_s && (!std::isfinite(*start_s) || *start_s < 0)) fail("start_s must be >= 0 s (got " + Number(*start_s) + ")");
+  if (end_s && !std::isfinite(*end_s)) fail("end_s must be finite (got " + Number(*end_s) + ")");
+  if (start_s && end_s && *end_s <= *start_s) {
+    fail("end_s " + Number(*end_s) + " s is not after start_s " + Number(*start_s) + " s");
+  }
+  if (png_compression < 0 || png_compression > 9) {
+    fail("png_compression must be 0-9 (got " + std::to_string(png_compression) + ")");
+  }
+  if (topics.drive_command.empty() || topics.wheel_odom.empty() || topics.virtual_odom.empty()) {
+    fail("topics: drive_command, wheel_odom and virtual_odom must be named");
+  }
+}
+
+const char* SkipReasonName(SkipReason reason) {
+  switch (reason) {
+    case SkipReason::kNoDriveCommand: return "no_drive_command";
+    case SkipReason::kStaleDriveCommand: return "stale_drive_command";
+    case SkipReason::kNoSpeed: return "no_speed";
+    case SkipReason::kStaleSpeed: return "stale_speed";
+    case SkipReason::kNoPose: return "no_pose";
+    case SkipReason::kStalePose: return "stale_pose";
+    case SkipReason::kImageUndecodable: return "image_undecodable";
+    case SkipReason::kUnsupportedEncoding: return "unsupported_encoding";
+  }
+  return "unknown";
+}
+
+std::uint64_t ExportStats::SkippedTotal() const {
+  std::uint64_t total = 0;
+  for (std::uint64_t n : skipped) total += n;
+  return total;
+}
+
+const std::vector<std::string>& ExportColumns() {
+  static const std::vector<std::string> columns = {
+      "frame",                     // 0, 1, ... = images/<frame>.png
+      "bag_time_ns",               // receive time of the image (the pairing clock)
+      "image_stamp_ns",            // header.stamp of the image (capture time)
+      "image_file",                // relative to the dataset folder
+      "steer",                     // [-1, 1], positive turns left
+      "throttle",                  // [0, 1]
+      "brake",                     // [0, 1]
+      "command",                   // DriveCommand.command: 0 follow lane, 1 left, 2 right, 3 straight
+      "command_name",
+      "drive_source",              // DriveCommand.source: 1 human, 2 expert, 3 policy, 4 safety
+      "drive_source_name",
+      "drive_age_s",               // image receive time - drive command receive time
+      "speed_mps",                 // wheel odometry twist.linear.x (negative reversing)
+      "speed_age_s",
+      "pose_x_m",                  // virtual-world pose of the twin (X_virtual_base)
+      "pose_y_m",
+      "pose_yaw_rad",
+      "pose_age_s",
+      "route_command",             // latest RouteCommand.command, "" if none yet
+      "distance_to_junction_m",    // "" if none yet; inf if no junction ahead
+      "scenario",                  // "" until the first ScenarioState
+      "scenario_phase",
+      "scenario_outcome",
+      "collided",                  // 1 once the ego touched anything in the current scenario
+  };
+  return columns;
+}
+
+ExportStats ExportDataset(const ExportOptions& options, const ExportProgress& progress) {
+  options.Validate();
+  const auto started = std::chrono::steady_clock::now();
+  bag::BagReader reader(options.bag);
+  const bag::BagInfo info = reader.Info();
+  ExportStats stats;
+  stats.image_topic = ResolveImageTopic(options, info);
+  CheckSideTopicTypes(options.topics, info);
+  PrepareOutput(options.output_dir);
+
+  const ExportTopics& t = options.topics;
+  const std::vector<std::string> wanted = {stats.image_topic, t.drive_command,  t.wheel_odom, t.virtual_odom,
+                                           t.route_command,   t.scenario_state, t.collisions};
+  std::vector<std::string> present;
+  std::uint64_t messages_selected = 0;
+  for (const std::string& name : wanted) {
+    if (name.empty()) continue;
+    stats.topics[name];  // listed in the summary even when absent: "0 messages" explains skips
+    for (const auto& [topic, count] : info.topics) {
+      if (topic.name == name && std::find(present.begin(), present.end(), name) == present.end()) {
+        present.push_back(name);
+        messages_selected += count;
+      }
+    }
+  }
+  reader.SetTopicFilter(present);
+
+  const auto offset_ns = [&](double s) { return info.starting_time_ns + static_cast<std::int64_t>(std::llround(s * 1e9)); };
+  const std::int64_t from = options.start_s ? offset_ns(*options.start_s) : std::numeric_limits<std::int64_t>::min();
+  const std::int64_t to = options.end_s ? offset_ns(*options.end_s) : std::numeric_limits<std::int64_t>::max();
+  const auto max_age_ns = static_cast<std::int64_t>(std::llround(options.max_age_s * 1e9));
+  const std::vector<int> png_params = {cv::IMWRITE_PNG_COMPRESSION, options.png_compression};
+  const bool resize = options.resize_width > 0;
+
+  AtomicFile csv(options.output_dir + "/index.csv");
+  {
+    std::string header;
+    for (const std::string& column : ExportColumns()) header += (header.empty() ? "" : ",") + column;
+    csv.Write(header + "\n");
+  }
+
+  Latest<svr_msgs::msg::DriveCommand> drive;
+  Latest<nav_msgs::msg::Odometry> wheel;
+  Latest<nav_msgs::msg::Odometry> pose;
+  double pose_yaw = 0;
+  Latest<svr_msgs::msg::RouteCommand> route;
+  Latest<svr_msgs::msg::ScenarioState> scenario;
+  std::uint64_t ego_collisions = 0;  // CollisionEvents involving the ego since the scenario began
+  sensor_msgs::msg::Image image;  // reused: its ~1 MB data vector keeps its capacity across frames
+  std::uint64_t messages_read = 0;
+  std::uint64_t images_seen = 0;
+
+  // Each side topic's state is the latest message *received at or before* the image, on the
+  // recorder's clock. Receive times are one clock for every topic (header stamps come from
+  // several processes, on the system or the simulation clock), they order the bag, so one
+  // pass in time order keeps exactly the state the policy could have had when the frame
+  // arrived: nothing from the future can leak into a row.
+  while (auto message = reader.ReadNext()) {
+    ++messages_read;
+    const std::string& topic = message->topic;
+    const std::int64_t now_ns = message->receive_time_ns;
+    if (now_ns >= to) break;  // time order: no later message can reach a row
+    ExportTopicStats& counts = stats.topics[topic];
+    ++counts.messages;
+    if (topic == stats.image_topic) {
+      if (progress && options.progress_every > 0 && ++images_seen % options.progress_every == 0) {
+        progress(stats, messages_selected > 0 ? static_cast<double>(messages_read) / static_cast<double>(messages_selected) : 1.0);
+      }
+      if (now_ns < from) continue;
+      ++stats.images_in_range;
+      auto skip = [&](SkipReason reason) { ++stats.skipped[static_cast<std::size_t>(reason)]; };
+      if (!dds::DecodeCdr<sensor_msgs::msg::ImagePubSubType>(message->serialized, image)) {
+        ++counts.decode_failures;
+        skip(SkipReason::kImageUndecodable);
+        continue;
+      }
+      cv::Mat pixels;
+      try {
+        pixels = ToPngLayout(image);
+      } catch (const msgs::ConversionError&) {
+        ++counts.decode_failures;
+        skip(SkipReason::kImageUndecodable);
+        continue;
+      }
+      if (pixels.empty()) {
+        skip(SkipReason::kUnsupportedEncoding);
+        continue;
+      }
+      // Freshness, in the order of importance: the action label first, then the inputs.
+      auto fresh = [&](std::int64_t received_ns, bool have, SkipReason absent, SkipReason stale) {
+        if (!have || now_ns - received_ns > max_age_ns) {
+          skip(have ? stale : absent);
+          return false;
+        }
+        return true;
+      };
+      if (!fresh(drive.receive_time_ns, drive.message.has_value(), SkipReason::kNoDriveCommand, SkipReason::kStaleDriveCommand) ||
+          !fresh(wheel.receive_time_ns, wheel.message.has_value(), SkipReason::kNoSpeed, SkipReason::kStaleSpeed) ||
+          !fresh(pose.receive_time_ns, pose.message.has_value(), SkipReason::kNoPose, SkipReason::kStalePose)) {
+        continue;
+      }
+
+      if (resize) {
+        cv::Mat resized;
+        const bool shrinking = options.resize_width * options.resize_height < pixels.cols * pixels.rows;
+        cv::resize(pixels, resized, cv::Size(options.resize_width, options.resize_height), 0, 0,
+                   shrinking ? cv::INTER_AREA : cv::INTER_LINEAR);
+        pixels = resized;
+      }
+      char name[32];
+      std::snprintf(name, sizeof(name), "images/%06llu.png", static_cast<unsigned long long>(stats.frames_written));
+      const std::string file = options.output_dir + "/" + name;
+      bool written = false;
+      try {
+        written = cv::imwrite(file, pixels, png_params);
+      } catch (const cv::Exception& error) {
+        throw std::runtime_error("export: cannot write '" + file + "': " + error.what());
+      }
+      if (!written) throw std::runtime_error("export: cannot write '" + file + "' (disk full or no permission?)");
+
+      const auto& d = *drive.message;
+      const auto stamp_ns = static_cast<std::int64_t>(image.header().stamp().sec()) * 1'000'000'000LL +
+                            static_cast<std::int64_t>(image.header().stamp().nanosec());
+      const auto age_s = [&](std::int64_t received_ns) { return Number(static_cast<double>(now_ns - received_ns) * 1e-9); };
+      const bool collided = ego_collisions > 0 || (scenario.message && scenario.message->collisions() > 0);
+      std::string row;
+      row.reserve(256);
+      row += std::to_string(stats.frames_written) + "," + std::to_string(now_ns) + "," + std::to_string(stamp_ns) + "," +
+             name + ",";
+      row += Number(d.steer()) + "," + Number(d.throttle()) + "," + Number(d.brake()) + ",";
+      row += std::to_string(d.command()) + "," + CommandName(d.command()) + ",";
+      row += std::to_string(d.source()) + "," + SourceName(d.source()) + "," + age_s(drive.receive_time_ns) + ",";
+      row += Number(wheel.message->twist().twist().linear().x()) + "," + age_s(wheel.receive_time_ns) + ",";
+      const auto& p = pose.message->pose().pose().position();
+      row += Number(p.x()) + "," + Number(p.y()) + "," + Number(pose_yaw) + "," + age_s(pose.receive_time_ns) + ",";
+      if (route.message) {
+        row += std::to_string(route.message->command()) + "," + Number(route.message->distance_to_junction()) + ",";
+      } else {
+        row += ",,";
+      }
+      if (scenario.message) {
+        row += CsvText(scenario.message->scenario()) + "," + PhaseName(scenario.message->phase()) + "," +
+               OutcomeName(scenario.message->outcome()) + ",";
+      } else {
+        row += ",,,";
+      }
+      row += collided ? "1\n" : "0\n";
+      csv.Write(row);
+      ++stats.frames_written;
+    } else if (topic == t.drive_command) {
+      svr_msgs::msg::DriveCommand command;
+      if (!dds::DecodeCdr<svr_msgs::msg::DriveCommandPubSubType>(message->serialized, command)) {
+        ++counts.decode_failures;  // the previous command stays, and ages out by max_age_s
+        continue;
+      }
+      drive = {std::move(command), now_ns};
+    } else if (topic == t.wheel_odom || topic == t.virtual_odom) {
+      // Both may name one topic (e.g. the ground truth as pose and speed); each keeps its own state.
+      nav_msgs::msg::Odometry odom;
+      if (!dds::DecodeCdr<nav_msgs::msg::OdometryPubSubType>(message->serialized, odom)) {
+        ++counts.decode_failures;
+        continue;
+      }
+      if (topic == t.virtual_odom) {
+        try {
+          pose_yaw = YawOf(odom.pose().pose().orientation());
+          pose = {odom, now_ns};
+        } catch (const msgs::ConversionError&) {
+          ++counts.decode_failures;  // a non-unit quaternion: the pose is not usable
+        }
+      }
+      if (topic == t.wheel_odom) wheel = {odom, now_ns};
+    } else if (topic == t.route_command) {
+      svr_msgs::msg::RouteCommand command;
+      if (!dds::DecodeCdr<svr_msgs::msg::RouteCommandPubSubType>(message->serialized, command)) {
+        ++counts.decode_failures;
+        continue;
+      }
+      route = {std::move(command), now_ns};
+    } else if (topic == t.scenario_state) {
+      svr_msgs::msg::ScenarioState state;
+      if (!dds::DecodeCdr<svr_msgs::msg::ScenarioStatePubSubType>(message->serialized, state)) {
+        ++counts.decode_failures;
+        continue;
+      }
+      // A new scenario (another name, or its clock starting over) clears "collided".
+      if (scenario.message &&
+          (scenario.message->scenario() != state.scenario() || state.scenario_time() < scenario.message->scenario_time())) {
+        ego_collisions = 0;
+      }
+      scenario = {std::move(state), now_ns};
+    } else if (topic == t.collisions) {
+      svr_msgs::msg::CollisionEvent event;
+      if (!dds::DecodeCdr<svr_msgs::msg::CollisionEventPubSubType>(message->serialized, event)) {
+        ++counts.decode_failures;
+        continue;
+      }
+      if (event.first() == "ego" || event.other() == "ego") ++ego_collisions;
+    }
+  }
+
+  csv.Commit();
+  stats.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  WriteSummary(options.output_dir + "/dataset.yaml", options, stats, info);
+  return stats;
+}
+
+}  // namespace svr::dataset

@@ -1,0 +1,17 @@
+# The in-process loop harness and the evaluations built on it. Service cores are used through
+# their public headers only (docs/architecture.md, "The dependency rule").
+#   svr_eval             closed_loop.h: the physical world (svr::sim::PhysicalSim), the
+#                        scenario's agents, a policy and the episode monitor, stepped at a
+#                        fixed rate without DDS
+#   svr_eval_colocation  colocation_evaluation.h: every colocation method on one drive of the
+#                        harness, scored against the simulator's truth (experiment 1)
+add_library(svr_eval STATIC src/closed_loop.cpp)
+target_include_directories(svr_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(svr_eval PUBLIC svr_policy_core svr_scenario svr_sim svr_world svr_vehicle)
+target_compile_options(svr_eval PRIVATE ${SVR_WARNING_FLAGS})
+
+if(TARGET svr_colocation_core AND TARGET svr_virtual_world_core)
+  add_library(svr_eval_colocation STATIC src/colocation_evaluation.cpp)
+  target_link_libraries(svr_eval_colocation PUBLIC svr_eval svr_colocation_core PRIVATE svr_virtual_world_core)
+  target_compile_options(svr_eval_colocation PRIVATE ${SVR_WARNING_FLAGS})
+endif()

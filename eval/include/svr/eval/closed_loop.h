@@ -1,0 +1,128 @@
+#pragma once
+
+// The in-process loop harness (DESIGN.md "The in-process loop harness"): the robot in the
+// physical stand-in world (svr::sim::PhysicalSim with its sensors), the scenario's agents in
+// the twin (svr::scenario::ScenarioRunner, first agent instance by FirstAgentInstance), a
+// driver behind svr::policy::Policy and an EpisodeMonitor, stepped at a fixed control rate
+// without DDS. Deterministic for a config (seeds included); as fast as the CPU allows.
+//
+// One Step is one control period T = 1 / control_rate_hz:
+//   1. the physical world advances by T; every sample due goes to the caller's sink (a
+//      colocation method, a recorder, a synthesis pipeline);
+//   2. while the robot rests (rest_s) it brakes and nothing else happens;
+//   3. otherwise the agents step by T against the ego's true pose in the twin
+//      (X_virtual_base of the latest ground truth: privileged, the same for every observer);
+//   4. the episode monitor scores the ego in the twin;
+//   5. the policy decides from the agents and lights, its actuators apply from the next
+//      physics step.
+//
+// Frames: P the physical world, V the twin (p_P = X_physical_virtual * p_V), B the base.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "svr/policy/policy.h"
+#include "svr/scenario/episode_monitor.h"
+#include "svr/scenario/route.h"
+#include "svr/scenario/scenario.h"
+#include "svr/scenario/scenario_runner.h"
+#include "svr/sim/physical_sim.h"
+#include "svr/vehicle/bicycle.h"
+#include "svr/world/world.h"
+
+namespace svr::eval {
+
+struct LoopConfig {
+  /// The scenario file (any path): it names its twin world and, optionally, the physical
+  /// world's perturbation (scenario::ScenarioWorldPaths).
+  std::string scenario_path;
+  /// false: the physical world is the twin moved by the perturbation's calibration offset
+  /// only, without its per-object errors and removed or added objects.
+  bool as_built = true;
+  /// The physical world's sensors, rates and noise; start_ns is the loop's time origin.
+  /// Only ground truth is needed by the loop itself (the ego's pose for agents and driver).
+  sim::PhysicalSimConfig sim;
+  double control_rate_hz = 20;  ///< policy and agents, Hz in [1, physics rate]
+  double rest_s = 0;            ///< s >= 0 the robot stands braked first (IMU initialisation)
+  double duration_s = 0;        ///< s >= 0 after the rest; 0 = the scenario's duration
+  /// The robot starts standing, as a real robot does, instead of at the scenario's ego speed.
+  bool start_at_rest = true;
+  /// policy::MakePolicy name of the driver, used when the constructor gets no policy.
+  std::string driver = "expert";
+
+  /// @throws std::invalid_argument naming the field and its value.
+  void Validate() const;
+
+  /// A physical world that simulates only the ground truth (no lidar, IMU, camera, odometry
+  /// or clock): a loop of agents and driver alone, for tests and pictures.
+  static sim::PhysicalSimConfig TruthOnly();
+};
+
+class ClosedLoop {
+ public:
+  /// Loads the scenario, its twin and physical worlds, places the robot at the start of its
+  /// lane in the physical world and builds the driver (@p policy, or config.driver from the
+  /// route, the vehicle and the scenario's target speed).
+  /// @throws std::invalid_argument for the config (Validate) or an unknown driver;
+  ///   svr::ConfigError from the world, perturbation and scenario loaders.
+  explicit ClosedLoop(const LoopConfig& config, std::unique_ptr<policy::Policy> policy = nullptr);
+  ~ClosedLoop();
+  ClosedLoop(const ClosedLoop&) = delete;
+  ClosedLoop& operator=(const ClosedLoop&) = delete;
+
+  /// One control period (the recipe above); samples go to @p sink when given.
+  /// @returns false, doing nothing, once the end time has been reached.
+  bool Step(sim::SimSink* sink = nullptr);
+  bool finished() const;
+
+  /// Loop time since the start, s (rest included).
+  double time_s() const;
+  /// Whether the robot is still resting (nothing but the physical world has moved).
+  bool resting() const;
+  /// The end of the loop, s since the start (rest + duration).
+  double end_s() const { return end_s_; }
+  const LoopConfig& config() const { return config_; }
+
+  const world::World& twin() const { return twin_; }
+  const world::World& physical() const { return physical_; }
+  const scenario::Scenario& scenario() const { return scenario_; }
+  const scenario::Route& route() const { return *route_; }
+  const scenario::ScenarioRunner& runner() const { return *runner_; }
+  const scenario::EpisodeMonitor& monitor() const { return *monitor_; }
+  const sim::PhysicalSim& physical_sim() const { return *sim_; }
+  const vehicle::VehicleParams& params() const { return params_; }
+  const policy::Policy& policy() const { return *policy_; }
+  /// The start of the ego's lane in the twin (where a colocation method starts from).
+  const vehicle::VehicleState& twin_start() const { return twin_start_; }
+
+  /// The latest ground truth (none before the first sample).
+  const std::optional<sim::GroundTruthEvent>& truth() const { return truth_; }
+  /// The ego in the twin at the latest ground truth: x, y, yaw of X_virtual_base, speed and
+  /// the rest of the physical state. @throws std::logic_error before the first ground truth.
+  vehicle::VehicleState ego_in_twin() const;
+  /// The last decision of the driver (default before the first).
+  const policy::DriveDecision& decision() const { return decision_; }
+
+ private:
+  class TruthTap;
+
+  LoopConfig config_;
+  world::World twin_;
+  world::World physical_;
+  scenario::Scenario scenario_;
+  vehicle::VehicleParams params_;
+  vehicle::VehicleState twin_start_;
+  std::unique_ptr<scenario::Route> route_;
+  std::unique_ptr<scenario::ScenarioRunner> runner_;
+  std::unique_ptr<scenario::EpisodeMonitor> monitor_;
+  std::unique_ptr<policy::Policy> policy_;
+  std::unique_ptr<sim::PhysicalSim> sim_;
+  std::optional<sim::GroundTruthEvent> truth_;
+  policy::DriveDecision decision_;
+  std::int64_t period_ns_ = 0;
+  double end_s_ = 0;
+};
+
+}  // namespace svr::eval

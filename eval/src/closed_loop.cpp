@@ -1,0 +1,155 @@
+#include "svr/eval/closed_loop.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "svr/geometry/so3.h"
+#include "svr/world/perturbation.h"
+#include "svr/world/world_loader.h"
+
+namespace svr::eval {
+
+namespace {
+
+void Require(bool ok, const std::string& field, const std::string& rule, double value) {
+  if (ok) return;
+  std::ostringstream os;
+  os << "LoopConfig." << field << " must be " << rule << " (got " << value << ")";
+  throw std::invalid_argument(os.str());
+}
+
+// The physical world of the scenario: its perturbation applied to the twin (or only the
+// perturbation's calibration offset, when not as built); the twin itself if it names none.
+world::World PhysicalWorldOf(const world::World& twin, const std::string& perturbation_path, bool as_built) {
+  if (perturbation_path.empty()) return twin;
+  world::Perturbation perturbation = world::LoadPerturbation(perturbation_path);
+  if (!as_built) {
+    world::Perturbation offset_only;
+    offset_only.world_name = perturbation.world_name;
+    offset_only.X_physical_virtual = perturbation.X_physical_virtual;
+    perturbation = offset_only;
+  }
+  return world::ApplyPerturbation(twin, perturbation);
+}
+
+}  // namespace
+
+void LoopConfig::Validate() const {
+  if (scenario_path.empty()) throw std::invalid_argument("LoopConfig.scenario_path is empty");
+  sim.Validate();
+  Require(std::isfinite(control_rate_hz) && control_rate_hz >= 1 && control_rate_hz <= sim.physics_rate_hz,
+          "control_rate_hz", "in [1, sim.physics_rate_hz = " + std::to_string(sim.physics_rate_hz) + "] Hz",
+          control_rate_hz);
+  Require(std::isfinite(rest_s) && rest_s >= 0, "rest_s", "finite and >= 0", rest_s);
+  Require(std::isfinite(duration_s) && duration_s >= 0, "duration_s", "finite and >= 0", duration_s);
+  Require(sim.ground_truth.enabled, "sim.ground_truth.enabled", "true (the loop drives from the truth)", 0);
+}
+
+sim::PhysicalSimConfig LoopConfig::TruthOnly() {
+  sim::PhysicalSimConfig config;
+  config.imu.enabled = false;
+  config.lidar_enabled = false;
+  config.camera.enabled = false;
+  config.wheel_odometry.enabled = false;
+  config.clock.enabled = false;
+  return config;
+}
+
+// Keeps the latest ground truth for the loop, then passes every sample on to the caller's sink.
+class ClosedLoop::TruthTap : public sim::SimSink {
+ public:
+  TruthTap(std::optional<sim::GroundTruthEvent>& truth, sim::SimSink* next) : truth_(truth), next_(next) {}
+  void OnImu(const sim::ImuEvent& event) override {
+    if (next_) next_->OnImu(event);
+  }
+  void OnLidar(const sim::LidarEvent& event) override {
+    if (next_) next_->OnLidar(event);
+  }
+  void OnCamera(const sim::CameraEvent& event) override {
+    if (next_) next_->OnCamera(event);
+  }
+  void OnWheelOdometry(const sim::WheelOdometryEvent& event) override {
+    if (next_) next_->OnWheelOdometry(event);
+  }
+  void OnGroundTruth(const sim::GroundTruthEvent& event) override {
+    truth_ = event;
+    if (next_) next_->OnGroundTruth(event);
+  }
+  void OnClock(Nanoseconds now_ns) override {
+    if (next_) next_->OnClock(now_ns);
+  }
+
+ private:
+  std::optional<sim::GroundTruthEvent>& truth_;
+  sim::SimSink* next_;
+};
+
+ClosedLoop::ClosedLoop(const LoopConfig& config, std::unique_ptr<policy::Policy> policy)
+    : config_((config.Validate(), config)) {
+  const auto [world_path, perturbation_path] = scenario::ScenarioWorldPaths(config_.scenario_path);
+  twin_ = world::LoadWorld(world_path);
+  physical_ = PhysicalWorldOf(twin_, perturbation_path, config_.as_built);
+  scenario_ = scenario::LoadScenario(config_.scenario_path, twin_);
+  const scenario::Scenario physical_scenario = scenario::LoadScenario(config_.scenario_path, physical_);
+
+  // The robot starts at the start of its lane as built; the twin's start is where a
+  // colocation method believes it is (their difference is the calibration error).
+  vehicle::VehicleState start = scenario::ScenarioRunner::InitialEgoState(physical_scenario, physical_, params_);
+  if (config_.start_at_rest) start.speed = 0;
+  twin_start_ = scenario::ScenarioRunner::InitialEgoState(scenario_, twin_, params_);
+
+  route_ = std::make_unique<scenario::Route>(twin_, scenario_.ego.route, scenario_.ego.start);
+  runner_ = std::make_unique<scenario::ScenarioRunner>(scenario_, twin_, params_);
+  monitor_ = std::make_unique<scenario::EpisodeMonitor>(twin_, *route_, params_);
+  if (policy) {
+    policy_ = std::move(policy);
+  } else {
+    policy::PolicyContext context;
+    context.route = route_.get();
+    context.params = params_;
+    context.target_speed_mps = scenario_.ego.target_speed_mps;
+    policy_ = policy::MakePolicy(config_.driver, context);
+  }
+  sim_ = std::make_unique<sim::PhysicalSim>(physical_, params_, start, config_.sim);
+  period_ns_ = static_cast<std::int64_t>(std::llround(1e9 / config_.control_rate_hz));
+  end_s_ = config_.rest_s + (config_.duration_s > 0 ? config_.duration_s : scenario_.duration_s);
+}
+
+ClosedLoop::~ClosedLoop() = default;
+
+double ClosedLoop::time_s() const { return static_cast<double>(sim_->now() - config_.sim.start_ns) * 1e-9; }
+
+bool ClosedLoop::finished() const {
+  return sim_->now() >= config_.sim.start_ns + static_cast<std::int64_t>(end_s_ * 1e9);
+}
+
+bool ClosedLoop::resting() const { return !truth_ || time_s() < config_.rest_s; }
+
+vehicle::VehicleState ClosedLoop::ego_in_twin() const {
+  if (!truth_) throw std::logic_error("ClosedLoop::ego_in_twin: no ground truth yet");
+  vehicle::VehicleState ego = truth_->state;
+  const Eigen::Isometry3d& X = truth_->X_virtual_base;
+  ego.x = X.translation().x();
+  ego.y = X.translation().y();
+  ego.yaw = geometry::YawOf(X.linear());
+  return ego;
+}
+
+bool ClosedLoop::Step(sim::SimSink* sink) {
+  if (finished()) return false;
+  TruthTap tap(truth_, sink);
+  sim_->AdvanceBy(period_ns_, tap);  // (1)
+  if (resting()) {                   // (2)
+    sim_->SetCommand(vehicle::ActuatorCommand{0, 0, 1});
+    return true;
+  }
+  const vehicle::VehicleState ego = ego_in_twin();
+  runner_->Step(static_cast<double>(period_ns_) * 1e-9, ego);  // (3)
+  monitor_->Update(runner_->time_s(), ego, *runner_);            // (4)
+  decision_ = policy_->Decide(policy::PrivilegedInput(*runner_, twin_, ego));  // (5)
+  sim_->SetCommand(decision_.actuators);
+  return true;
+}
+
+}  // namespace svr::eval

@@ -1,0 +1,5 @@
+# The in-process loop harness and the colocation evaluation on the simulated robot.
+if(TARGET svr_eval_colocation)
+  svr_add_test(eval_colocation_evaluation_test SOURCES colocation_evaluation_test.cpp LIBS svr_eval_colocation)
+endif()
+svr_add_test(eval_closed_loop_test SOURCES closed_loop_test.cpp LIBS svr_eval GTest::gmock)
