@@ -535,6 +535,252 @@ Summary Summarise(const std::vector<FrameScore>& scores) {
   return s;
 }
 
+// What the report says about how the frames were made.
+struct ReportSettings {
+  int sequences = 0;
+  int frames = 0;
+  int overscan_px = 0;
+  syn::MotionFilterConfig motion_filter;
+  std::string command;
+};
+
+// One row per frame and method (--frames-csv). @throws std::runtime_error if it cannot write.
+void WriteFramesCsv(const std::string& path, const std::vector<WorldRun>& runs) {
+  std::ofstream csv(path);
+  if (!csv) throw std::runtime_error("cannot write " + path);
+  csv << "world,frame,method,object,od_valid,od,iou,source,rejection,inliers,correspondences,depth_warp,motion_source,motion_inliers,ms,match_ms,filter_ms,transform_ms,segment_ms,composite_ms\n";
+  for (const WorldRun& run : runs) {
+    for (std::size_t m = 0; m < Methods().size(); ++m) {
+      for (std::size_t i = 0; i < run.scores[m].size(); ++i) {
+        const FrameScore& f = run.scores[m][i];
+        csv << run.name << "," << i << "," << Methods()[m].key << ","
+            << (f.pedestrian ? "pedestrian" : "vehicle") << "," << f.od_valid << "," << f.od << ","
+            << f.iou << "," << syn::ToString(f.source) << "," << syn::ToString(f.rejection) << ","
+            << f.inliers << "," << f.matches_after_filter << "," << f.depth_warp_applied << ","
+            << syn::ToString(f.motion_source) << "," << f.motion_inliers << "," << f.ms << "," << f.times.match_ms << ","
+            << f.times.filter_ms << "," << f.times.transform_ms << "," << f.times.segment_ms << ","
+            << f.times.composite_ms << "\n";
+      }
+    }
+  }
+}
+
+// The "## Synthesis" section: Table I, the ablations, per world, the R-rate bounds, the
+// rejection reasons, the depth warp, MAAF's split and the targets.
+// Per world: R-rate / mean OD of each method.
+void AppendPerWorld(std::ostringstream& out, const std::vector<WorldRun>& runs) {
+  out << "\nPer world (R-rate / mean OD):\n\n| method |";
+  for (const WorldRun& run : runs) out << " " << run.name << " |";
+  out << "\n|---|";
+  for (std::size_t i = 0; i < runs.size(); ++i) out << "---|";
+  out << "\n";
+  for (std::size_t m = 0; m < Methods().size(); ++m) {
+    if (Methods()[m].ablation) continue;
+    out << "| " << Methods()[m].label << " |";
+    for (const WorldRun& run : runs) {
+      const Summary s = Summarise(run.scores[m]);
+      out << " " << Percent(s.r_rate) << " / " << Percent(s.mean_od, 2) << " |";
+    }
+    out << "\n";
+  }
+}
+
+// R-rate by object kind, and what bounds it (FrameBound).
+void AppendBounds(std::ostringstream& out, const std::vector<std::vector<FrameScore>>& all,
+                  const std::vector<FrameBound>& bounds) {
+  const auto share = [&](auto&& selected, auto&& good) {
+    int n = 0;
+    int k = 0;
+    for (std::size_t i = 0; i < bounds.size(); ++i) {
+      if (!selected(i)) continue;
+      ++n;
+      k += good(i);
+    }
+    return n == 0 ? std::string("–") : Percent(static_cast<double>(k) / n);
+  };
+  const auto all_kinds = [](std::size_t) { return true; };
+  const auto vehicles = [&](std::size_t i) { return !bounds[i].pedestrian; };
+  const auto pedestrians = [&](std::size_t i) { return bounds[i].pedestrian; };
+  int pedestrian_frames = 0;
+  for (const FrameBound& b : bounds) pedestrian_frames += b.pedestrian;
+  out << "\nR-rate by object, and what bounds it: *twin from the true pose* is the virtual "
+      << "object rendered without colocation error or registration (do the twin's and the "
+      << "physical world's object coincide); *oracle homography* warps the virtual mask (with its "
+      << "overscan) by the homography fitted to the object's own 8 corners (v_k -> g_k), the best one "
+      << "homography can do for the object; *oracle camera motion* by the homography the true camera "
+      << "motion and the object's virtual depth induce (the depth warp with a perfect motion):\n\n"
+      << "| | all (" << bounds.size() << ") | vehicles (" << bounds.size() - pedestrian_frames
+      << ") | pedestrians (" << pedestrian_frames << ") |\n|---|---|---|---|\n";
+  const auto bound_row = [&](const std::string& label, auto&& good) {
+    out << "| " << label << " | " << share(all_kinds, good) << " | " << share(vehicles, good) << " | "
+        << share(pedestrians, good) << " |\n";
+  };
+  bound_row("twin from the true pose", [&](std::size_t i) { return bounds[i].true_pose_iou >= kRecognizableIoU; });
+  bound_row("oracle homography",
+            [&](std::size_t i) { return bounds[i].oracle_valid && bounds[i].oracle_iou >= kRecognizableIoU; });
+  bound_row("oracle camera motion", [&](std::size_t i) { return bounds[i].oracle_motion_iou >= kRecognizableIoU; });
+  for (std::size_t m = 0; m < Methods().size(); ++m) {
+    if (Methods()[m].ablation) continue;
+    bound_row(Methods()[m].label, [&](std::size_t i) { return all[m][i].recognizable; });
+  }
+}
+
+// Why estimates were rejected (the fallbacks), per method.
+void AppendRejections(std::ostringstream& out, const std::vector<std::vector<FrameScore>>& all) {
+  const std::vector<syn::TransformRejection> reasons = {
+      syn::TransformRejection::kTooFewMatches, syn::TransformRejection::kEstimationFailed,
+      syn::TransformRejection::kTooFewInliers, syn::TransformRejection::kIllConditioned,
+      syn::TransformRejection::kExcessiveDistortion};
+  out << "\nWhy a frame's estimate was rejected (share of frames), and the median number of "
+      << "correspondences the robust fit got:\n\n| method |";
+  for (syn::TransformRejection r : reasons) out << " " << syn::ToString(r) << " |";
+  out << " median correspondences |\n|---|";
+  for (std::size_t i = 0; i <= reasons.size(); ++i) out << "---|";
+  out << "\n";
+  for (std::size_t m = 0; m < Methods().size(); ++m) {
+    if (Methods()[m].kind == syn::MatcherKind::kNone) continue;
+    out << "| " << Methods()[m].label << " |";
+    std::vector<double> counts;
+    for (syn::TransformRejection r : reasons) {
+      int k = 0;
+      for (const FrameScore& f : all[m]) k += f.rejection == r;
+      out << " " << Percent(static_cast<double>(k) / std::max<std::size_t>(1, all[m].size())) << " |";
+    }
+    for (const FrameScore& f : all[m]) counts.push_back(f.matches_after_filter);
+    out << " " << Fixed(Quantile(counts, 0.5), 0) << " |\n";
+  }
+}
+
+// The depth warp: how often the camera motion was there to warp the objects with.
+void AppendDepthWarp(std::ostringstream& out, const std::vector<std::vector<FrameScore>>& all) {
+  bool any_depth_warp = false;
+  for (const Method& m : Methods()) any_depth_warp = any_depth_warp || m.depth_warp;
+  if (any_depth_warp) {
+    out << "\nDepth warp: share of frames whose object was warped by the camera motion (this frame's, or "
+        << "the previous one while the transform is not this frame's either), where the motion came "
+        << "from, and the median number of PnP inliers:\n\n"
+        << "| method | warped by the motion | motion: estimated / previous / identity | median inliers |\n"
+        << "|---|---|---|---|\n";
+    for (std::size_t m = 0; m < Methods().size(); ++m) {
+      if (!Methods()[m].depth_warp) continue;
+      const double n = static_cast<double>(std::max<std::size_t>(1, all[m].size()));
+      int warped = 0;
+      int counts[3] = {0, 0, 0};
+      std::vector<double> inliers;
+      for (const FrameScore& f : all[m]) {
+        warped += f.depth_warp_applied;
+        counts[0] += f.motion_source == syn::TransformSource::kEstimated;
+        counts[1] += f.motion_source == syn::TransformSource::kPreviousTransform;
+        counts[2] += f.motion_source == syn::TransformSource::kIdentity;
+        inliers.push_back(f.motion_inliers);
+      }
+      out << "| " << Methods()[m].label << " | " << Percent(warped / n) << " | " << Percent(counts[0] / n, 0)
+          << " / " << Percent(counts[1] / n, 0) << " / " << Percent(counts[2] / n, 0) << " | "
+          << Fixed(Quantile(inliers, 0.5), 0) << " |\n";
+    }
+  }
+}
+
+// Is MAAF's region worse or better where it gives its own estimate? NC + MAAF against NC on
+// the frames where NC + MAAF's estimate was accepted, and on the others.
+void AppendMaafSplit(std::ostringstream& out, const std::vector<std::vector<FrameScore>>& all) {
+  if (MethodIndex("nc") >= 0 && MethodIndex("nc_maaf") >= 0) {
+    const auto nc = static_cast<std::size_t>(MethodIndex("nc"));
+    const auto maaf = static_cast<std::size_t>(MethodIndex("nc_maaf"));
+    double od_maaf[2] = {0, 0};
+    double od_nc[2] = {0, 0};
+    int n[2] = {0, 0};
+    for (std::size_t i = 0; i < all[maaf].size(); ++i) {
+      if (!all[maaf][i].od_valid) continue;
+      const int k = all[maaf][i].source == syn::TransformSource::kEstimated ? 0 : 1;
+      od_maaf[k] += all[maaf][i].od;
+      od_nc[k] += all[nc][i].od;
+      ++n[k];
+    }
+    out << "\nMean OD of NC + MAAF and of NC on the same frames, split by whether NC + MAAF's "
+        << "own estimate was accepted:\n\n| frames | count | NC + MAAF | NC |\n|---|---|---|---|\n";
+    const char* labels[2] = {"NC + MAAF estimated", "NC + MAAF fell back"};
+    for (int k = 0; k < 2; ++k) {
+      out << "| " << labels[k] << " | " << n[k] << " | " << Percent(od_maaf[k] / std::max(1, n[k]), 2) << " | "
+          << Percent(od_nc[k] / std::max(1, n[k]), 2) << " |\n";
+    }
+  }
+}
+
+// The issue's targets for NC + MAAF, met or not.
+void AppendTargets(std::ostringstream& out, const std::vector<Summary>& summaries) {
+  const auto verdict = [](bool ok) { return ok ? "met" : "NOT met"; };
+  if (MethodIndex("nc_maaf") >= 0) {
+    const Summary& ours = summaries[static_cast<std::size_t>(MethodIndex("nc_maaf"))];
+    out << "\nTargets for NC + MAAF (issue 7): mean OD <= " << Percent(kTargetMeanOd, 0) << ": "
+        << verdict(ours.mean_od <= kTargetMeanOd) << "; OD < 5 % in >= " << Percent(kTargetOdUnder5, 0)
+        << ": " << verdict(ours.od_under_5 >= kTargetOdUnder5) << "; R-rate >= " << Percent(kTargetRRate, 0)
+        << ": " << verdict(ours.r_rate >= kTargetRRate) << "; <= " << kTargetFrameMs << " ms per frame (p99): "
+        << verdict(ours.p99_ms <= kTargetFrameMs) << ".\n";
+  }
+}
+
+std::string TableISection(const std::vector<WorldRun>& runs, const std::vector<std::vector<FrameScore>>& all,
+                          const std::vector<FrameBound>& bounds, int total_frames, const ReportSettings& settings) {
+  const int sequences = settings.sequences;
+  const int frames = settings.frames;
+  const int overscan_px = settings.overscan_px;
+  const syn::MotionFilterConfig& motion_filter = settings.motion_filter;
+  const std::string& command = settings.command;
+  std::ostringstream out;
+  out << kSectionHeading << "\n\n"
+      << "The paper's Table I (Experiment 2) on the shipped worlds, " << total_frames
+      << " real/virtual pairs (" << runs[0].frames << " mocam_city, " << runs[1].frames
+      << " agx_indoor; " << sequences << " sequences of " << frames
+      << " frames per world at 10 Hz, 0.5 m/s), 320 x 240, colocation error AR(1) with sigma "
+      << kSigmaXYM * 100 << " cm (x, y), " << kSigmaZM * 100 << " cm (z), "
+      << kSigmaYawRad * 180 / M_PI << " deg (yaw), " << kSigmaRollPitchRad * 180 / M_PI
+      << " deg (roll, pitch); MAAF looks at least " << motion_filter.min_lookahead_m
+      << " m ahead, its RoI covers " << Percent(motion_filter.roi_area_fraction, 0)
+      << " of the image and the matches in it are fitted with a similarity; the virtual image is rendered with an overscan of "
+      << overscan_px << " px on every side (docs/synthesis.md). Definitions of R-rate and OD (d1, d2): docs/synthesis.md. "
+      << "Time: the whole Synthesizer::Synthesize per frame (registration, segmentation, "
+      << "compositing) on one core (cv::setNumThreads(1)).\n\n"
+      << "```\n" << command << "\n```\n\n"
+      << "| method | R-rate | mean OD | OD < 5 % | OD > 10 % | transform: estimated / previous / identity | median ms | p99 ms |\n"
+      << "|---|---|---|---|---|---|---|---|\n";
+  std::vector<Summary> summaries;
+  for (std::size_t m = 0; m < Methods().size(); ++m) summaries.push_back(Summarise(all[m]));
+  const auto table_row = [&](std::size_t m) {
+    const Summary& s = summaries[m];
+    const bool none = Methods()[m].kind == syn::MatcherKind::kNone;
+    out << "| " << Methods()[m].label << " | " << Percent(s.r_rate) << " | " << Percent(s.mean_od, 2) << " | "
+        << Percent(s.od_under_5) << " | " << Percent(s.od_over_10) << " | "
+        << (none ? std::string("(none requested)")
+                 : Percent(s.estimated, 0) + " / " + Percent(s.previous, 0) + " / " + Percent(s.identity, 0))
+        << " | " << Fixed(s.median_ms, 2) << " | " << Fixed(s.p99_ms, 2) << " |\n";
+  };
+  for (std::size_t m = 0; m < Methods().size(); ++m) {
+    if (!Methods()[m].ablation) table_row(m);
+  }
+  bool any_ablation = false;
+  for (const Method& m : Methods()) any_ablation = any_ablation || m.ablation;
+  if (any_ablation) {
+    out << "\nAblations of NC + MAAF (one setting changed from the shipped one: RoI "
+        << Percent(motion_filter.roi_area_fraction, 0) << " of the image, a similarity fitted to the "
+        << "matches in the RoI, a homography to the whole image's, overscan " << overscan_px
+        << " px, one transform for the image; *depth warp*: each object warped by the camera motion "
+        << "and its own depth), on the same frames:\n\n"
+        << "| method | R-rate | mean OD | OD < 5 % | OD > 10 % | transform: estimated / previous / identity | median ms | p99 ms |\n"
+        << "|---|---|---|---|---|---|---|---|\n";
+    for (std::size_t m = 0; m < Methods().size(); ++m) {
+      if (Methods()[m].ablation || Methods()[m].key == "nc" || Methods()[m].key == "nc_maaf") table_row(m);
+    }
+  }
+  AppendPerWorld(out, runs);
+  AppendBounds(out, all, bounds);
+  AppendRejections(out, all);
+  AppendDepthWarp(out, all);
+  AppendMaafSplit(out, all);
+  AppendTargets(out, summaries);
+  return out.str();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -608,204 +854,15 @@ int main(int argc, char** argv) {
     }
   }
 
-  if (!frames_csv.empty()) {
-    std::ofstream csv(frames_csv);
-    if (!csv) throw std::runtime_error("cannot write " + frames_csv);
-    csv << "world,frame,method,object,od_valid,od,iou,source,rejection,inliers,correspondences,depth_warp,motion_source,motion_inliers,ms,match_ms,filter_ms,transform_ms,segment_ms,composite_ms\n";
-    for (const WorldRun& run : runs) {
-      for (std::size_t m = 0; m < Methods().size(); ++m) {
-        for (std::size_t i = 0; i < run.scores[m].size(); ++i) {
-          const FrameScore& f = run.scores[m][i];
-          csv << run.name << "," << i << "," << Methods()[m].key << ","
-              << (f.pedestrian ? "pedestrian" : "vehicle") << "," << f.od_valid << "," << f.od << ","
-              << f.iou << "," << syn::ToString(f.source) << "," << syn::ToString(f.rejection) << ","
-              << f.inliers << "," << f.matches_after_filter << "," << f.depth_warp_applied << ","
-              << syn::ToString(f.motion_source) << "," << f.motion_inliers << "," << f.ms << "," << f.times.match_ms << ","
-              << f.times.filter_ms << "," << f.times.transform_ms << "," << f.times.segment_ms << ","
-              << f.times.composite_ms << "\n";
-        }
-      }
-    }
-  }
-
-  std::ostringstream out;
-  out << kSectionHeading << "\n\n"
-      << "The paper's Table I (Experiment 2) on the shipped worlds, " << total_frames
-      << " real/virtual pairs (" << runs[0].frames << " mocam_city, " << runs[1].frames
-      << " agx_indoor; " << sequences << " sequences of " << frames
-      << " frames per world at 10 Hz, 0.5 m/s), 320 x 240, colocation error AR(1) with sigma "
-      << kSigmaXYM * 100 << " cm (x, y), " << kSigmaZM * 100 << " cm (z), "
-      << kSigmaYawRad * 180 / M_PI << " deg (yaw), " << kSigmaRollPitchRad * 180 / M_PI
-      << " deg (roll, pitch); MAAF looks at least " << motion_filter.min_lookahead_m
-      << " m ahead, its RoI covers " << Percent(motion_filter.roi_area_fraction, 0)
-      << " of the image and the matches in it are fitted with a similarity; the virtual image is rendered with an overscan of "
-      << overscan_px << " px on every side (docs/synthesis.md). Definitions of R-rate and OD (d1, d2): docs/synthesis.md. "
-      << "Time: the whole Synthesizer::Synthesize per frame (registration, segmentation, "
-      << "compositing) on one core (cv::setNumThreads(1)).\n\n"
-      << "```\n" << command << "\n```\n\n"
-      << "| method | R-rate | mean OD | OD < 5 % | OD > 10 % | transform: estimated / previous / identity | median ms | p99 ms |\n"
-      << "|---|---|---|---|---|---|---|---|\n";
-  std::vector<Summary> summaries;
-  for (std::size_t m = 0; m < Methods().size(); ++m) summaries.push_back(Summarise(all[m]));
-  const auto table_row = [&](std::size_t m) {
-    const Summary& s = summaries[m];
-    const bool none = Methods()[m].kind == syn::MatcherKind::kNone;
-    out << "| " << Methods()[m].label << " | " << Percent(s.r_rate) << " | " << Percent(s.mean_od, 2) << " | "
-        << Percent(s.od_under_5) << " | " << Percent(s.od_over_10) << " | "
-        << (none ? std::string("(none requested)")
-                 : Percent(s.estimated, 0) + " / " + Percent(s.previous, 0) + " / " + Percent(s.identity, 0))
-        << " | " << Fixed(s.median_ms, 2) << " | " << Fixed(s.p99_ms, 2) << " |\n";
-  };
-  for (std::size_t m = 0; m < Methods().size(); ++m) {
-    if (!Methods()[m].ablation) table_row(m);
-  }
-  bool any_ablation = false;
-  for (const Method& m : Methods()) any_ablation = any_ablation || m.ablation;
-  if (any_ablation) {
-    out << "\nAblations of NC + MAAF (one setting changed from the shipped one: RoI "
-        << Percent(motion_filter.roi_area_fraction, 0) << " of the image, a similarity fitted to the "
-        << "matches in the RoI, a homography to the whole image's, overscan " << overscan_px
-        << " px, one transform for the image; *depth warp*: each object warped by the camera motion "
-        << "and its own depth), on the same frames:\n\n"
-        << "| method | R-rate | mean OD | OD < 5 % | OD > 10 % | transform: estimated / previous / identity | median ms | p99 ms |\n"
-        << "|---|---|---|---|---|---|---|---|\n";
-    for (std::size_t m = 0; m < Methods().size(); ++m) {
-      if (Methods()[m].ablation || Methods()[m].key == "nc" || Methods()[m].key == "nc_maaf") table_row(m);
-    }
-  }
-  out << "\nPer world (R-rate / mean OD):\n\n| method |";
-  for (const WorldRun& run : runs) out << " " << run.name << " |";
-  out << "\n|---|";
-  for (std::size_t i = 0; i < runs.size(); ++i) out << "---|";
-  out << "\n";
-  for (std::size_t m = 0; m < Methods().size(); ++m) {
-    if (Methods()[m].ablation) continue;
-    out << "| " << Methods()[m].label << " |";
-    for (const WorldRun& run : runs) {
-      const Summary s = Summarise(run.scores[m]);
-      out << " " << Percent(s.r_rate) << " / " << Percent(s.mean_od, 2) << " |";
-    }
-    out << "\n";
-  }
-  // R-rate by object kind, and what bounds it (FrameBound).
-  const auto share = [&](auto&& selected, auto&& good) {
-    int n = 0;
-    int k = 0;
-    for (std::size_t i = 0; i < bounds.size(); ++i) {
-      if (!selected(i)) continue;
-      ++n;
-      k += good(i);
-    }
-    return n == 0 ? std::string("–") : Percent(static_cast<double>(k) / n);
-  };
-  const auto all_kinds = [](std::size_t) { return true; };
-  const auto vehicles = [&](std::size_t i) { return !bounds[i].pedestrian; };
-  const auto pedestrians = [&](std::size_t i) { return bounds[i].pedestrian; };
-  int pedestrian_frames = 0;
-  for (const FrameBound& b : bounds) pedestrian_frames += b.pedestrian;
-  out << "\nR-rate by object, and what bounds it: *twin from the true pose* is the virtual "
-      << "object rendered without colocation error or registration (do the twin's and the "
-      << "physical world's object coincide); *oracle homography* warps the virtual mask (with its "
-      << "overscan) by the homography fitted to the object's own 8 corners (v_k -> g_k), the best one "
-      << "homography can do for the object; *oracle camera motion* by the homography the true camera "
-      << "motion and the object's virtual depth induce (the depth warp with a perfect motion):\n\n"
-      << "| | all (" << bounds.size() << ") | vehicles (" << bounds.size() - pedestrian_frames
-      << ") | pedestrians (" << pedestrian_frames << ") |\n|---|---|---|---|\n";
-  const auto bound_row = [&](const std::string& label, auto&& good) {
-    out << "| " << label << " | " << share(all_kinds, good) << " | " << share(vehicles, good) << " | "
-        << share(pedestrians, good) << " |\n";
-  };
-  bound_row("twin from the true pose", [&](std::size_t i) { return bounds[i].true_pose_iou >= kRecognizableIoU; });
-  bound_row("oracle homography",
-            [&](std::size_t i) { return bounds[i].oracle_valid && bounds[i].oracle_iou >= kRecognizableIoU; });
-  bound_row("oracle camera motion", [&](std::size_t i) { return bounds[i].oracle_motion_iou >= kRecognizableIoU; });
-  for (std::size_t m = 0; m < Methods().size(); ++m) {
-    if (Methods()[m].ablation) continue;
-    bound_row(Methods()[m].label, [&](std::size_t i) { return all[m][i].recognizable; });
-  }
-  // Why estimates were rejected (the fallbacks above), per method.
-  const std::vector<syn::TransformRejection> reasons = {
-      syn::TransformRejection::kTooFewMatches, syn::TransformRejection::kEstimationFailed,
-      syn::TransformRejection::kTooFewInliers, syn::TransformRejection::kIllConditioned,
-      syn::TransformRejection::kExcessiveDistortion};
-  out << "\nWhy a frame's estimate was rejected (share of frames), and the median number of "
-      << "correspondences the robust fit got:\n\n| method |";
-  for (syn::TransformRejection r : reasons) out << " " << syn::ToString(r) << " |";
-  out << " median correspondences |\n|---|";
-  for (std::size_t i = 0; i <= reasons.size(); ++i) out << "---|";
-  out << "\n";
-  for (std::size_t m = 0; m < Methods().size(); ++m) {
-    if (Methods()[m].kind == syn::MatcherKind::kNone) continue;
-    out << "| " << Methods()[m].label << " |";
-    std::vector<double> counts;
-    for (syn::TransformRejection r : reasons) {
-      int k = 0;
-      for (const FrameScore& f : all[m]) k += f.rejection == r;
-      out << " " << Percent(static_cast<double>(k) / std::max<std::size_t>(1, all[m].size())) << " |";
-    }
-    for (const FrameScore& f : all[m]) counts.push_back(f.matches_after_filter);
-    out << " " << Fixed(Quantile(counts, 0.5), 0) << " |\n";
-  }
-  // The depth warp: how often the camera motion was there to warp the objects with.
-  bool any_depth_warp = false;
-  for (const Method& m : Methods()) any_depth_warp = any_depth_warp || m.depth_warp;
-  if (any_depth_warp) {
-    out << "\nDepth warp: share of frames whose object was warped by the camera motion (this frame's, or "
-        << "the previous one while the transform is not this frame's either), where the motion came "
-        << "from, and the median number of PnP inliers:\n\n"
-        << "| method | warped by the motion | motion: estimated / previous / identity | median inliers |\n"
-        << "|---|---|---|---|\n";
-    for (std::size_t m = 0; m < Methods().size(); ++m) {
-      if (!Methods()[m].depth_warp) continue;
-      const double n = static_cast<double>(std::max<std::size_t>(1, all[m].size()));
-      int warped = 0;
-      int counts[3] = {0, 0, 0};
-      std::vector<double> inliers;
-      for (const FrameScore& f : all[m]) {
-        warped += f.depth_warp_applied;
-        counts[0] += f.motion_source == syn::TransformSource::kEstimated;
-        counts[1] += f.motion_source == syn::TransformSource::kPreviousTransform;
-        counts[2] += f.motion_source == syn::TransformSource::kIdentity;
-        inliers.push_back(f.motion_inliers);
-      }
-      out << "| " << Methods()[m].label << " | " << Percent(warped / n) << " | " << Percent(counts[0] / n, 0)
-          << " / " << Percent(counts[1] / n, 0) << " / " << Percent(counts[2] / n, 0) << " | "
-          << Fixed(Quantile(inliers, 0.5), 0) << " |\n";
-    }
-  }
-  // Is MAAF's region worse or better where it gives its own estimate? Compare NC + MAAF with
-  // NC on the frames where NC + MAAF's estimate was accepted, and on the others.
-  if (MethodIndex("nc") >= 0 && MethodIndex("nc_maaf") >= 0) {
-    const auto nc = static_cast<std::size_t>(MethodIndex("nc"));
-    const auto maaf = static_cast<std::size_t>(MethodIndex("nc_maaf"));
-    double od_maaf[2] = {0, 0};
-    double od_nc[2] = {0, 0};
-    int n[2] = {0, 0};
-    for (std::size_t i = 0; i < all[maaf].size(); ++i) {
-      if (!all[maaf][i].od_valid) continue;
-      const int k = all[maaf][i].source == syn::TransformSource::kEstimated ? 0 : 1;
-      od_maaf[k] += all[maaf][i].od;
-      od_nc[k] += all[nc][i].od;
-      ++n[k];
-    }
-    out << "\nMean OD of NC + MAAF and of NC on the same frames, split by whether NC + MAAF's "
-        << "own estimate was accepted:\n\n| frames | count | NC + MAAF | NC |\n|---|---|---|---|\n";
-    const char* labels[2] = {"NC + MAAF estimated", "NC + MAAF fell back"};
-    for (int k = 0; k < 2; ++k) {
-      out << "| " << labels[k] << " | " << n[k] << " | " << Percent(od_maaf[k] / std::max(1, n[k]), 2) << " | "
-          << Percent(od_nc[k] / std::max(1, n[k]), 2) << " |\n";
-    }
-  }
-  const auto verdict = [](bool ok) { return ok ? "met" : "NOT met"; };
-  if (MethodIndex("nc_maaf") >= 0) {
-    const Summary& ours = summaries[static_cast<std::size_t>(MethodIndex("nc_maaf"))];
-    out << "\nTargets for NC + MAAF (issue 7): mean OD <= " << Percent(kTargetMeanOd, 0) << ": "
-        << verdict(ours.mean_od <= kTargetMeanOd) << "; OD < 5 % in >= " << Percent(kTargetOdUnder5, 0)
-        << ": " << verdict(ours.od_under_5 >= kTargetOdUnder5) << "; R-rate >= " << Percent(kTargetRRate, 0)
-        << ": " << verdict(ours.r_rate >= kTargetRRate) << "; <= " << kTargetFrameMs << " ms per frame (p99): "
-        << verdict(ours.p99_ms <= kTargetFrameMs) << ".\n";
-  }
-  std::cout << out.str();
-  if (!docs.empty()) svr::bench::WriteDocsSection(docs, out.str());
+  if (!frames_csv.empty()) WriteFramesCsv(frames_csv, runs);
+  ReportSettings settings;
+  settings.sequences = sequences;
+  settings.frames = frames;
+  settings.overscan_px = overscan_px;
+  settings.motion_filter = motion_filter;
+  settings.command = command;
+  const std::string section = TableISection(runs, all, bounds, total_frames, settings);
+  std::cout << section;
+  if (!docs.empty()) svr::bench::WriteDocsSection(docs, section);
   return 0;
 }

@@ -54,4 +54,26 @@ TEST(WorldRenderCommand, RejectsABrokenWorldFileNamingIt) {
   EXPECT_THAT(output, HasSubstr("roads[0].lane_width_m"));
 }
 
+// The scenario is driven by the expert in the loop harness: it meets the cutter without a
+// collision, every frame and the strip are written.
+TEST(WorldScenarioCommand, TheExpertDrivesTheCutInWithoutCollisionAndFramesAppear) {
+  const std::string out = ::testing::TempDir() + "/svr_world_scenario";
+  std::filesystem::remove_all(out);
+  const auto [code, output] = RunCommand(kSvr + " world scenario " + std::string(SVR_SOURCE_DIR) +
+                                         "/deploy/scenarios/cut_in.yaml --frame-period 5 --strip-frames 3 --no-camera --out " +
+                                         out);
+  ASSERT_EQ(code, 0) << output;
+  EXPECT_THAT(output, HasSubstr("driven by the expert"));
+  EXPECT_THAT(output, HasSubstr("collisions: 0"));
+  EXPECT_THAT(output, HasSubstr("expert: "));
+  EXPECT_FALSE(cv::imread(out + "/frame_000_top_down.png").empty());
+  EXPECT_FALSE(cv::imread(out + "/cut_in_strip.png").empty());
+}
+
+TEST(WorldScenarioCommand, AMissingScenarioIsNamed) {
+  const auto [code, output] = RunCommand(kSvr + " world scenario /nonexistent/scenario.yaml --out " + ::testing::TempDir());
+  EXPECT_NE(code, 0);
+  EXPECT_THAT(output, HasSubstr("/nonexistent/scenario.yaml"));
+}
+
 }  // namespace

@@ -228,9 +228,9 @@ int BagExport(const BagExportCommand& command) {
               static_cast<unsigned long long>(stats.frames_written), stats.image_topic.c_str(),
               static_cast<unsigned long long>(stats.images_in_range), stats.elapsed_s,
               stats.elapsed_s > 0 ? static_cast<double>(stats.frames_written) / stats.elapsed_s : 0.0);
-  for (std::size_t i = 0; i < bag::kSkipReasonCount; ++i) {
+  for (std::size_t i = 0; i < dataset::kSkipReasonCount; ++i) {
     if (stats.skipped[i] == 0) continue;
-    std::printf("  skipped %-22s %llu\n", bag::SkipReasonName(static_cast<bag::SkipReason>(i)),
+    std::printf("  skipped %-22s %llu\n", dataset::SkipReasonName(static_cast<dataset::SkipReason>(i)),
                 static_cast<unsigned long long>(stats.skipped[i]));
   }
   for (const auto& [topic, counts] : stats.topics) {

@@ -348,6 +348,152 @@ const std::vector<std::string>& ExportColumns() {
   return columns;
 }
 
+namespace {
+
+// The latest message of each side topic received at or before the current image, on the
+// recorder's clock (the state the policy could have had when the frame arrived).
+struct SideState {
+  Latest<svr_msgs::msg::DriveCommand> drive;
+  Latest<nav_msgs::msg::Odometry> wheel;
+  Latest<nav_msgs::msg::Odometry> pose;
+  double pose_yaw = 0;
+  Latest<svr_msgs::msg::RouteCommand> route;
+  Latest<svr_msgs::msg::ScenarioState> scenario;
+  std::uint64_t ego_collisions = 0;  // CollisionEvents involving the ego since the scenario began
+
+  // Takes one side topic's message. Returns how many of its decodings failed (0 or 1); a
+  // message that fails keeps the previous state, which then ages out by max_age_s.
+  int Observe(const ExportTopics& t, const std::string& topic, const std::vector<std::uint8_t>& cdr, std::int64_t now_ns) {
+    if (topic == t.drive_command) {
+      svr_msgs::msg::DriveCommand command;
+      if (!dds::DecodeCdr<svr_msgs::msg::DriveCommandPubSubType>(cdr, command)) return 1;
+      drive = {std::move(command), now_ns};
+    } else if (topic == t.wheel_odom || topic == t.virtual_odom) {
+      // Both may name one topic (e.g. the ground truth as pose and speed); each keeps its own state.
+      nav_msgs::msg::Odometry odom;
+      if (!dds::DecodeCdr<nav_msgs::msg::OdometryPubSubType>(cdr, odom)) return 1;
+      int failures = 0;
+      if (topic == t.virtual_odom) {
+        try {
+          pose_yaw = YawOf(odom.pose().pose().orientation());
+          pose = {odom, now_ns};
+        } catch (const msgs::ConversionError&) {
+          failures = 1;  // a non-unit quaternion: the pose is not usable
+        }
+      }
+      if (topic == t.wheel_odom) wheel = {odom, now_ns};
+      return failures;
+    } else if (topic == t.route_command) {
+      svr_msgs::msg::RouteCommand command;
+      if (!dds::DecodeCdr<svr_msgs::msg::RouteCommandPubSubType>(cdr, command)) return 1;
+      route = {std::move(command), now_ns};
+    } else if (topic == t.scenario_state) {
+      svr_msgs::msg::ScenarioState state;
+      if (!dds::DecodeCdr<svr_msgs::msg::ScenarioStatePubSubType>(cdr, state)) return 1;
+      // A new scenario (another name, or its clock starting over) clears "collided".
+      if (scenario.message &&
+          (scenario.message->scenario() != state.scenario() || state.scenario_time() < scenario.message->scenario_time())) {
+        ego_collisions = 0;
+      }
+      scenario = {std::move(state), now_ns};
+    } else if (topic == t.collisions) {
+      svr_msgs::msg::CollisionEvent event;
+      if (!dds::DecodeCdr<svr_msgs::msg::CollisionEventPubSubType>(cdr, event)) return 1;
+      if (event.first() == "ego" || event.other() == "ego") ++ego_collisions;
+    }
+    return 0;
+  }
+
+  // Why a frame at @p now_ns cannot be a row, in the order of importance: the action label
+  // first, then the inputs; nullopt if every input is there and fresh.
+  std::optional<SkipReason> MissingOrStale(std::int64_t now_ns, std::int64_t max_age_ns) const {
+    const auto check = [&](std::int64_t received_ns, bool have, SkipReason absent, SkipReason stale) -> std::optional<SkipReason> {
+      if (!have) return absent;
+      if (now_ns - received_ns > max_age_ns) return stale;
+      return std::nullopt;
+    };
+    if (auto reason = check(drive.receive_time_ns, drive.message.has_value(), SkipReason::kNoDriveCommand,
+                            SkipReason::kStaleDriveCommand)) {
+      return reason;
+    }
+    if (auto reason = check(wheel.receive_time_ns, wheel.message.has_value(), SkipReason::kNoSpeed, SkipReason::kStaleSpeed)) {
+      return reason;
+    }
+    return check(pose.receive_time_ns, pose.message.has_value(), SkipReason::kNoPose, SkipReason::kStalePose);
+  }
+
+  // One index.csv row (ExportColumns()) for frame @p index written as @p name.
+  std::string IndexRow(std::uint64_t index, std::int64_t now_ns, std::int64_t stamp_ns, const std::string& name) const {
+    const auto& d = *drive.message;
+    const auto age_s = [&](std::int64_t received_ns) { return Number(static_cast<double>(now_ns - received_ns) * 1e-9); };
+    const bool collided = ego_collisions > 0 || (scenario.message && scenario.message->collisions() > 0);
+    std::string row;
+    row.reserve(256);
+    row += std::to_string(index) + "," + std::to_string(now_ns) + "," + std::to_string(stamp_ns) + "," + name + ",";
+    row += Number(d.steer()) + "," + Number(d.throttle()) + "," + Number(d.brake()) + ",";
+    row += std::to_string(d.command()) + "," + CommandName(d.command()) + ",";
+    row += std::to_string(d.source()) + "," + SourceName(d.source()) + "," + age_s(drive.receive_time_ns) + ",";
+    row += Number(wheel.message->twist().twist().linear().x()) + "," + age_s(wheel.receive_time_ns) + ",";
+    const auto& p = pose.message->pose().pose().position();
+    row += Number(p.x()) + "," + Number(p.y()) + "," + Number(pose_yaw) + "," + age_s(pose.receive_time_ns) + ",";
+    if (route.message) {
+      row += std::to_string(route.message->command()) + "," + Number(route.message->distance_to_junction()) + ",";
+    } else {
+      row += ",,";
+    }
+    if (scenario.message) {
+      row += CsvText(scenario.message->scenario()) + "," + PhaseName(scenario.message->phase()) + "," +
+             OutcomeName(scenario.message->outcome()) + ",";
+    } else {
+      row += ",,,";
+    }
+    row += collided ? "1\n" : "0\n";
+    return row;
+  }
+};
+
+// The topics the export reads that the bag has, and how many messages they hold (for the
+// progress fraction). Every wanted topic is listed in the summary, present or not: "0
+// messages" explains skips.
+std::vector<std::string> PresentTopics(const std::vector<std::string>& wanted, const bag::BagInfo& info,
+                                       ExportStats& stats, std::uint64_t& messages_selected) {
+  std::vector<std::string> present;
+  messages_selected = 0;
+  for (const std::string& name : wanted) {
+    if (name.empty()) continue;
+    stats.topics[name];
+    for (const auto& [topic, count] : info.topics) {
+      if (topic.name == name && std::find(present.begin(), present.end(), name) == present.end()) {
+        present.push_back(name);
+        messages_selected += count;
+      }
+    }
+  }
+  return present;
+}
+
+// The image resized as asked (area averaging when shrinking) and written as PNG.
+// @throws std::runtime_error naming the file if it cannot be written.
+void WriteFramePng(cv::Mat pixels, const ExportOptions& options, const std::string& file) {
+  if (options.resize_width > 0) {
+    cv::Mat resized;
+    const bool shrinking = options.resize_width * options.resize_height < pixels.cols * pixels.rows;
+    cv::resize(pixels, resized, cv::Size(options.resize_width, options.resize_height), 0, 0,
+               shrinking ? cv::INTER_AREA : cv::INTER_LINEAR);
+    pixels = resized;
+  }
+  const std::vector<int> png_params = {cv::IMWRITE_PNG_COMPRESSION, options.png_compression};
+  bool written = false;
+  try {
+    written = cv::imwrite(file, pixels, png_params);
+  } catch (const cv::Exception& error) {
+    throw std::runtime_error("export: cannot write '" + file + "': " + error.what());
+  }
+  if (!written) throw std::runtime_error("export: cannot write '" + file + "' (disk full or no permission?)");
+}
+
+}  // namespace
+
 ExportStats ExportDataset(const ExportOptions& options, const ExportProgress& progress) {
   options.Validate();
   const auto started = std::chrono::steady_clock::now();
@@ -359,28 +505,15 @@ ExportStats ExportDataset(const ExportOptions& options, const ExportProgress& pr
   PrepareOutput(options.output_dir);
 
   const ExportTopics& t = options.topics;
-  const std::vector<std::string> wanted = {stats.image_topic, t.drive_command,  t.wheel_odom, t.virtual_odom,
-                                           t.route_command,   t.scenario_state, t.collisions};
-  std::vector<std::string> present;
   std::uint64_t messages_selected = 0;
-  for (const std::string& name : wanted) {
-    if (name.empty()) continue;
-    stats.topics[name];  // listed in the summary even when absent: "0 messages" explains skips
-    for (const auto& [topic, count] : info.topics) {
-      if (topic.name == name && std::find(present.begin(), present.end(), name) == present.end()) {
-        present.push_back(name);
-        messages_selected += count;
-      }
-    }
-  }
-  reader.SetTopicFilter(present);
+  reader.SetTopicFilter(PresentTopics({stats.image_topic, t.drive_command, t.wheel_odom, t.virtual_odom, t.route_command,
+                                       t.scenario_state, t.collisions},
+                                      info, stats, messages_selected));
 
   const auto offset_ns = [&](double s) { return info.starting_time_ns + static_cast<std::int64_t>(std::llround(s * 1e9)); };
   const std::int64_t from = options.start_s ? offset_ns(*options.start_s) : std::numeric_limits<std::int64_t>::min();
   const std::int64_t to = options.end_s ? offset_ns(*options.end_s) : std::numeric_limits<std::int64_t>::max();
   const auto max_age_ns = static_cast<std::int64_t>(std::llround(options.max_age_s * 1e9));
-  const std::vector<int> png_params = {cv::IMWRITE_PNG_COMPRESSION, options.png_compression};
-  const bool resize = options.resize_width > 0;
 
   AtomicFile csv(options.output_dir + "/index.csv");
   {
@@ -389,22 +522,13 @@ ExportStats ExportDataset(const ExportOptions& options, const ExportProgress& pr
     csv.Write(header + "\n");
   }
 
-  Latest<svr_msgs::msg::DriveCommand> drive;
-  Latest<nav_msgs::msg::Odometry> wheel;
-  Latest<nav_msgs::msg::Odometry> pose;
-  double pose_yaw = 0;
-  Latest<svr_msgs::msg::RouteCommand> route;
-  Latest<svr_msgs::msg::ScenarioState> scenario;
-  std::uint64_t ego_collisions = 0;  // CollisionEvents involving the ego since the scenario began
+  SideState side;
   sensor_msgs::msg::Image image;  // reused: its ~1 MB data vector keeps its capacity across frames
   std::uint64_t messages_read = 0;
   std::uint64_t images_seen = 0;
-
-  // Each side topic's state is the latest message *received at or before* the image, on the
-  // recorder's clock. Receive times are one clock for every topic (header stamps come from
-  // several processes, on the system or the simulation clock), they order the bag, so one
-  // pass in time order keeps exactly the state the policy could have had when the frame
-  // arrived: nothing from the future can leak into a row.
+  // Receive times are one clock for every topic (header stamps come from several processes,
+  // on the system or the simulation clock) and they order the bag, so one pass in time order
+  // keeps exactly the side state of each frame: nothing from the future can leak into a row.
   while (auto message = reader.ReadNext()) {
     ++messages_read;
     const std::string& topic = message->topic;
@@ -412,141 +536,44 @@ ExportStats ExportDataset(const ExportOptions& options, const ExportProgress& pr
     if (now_ns >= to) break;  // time order: no later message can reach a row
     ExportTopicStats& counts = stats.topics[topic];
     ++counts.messages;
-    if (topic == stats.image_topic) {
-      if (progress && options.progress_every > 0 && ++images_seen % options.progress_every == 0) {
-        progress(stats, messages_selected > 0 ? static_cast<double>(messages_read) / static_cast<double>(messages_selected) : 1.0);
-      }
-      if (now_ns < from) continue;
-      ++stats.images_in_range;
-      auto skip = [&](SkipReason reason) { ++stats.skipped[static_cast<std::size_t>(reason)]; };
-      if (!dds::DecodeCdr<sensor_msgs::msg::ImagePubSubType>(message->serialized, image)) {
-        ++counts.decode_failures;
-        skip(SkipReason::kImageUndecodable);
-        continue;
-      }
-      cv::Mat pixels;
-      try {
-        pixels = ToPngLayout(image);
-      } catch (const msgs::ConversionError&) {
-        ++counts.decode_failures;
-        skip(SkipReason::kImageUndecodable);
-        continue;
-      }
-      if (pixels.empty()) {
-        skip(SkipReason::kUnsupportedEncoding);
-        continue;
-      }
-      // Freshness, in the order of importance: the action label first, then the inputs.
-      auto fresh = [&](std::int64_t received_ns, bool have, SkipReason absent, SkipReason stale) {
-        if (!have || now_ns - received_ns > max_age_ns) {
-          skip(have ? stale : absent);
-          return false;
-        }
-        return true;
-      };
-      if (!fresh(drive.receive_time_ns, drive.message.has_value(), SkipReason::kNoDriveCommand, SkipReason::kStaleDriveCommand) ||
-          !fresh(wheel.receive_time_ns, wheel.message.has_value(), SkipReason::kNoSpeed, SkipReason::kStaleSpeed) ||
-          !fresh(pose.receive_time_ns, pose.message.has_value(), SkipReason::kNoPose, SkipReason::kStalePose)) {
-        continue;
-      }
-
-      if (resize) {
-        cv::Mat resized;
-        const bool shrinking = options.resize_width * options.resize_height < pixels.cols * pixels.rows;
-        cv::resize(pixels, resized, cv::Size(options.resize_width, options.resize_height), 0, 0,
-                   shrinking ? cv::INTER_AREA : cv::INTER_LINEAR);
-        pixels = resized;
-      }
-      char name[32];
-      std::snprintf(name, sizeof(name), "images/%06llu.png", static_cast<unsigned long long>(stats.frames_written));
-      const std::string file = options.output_dir + "/" + name;
-      bool written = false;
-      try {
-        written = cv::imwrite(file, pixels, png_params);
-      } catch (const cv::Exception& error) {
-        throw std::runtime_error("export: cannot write '" + file + "': " + error.what());
-      }
-      if (!written) throw std::runtime_error("export: cannot write '" + file + "' (disk full or no permission?)");
-
-      const auto& d = *drive.message;
-      const auto stamp_ns = static_cast<std::int64_t>(image.header().stamp().sec()) * 1'000'000'000LL +
-                            static_cast<std::int64_t>(image.header().stamp().nanosec());
-      const auto age_s = [&](std::int64_t received_ns) { return Number(static_cast<double>(now_ns - received_ns) * 1e-9); };
-      const bool collided = ego_collisions > 0 || (scenario.message && scenario.message->collisions() > 0);
-      std::string row;
-      row.reserve(256);
-      row += std::to_string(stats.frames_written) + "," + std::to_string(now_ns) + "," + std::to_string(stamp_ns) + "," +
-             name + ",";
-      row += Number(d.steer()) + "," + Number(d.throttle()) + "," + Number(d.brake()) + ",";
-      row += std::to_string(d.command()) + "," + CommandName(d.command()) + ",";
-      row += std::to_string(d.source()) + "," + SourceName(d.source()) + "," + age_s(drive.receive_time_ns) + ",";
-      row += Number(wheel.message->twist().twist().linear().x()) + "," + age_s(wheel.receive_time_ns) + ",";
-      const auto& p = pose.message->pose().pose().position();
-      row += Number(p.x()) + "," + Number(p.y()) + "," + Number(pose_yaw) + "," + age_s(pose.receive_time_ns) + ",";
-      if (route.message) {
-        row += std::to_string(route.message->command()) + "," + Number(route.message->distance_to_junction()) + ",";
-      } else {
-        row += ",,";
-      }
-      if (scenario.message) {
-        row += CsvText(scenario.message->scenario()) + "," + PhaseName(scenario.message->phase()) + "," +
-               OutcomeName(scenario.message->outcome()) + ",";
-      } else {
-        row += ",,,";
-      }
-      row += collided ? "1\n" : "0\n";
-      csv.Write(row);
-      ++stats.frames_written;
-    } else if (topic == t.drive_command) {
-      svr_msgs::msg::DriveCommand command;
-      if (!dds::DecodeCdr<svr_msgs::msg::DriveCommandPubSubType>(message->serialized, command)) {
-        ++counts.decode_failures;  // the previous command stays, and ages out by max_age_s
-        continue;
-      }
-      drive = {std::move(command), now_ns};
-    } else if (topic == t.wheel_odom || topic == t.virtual_odom) {
-      // Both may name one topic (e.g. the ground truth as pose and speed); each keeps its own state.
-      nav_msgs::msg::Odometry odom;
-      if (!dds::DecodeCdr<nav_msgs::msg::OdometryPubSubType>(message->serialized, odom)) {
-        ++counts.decode_failures;
-        continue;
-      }
-      if (topic == t.virtual_odom) {
-        try {
-          pose_yaw = YawOf(odom.pose().pose().orientation());
-          pose = {odom, now_ns};
-        } catch (const msgs::ConversionError&) {
-          ++counts.decode_failures;  // a non-unit quaternion: the pose is not usable
-        }
-      }
-      if (topic == t.wheel_odom) wheel = {odom, now_ns};
-    } else if (topic == t.route_command) {
-      svr_msgs::msg::RouteCommand command;
-      if (!dds::DecodeCdr<svr_msgs::msg::RouteCommandPubSubType>(message->serialized, command)) {
-        ++counts.decode_failures;
-        continue;
-      }
-      route = {std::move(command), now_ns};
-    } else if (topic == t.scenario_state) {
-      svr_msgs::msg::ScenarioState state;
-      if (!dds::DecodeCdr<svr_msgs::msg::ScenarioStatePubSubType>(message->serialized, state)) {
-        ++counts.decode_failures;
-        continue;
-      }
-      // A new scenario (another name, or its clock starting over) clears "collided".
-      if (scenario.message &&
-          (scenario.message->scenario() != state.scenario() || state.scenario_time() < scenario.message->scenario_time())) {
-        ego_collisions = 0;
-      }
-      scenario = {std::move(state), now_ns};
-    } else if (topic == t.collisions) {
-      svr_msgs::msg::CollisionEvent event;
-      if (!dds::DecodeCdr<svr_msgs::msg::CollisionEventPubSubType>(message->serialized, event)) {
-        ++counts.decode_failures;
-        continue;
-      }
-      if (event.first() == "ego" || event.other() == "ego") ++ego_collisions;
+    if (topic != stats.image_topic) {
+      counts.decode_failures += static_cast<std::uint64_t>(side.Observe(t, topic, message->serialized, now_ns));
+      continue;
     }
+    if (progress && options.progress_every > 0 && ++images_seen % options.progress_every == 0) {
+      progress(stats, messages_selected > 0 ? static_cast<double>(messages_read) / static_cast<double>(messages_selected) : 1.0);
+    }
+    if (now_ns < from) continue;
+    ++stats.images_in_range;
+    auto skip = [&](SkipReason reason) { ++stats.skipped[static_cast<std::size_t>(reason)]; };
+    if (!dds::DecodeCdr<sensor_msgs::msg::ImagePubSubType>(message->serialized, image)) {
+      ++counts.decode_failures;
+      skip(SkipReason::kImageUndecodable);
+      continue;
+    }
+    cv::Mat pixels;
+    try {
+      pixels = ToPngLayout(image);
+    } catch (const msgs::ConversionError&) {
+      ++counts.decode_failures;
+      skip(SkipReason::kImageUndecodable);
+      continue;
+    }
+    if (pixels.empty()) {
+      skip(SkipReason::kUnsupportedEncoding);
+      continue;
+    }
+    if (const std::optional<SkipReason> reason = side.MissingOrStale(now_ns, max_age_ns)) {
+      skip(*reason);
+      continue;
+    }
+    char name[32];
+    std::snprintf(name, sizeof(name), "images/%06llu.png", static_cast<unsigned long long>(stats.frames_written));
+    WriteFramePng(pixels, options, options.output_dir + "/" + name);
+    const auto stamp_ns = static_cast<std::int64_t>(image.header().stamp().sec()) * 1'000'000'000LL +
+                          static_cast<std::int64_t>(image.header().stamp().nanosec());
+    csv.Write(side.IndexRow(stats.frames_written, now_ns, stamp_ns, name));
+    ++stats.frames_written;
   }
 
   csv.Commit();

@@ -69,7 +69,7 @@ geometry_msgs::msg::TransformStamped TransformOf(std::int64_t stamp_ns, const st
 ColocationNodeConfig ColocationNodeConfig::FromConfig(const ConfigNode& root) {
   ColocationNodeConfig config;
   const std::optional<ConfigNode> colocation = root.OptionalChild("colocation");
-  config.colocation = colocation ? ColocationConfig::FromYaml(*colocation) : ColocationConfig{};
+  config.colocation = colocation ? ColocationConfig::FromConfig(*colocation) : ColocationConfig{};
   if (auto node = root.OptionalChild("node")) {
     config.method = node->Get<std::string>("method", config.method);
     if (config.method != "lis" && config.method != "lio" && config.method != "lio_gicp") {

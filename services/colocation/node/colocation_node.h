@@ -14,7 +14,7 @@
 //     initial_pose: scenario      # scenario: the ego's start in the twin | config:
 //                                 # colocation.initialisation.virtual_pose
 //     scenario: ../scenarios/cut_in.yaml
-//   colocation: {...}             # ColocationConfig::FromYaml
+//   colocation: {...}             # ColocationConfig::FromConfig
 
 #include <atomic>
 #include <memory>

@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
   return svr::ExitCodeOf([&] {
     svr::InitLogging("svr_recorder", common.log_level);
     svr::recorder::RecorderConfig config;
-    if (!common.config_path.empty()) config = svr::recorder::RecorderConfig::FromYaml(svr::ConfigNode::LoadFile(common.config_path));
+    if (!common.config_path.empty()) config = svr::recorder::RecorderConfig::FromConfig(svr::ConfigNode::LoadFile(common.config_path));
     if (!output.empty()) config.output = output;
     if (!topics.empty()) config.topics = topics;
     if (!regex.empty()) config.regex = regex;

@@ -32,7 +32,7 @@ void RecorderConfig::Validate() const {
   check.Validate();
 }
 
-RecorderConfig RecorderConfig::FromYaml(const ConfigNode& root) {
+RecorderConfig RecorderConfig::FromConfig(const ConfigNode& root) {
   RecorderConfig config;
   const ConfigNode node = root.Child("recorder");
   config.output = node.Get<std::string>("output", config.output);

@@ -30,7 +30,7 @@ struct RecorderConfig {
 
   /// Reads the `recorder` keys of a YAML file (see deploy/config/recorder.yaml).
   /// @throws svr::ConfigError naming file, key and reason.
-  static RecorderConfig FromYaml(const ConfigNode& root);
+  static RecorderConfig FromConfig(const ConfigNode& root);
 };
 
 }  // namespace svr::recorder

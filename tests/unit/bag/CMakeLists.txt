@@ -7,3 +7,4 @@ svr_add_test(bag_reader_test SOURCES bag_reader_test.cpp LIBS ${svr_bag_test_lib
 svr_add_test(bag_crash_test SOURCES bag_crash_test.cpp LIBS ${svr_bag_test_libs})
 svr_add_test(bag_player_test SOURCES bag_player_test.cpp LIBS ${svr_bag_test_libs})
 svr_add_test(bag_filter_test SOURCES bag_filter_test.cpp LIBS ${svr_bag_test_libs})
+svr_add_test(bag_metadata_test SOURCES metadata_test.cpp LIBS ${svr_bag_test_libs})

@@ -20,7 +20,7 @@ class ScratchDir {
   explicit ScratchDir(const std::string& tag) {
     static std::atomic<int> counter{0};
     root_ = std::filesystem::temp_directory_path() /
-            ("svr_recorder_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+            ("svr_bag_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
     std::filesystem::remove_all(root_);
     std::filesystem::create_directories(root_);
   }

@@ -5,3 +5,5 @@ svr_add_test(colocation_nav_state_test SOURCES nav_state_test.cpp LIBS svr_coloc
 svr_add_test(colocation_voxel_map_test SOURCES voxel_map_test.cpp LIBS svr_colocation_core)
 svr_add_test(colocation_lis_filter_test SOURCES lis_filter_test.cpp LIBS svr_colocation_core)
 svr_add_test(colocation_pipeline_test SOURCES colocation_test.cpp LIBS svr_colocation_core GTest::gmock)
+svr_add_test(colocation_vr_matching_test SOURCES vr_matching_test.cpp LIBS svr_colocation_core GTest::gmock)
+svr_add_test(colocation_map_alignment_test SOURCES map_alignment_test.cpp LIBS svr_colocation_core GTest::gmock)

@@ -188,15 +188,15 @@ TEST(Colocation, TheDriftTermFindsTheCalibrationErrorWhileStanding) {
 }
 
 TEST(ColocationConfig, ReadsYamlAndRejectsBadValues) {
-  const ColocationConfig config = ColocationConfig::FromYaml(ConfigNode::FromString(
+  const ColocationConfig config = ColocationConfig::FromConfig(ConfigNode::FromString(
       "drift_term: false\nextrinsics: {imu_lidar: {x: 0.05, z: 0.2}}\nsolver: {max_iterations: 4}\n", "test"));
   EXPECT_FALSE(config.drift_term);
   EXPECT_DOUBLE_EQ(config.X_imu_lidar.translation().z(), 0.2);
   EXPECT_EQ(config.filter.max_iterations, 4);
-  EXPECT_THROW(ColocationConfig::FromYaml(ConfigNode::FromString("points: {blind_radius_m: -1}\n", "test")), ConfigError);
-  EXPECT_THROW(ColocationConfig::FromYaml(ConfigNode::FromString("map_alignment: {method: icp}\n", "test")), ConfigError);
+  EXPECT_THROW(ColocationConfig::FromConfig(ConfigNode::FromString("points: {blind_radius_m: -1}\n", "test")), ConfigError);
+  EXPECT_THROW(ColocationConfig::FromConfig(ConfigNode::FromString("map_alignment: {method: icp}\n", "test")), ConfigError);
   // The GICP baseline replaces the drift term: both at once is a mistake.
-  EXPECT_THROW(ColocationConfig::FromYaml(ConfigNode::FromString("map_alignment: {method: gicp}\n", "test")), ConfigError);
+  EXPECT_THROW(ColocationConfig::FromConfig(ConfigNode::FromString("map_alignment: {method: gicp}\n", "test")), ConfigError);
 }
 
 }  // namespace

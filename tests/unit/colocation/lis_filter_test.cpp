@@ -169,6 +169,48 @@ TEST_F(DriftFixture, PamUpdateCorrectsStateAndTransformTogether) {
   EXPECT_LT(error.tail<3>().norm(), 0.1 * kDeg);
 }
 
+// Subproblem A with residuals that are already zero: the planes pull nothing, so dx is the
+// penalty's average of the prior (0) and the copy dy: with L = I, dx = rho dy / (1 + rho) in
+// every block the planes do not constrain (here the accelerometer bias: 0.2 * 1 / 2 = 0.1).
+TEST(SolveRealStep, WithZeroResidualsDxIsThePenaltyAverageOfPriorAndCopy) {
+  RealProblem problem;
+  problem.rho = 1.0;
+  problem.dy = ErrorVector::Zero();
+  problem.dy(kAccelBias) = 0.2;
+  std::vector<PlaneResidual> residuals;
+  for (const Eigen::Vector3d& n : {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ()}) {
+    PlaneResidual r;
+    r.point_imu = 2.0 * n;
+    r.point_map = r.point_imu;
+    r.plane.normal = n;
+    r.plane.offset = -2.0;  // the point lies on the plane: residual 0
+    r.weight = 100;
+    residuals.push_back(r);
+  }
+  const RealStep step = SolveRealStep(problem, ErrorVector::Zero(), residuals);
+  EXPECT_EQ(step.effective_points, 3);
+  EXPECT_EQ(step.mean_abs_residual_m, 0.0);
+  EXPECT_NEAR(step.dx(kAccelBias), 0.1, 1e-12);
+  EXPECT_NEAR(step.dx.segment<3>(kPos).norm(), 0.0, 1e-12);
+  // The planes' normals x, y, z constrain position along each axis with weight 100.
+  EXPECT_NEAR(step.information(kPos, kPos), 100.0, 1e-9);
+  EXPECT_NEAR(step.information(kPos + 2, kPos + 2), 100.0, 1e-9);
+  EXPECT_THROW(SolveRealStep(problem, ErrorVector::Zero(), {}), std::invalid_argument);
+}
+
+TEST(IsDegenerate, AnUnconstrainedPoseDirectionIsDegenerate) {
+  const StateMatrix even = 5.0 * StateMatrix::Identity();
+  EXPECT_FALSE(IsDegenerate(even, 1e-3));
+  StateMatrix corridor = even;
+  corridor(kPos, kPos) = 1e-6;  // nothing along x: a long featureless corridor
+  EXPECT_TRUE(IsDegenerate(corridor, 1e-3));
+  EXPECT_TRUE(IsDegenerate(StateMatrix::Zero(), 1e-3));
+  // Blocks outside position and angle do not count.
+  StateMatrix biases_free = even;
+  biases_free(kAccelBias, kAccelBias) = 0;
+  EXPECT_FALSE(IsDegenerate(biases_free, 1e-3));
+}
+
 TEST(LisFilter, WithoutMapsTheUpdateKeepsThePrior) {
   LisFilter filter(LisFilterConfig{}, ImuNoiseDensities{});
   filter.Initialize(0, NavState{}, StateMatrix::Identity(), Eigen::Isometry3d::Identity(), Matrix6d::Identity());

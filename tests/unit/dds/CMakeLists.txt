@@ -6,3 +6,4 @@ svr_add_test(dds_dynamic_printer_test SOURCES dynamic_printer_test.cpp LIBS svr_
 svr_add_test(dds_raw_type_test SOURCES raw_type_test.cpp LIBS svr_dds)
 svr_add_test(dds_topics_test SOURCES topics_test.cpp LIBS svr_dds)
 svr_add_test(dds_cdr_test SOURCES cdr_test.cpp LIBS svr_dds)
+svr_add_test(dds_node_test SOURCES node_test.cpp LIBS svr_dds GTest::gmock)

@@ -1,5 +1,5 @@
-// colocation::Colocation on the simulated robot (svr/eval/colocation_evaluation.h): the expert drives the
-// start of a scenario in each world with the robot's real 20 Hz lidar; LIS must find the
+// The colocation evaluation on the simulated robot (svr/eval/colocation_evaluation.h): the
+// expert drives the start of a scenario in each world with the robot's real 20 Hz lidar; LIS must find the
 // 0.3 m / 2 deg calibration error and keep the twin on the robot, plain LIO must not (it
 // has no way to), and publishing at 5 Hz must cost VR consistency.
 

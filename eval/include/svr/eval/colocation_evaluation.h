@@ -6,7 +6,8 @@
 // service would; the twin's noise-free lidar is rendered from each method's published pose at
 // the real scan's column times (what the virtual world would show), and compared with the
 // real scan (VR matching error); published poses are compared with the ground truth.
-// Used by svr_bench_colocation and the colocation tests. No DDS.
+// The drive is one run of the loop harness (closed_loop.h), the methods its sink.
+// Used by svr_bench_colocation and the evaluation tests. No DDS.
 
 #include <cstdint>
 #include <functional>

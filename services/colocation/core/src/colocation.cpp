@@ -16,6 +16,11 @@ constexpr std::size_t kRecentScans = 10;
 constexpr std::int64_t kTrajectoryKeepNs = 2 * kNsPerS;
 // Without scans the filter still follows the IMU, this far behind the newest reading.
 constexpr std::int64_t kMaxFilterLagNs = kNsPerS;
+// The coarse map's alignment has converged onto the surfaces when the drift term's mean
+// residual is below this (the fine map's voxel is 5 cm by default).
+constexpr double kAlignedMeanResidualM = 0.03;
+// Far voxels of the real map are forgotten after the robot moved this share of the radius.
+constexpr double kPruneAfterRadiusFraction = 0.05;
 
 std::int64_t ToNs(double seconds) { return static_cast<std::int64_t>(std::llround(seconds * 1e9)); }
 
@@ -391,7 +396,37 @@ ScanReport Colocation::ProcessScan(PendingScan& scan) {
   report.end_ns = scan.end_ns;
   report.input_points = scan.points.size();
 
+  // DESIGN.md "LIS": IMU forward propagation, de-skew, voxel downsampling, then the PAM update.
   AdvanceFilterTo(scan.end_ns);
+  const std::vector<Eigen::Vector3d> points_imu = DeskewToScanEnd(scan);
+  report.valid_points = points_imu.size();
+  const std::vector<Eigen::Vector3d> downsampled = VoxelDownsample(points_imu, config_.scan_voxel_m);
+  report.downsampled_points = downsampled.size();
+
+  const bool virtual_usable = VirtualMapUsable();
+  const bool first_scan = real_map_.empty();
+  const VoxelHashMap* virtual_map = nullptr;
+  if (virtual_usable) virtual_map = aligned_ ? &virtual_map_ : &coarse_virtual_map_;
+  report.update = filter_.Update(downsampled, real_map_, virtual_map, aligned_ ? 0 : config_.alignment_iterations,
+                                 WheelVelocityAt(scan.end_ns));
+  if (virtual_usable) UpdateAlignmentPhase(report.update);
+  if (report.update.updated || first_scan) {
+    AddScanToMaps(downsampled, scan.end_ns, report);
+    status_ = virtual_usable ? FilterStatus::kTracking : FilterStatus::kLioOnly;
+    scans_without_update_ = 0;
+    report.pose = MakeOutput(filter_, true);
+    last_processed_stamp_ns_ = scan.stamp_ns;
+  } else {
+    ++counters_.scans_no_effective_points;
+    report.skipped = "no effective points";
+    if (++scans_without_update_ >= config_.lost_after_scans) status_ = FilterStatus::kLost;
+  }
+  report.status = status_;
+  report.wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wall_start).count();
+  return report;
+}
+
+std::vector<Eigen::Vector3d> Colocation::DeskewToScanEnd(const PendingScan& scan) {
   const Eigen::Isometry3d X_imu_end_odom = OdomImuAt(scan.end_ns).inverse();
   std::vector<Eigen::Vector3d> points_imu;
   points_imu.reserve(scan.points.size());
@@ -423,69 +458,54 @@ ScanReport Colocation::ProcessScan(PendingScan& scan) {
     }
     points_imu.push_back(X_end_column * p);
   }
-  report.valid_points = points_imu.size();
-  const std::vector<Eigen::Vector3d> downsampled = VoxelDownsample(points_imu, config_.scan_voxel_m);
-  report.downsampled_points = downsampled.size();
+  return points_imu;
+}
 
-  const bool virtual_usable = VirtualMapUsable();
-  const bool first_scan = real_map_.empty();
-  const VoxelHashMap* virtual_map = nullptr;
-  if (virtual_usable) virtual_map = aligned_ ? &virtual_map_ : &coarse_virtual_map_;
-  std::optional<BodyVelocity> velocity;
-  if (config_.use_wheel_speed && !wheel_speeds_.empty()) {
-    const auto nearest = std::min_element(wheel_speeds_.begin(), wheel_speeds_.end(), [&](const auto& a, const auto& b) {
-      return std::abs(a.first - scan.end_ns) < std::abs(b.first - scan.end_ns);
-    });
-    if (std::abs(nearest->first - scan.end_ns) <= ToNs(config_.wheel_speed_max_age_s)) {
-      const Eigen::Matrix3d R_imu_base = config_.X_base_imu.linear().transpose();
-      velocity.emplace();
-      velocity->v_imu = R_imu_base * Eigen::Vector3d(nearest->second, 0, 0);
-      velocity->sigma = (R_imu_base * config_.wheel_speed_sigma).cwiseAbs();
-    }
+std::optional<BodyVelocity> Colocation::WheelVelocityAt(std::int64_t t_ns) const {
+  if (!config_.use_wheel_speed || wheel_speeds_.empty()) return std::nullopt;
+  const auto nearest = std::min_element(wheel_speeds_.begin(), wheel_speeds_.end(), [&](const auto& a, const auto& b) {
+    return std::abs(a.first - t_ns) < std::abs(b.first - t_ns);
+  });
+  if (std::abs(nearest->first - t_ns) > ToNs(config_.wheel_speed_max_age_s)) return std::nullopt;
+  const Eigen::Matrix3d R_imu_base = config_.X_base_imu.linear().transpose();
+  BodyVelocity velocity;
+  velocity.v_imu = R_imu_base * Eigen::Vector3d(nearest->second, 0, 0);
+  velocity.sigma = (R_imu_base * config_.wheel_speed_sigma).cwiseAbs();
+  return velocity;
+}
+
+void Colocation::UpdateAlignmentPhase(const LisUpdateReport& update) {
+  // Fine once the coarse alignment converged onto the surfaces; back to coarse if the fine
+  // map loses the scan (T jumped, e.g. after a re-initialisation).
+  if (!aligned_ && update.converged && update.virtual_mean_residual_m < kAlignedMeanResidualM) {
+    aligned_ = true;
+  } else if (aligned_ && update.virtual_effective_points < config_.filter.min_effective_points) {
+    aligned_ = false;
   }
-  report.update = filter_.Update(downsampled, real_map_, virtual_map, aligned_ ? 0 : config_.alignment_iterations,
-                                 velocity);
-  if (virtual_usable) {
-    // Fine once the coarse alignment converged onto the surfaces; back to coarse if the fine
-    // map loses the scan (T jumped, e.g. after a re-initialisation).
-    if (!aligned_ && report.update.converged && report.update.virtual_mean_residual_m < 0.03) aligned_ = true;
-    else if (aligned_ && report.update.virtual_effective_points < config_.filter.min_effective_points) aligned_ = false;
+}
+
+void Colocation::AddScanToMaps(const std::vector<Eigen::Vector3d>& downsampled, std::int64_t end_ns, ScanReport& report) {
+  // The posterior replaces the prior at the scan end, so the next scan's de-skew starts from it.
+  while (!trajectory_.empty() && trajectory_.back().t_ns >= end_ns) trajectory_.pop_back();
+  trajectory_.push_back({filter_.time(), filter_.state().p, filter_.state().q});
+  std::vector<Eigen::Vector3d> points_odom;
+  points_odom.reserve(downsampled.size());
+  const Eigen::Isometry3d X_odom_imu = filter_.state().X_odom_imu();
+  for (const Eigen::Vector3d& p : downsampled) points_odom.push_back(X_odom_imu * p);
+  real_map_.Insert(points_odom);
+  if (!real_map_pruned_at_ ||
+      (X_odom_imu.translation() - *real_map_pruned_at_).norm() > kPruneAfterRadiusFraction * config_.real_map_radius_m) {
+    real_map_.RemoveFarFrom(X_odom_imu.translation(), config_.real_map_radius_m);
+    real_map_pruned_at_ = X_odom_imu.translation();
   }
-  if (report.update.updated || first_scan) {
-    // The posterior replaces the prior at the scan end, so the next scan's de-skew starts
-    // from it.
-    while (!trajectory_.empty() && trajectory_.back().t_ns >= scan.end_ns) trajectory_.pop_back();
-    trajectory_.push_back({filter_.time(), filter_.state().p, filter_.state().q});
-    std::vector<Eigen::Vector3d> points_odom;
-    points_odom.reserve(downsampled.size());
-    const Eigen::Isometry3d X_odom_imu = filter_.state().X_odom_imu();
-    for (const Eigen::Vector3d& p : downsampled) points_odom.push_back(X_odom_imu * p);
-    real_map_.Insert(points_odom);
-    if (!real_map_pruned_at_ ||
-        (X_odom_imu.translation() - *real_map_pruned_at_).norm() > 0.05 * config_.real_map_radius_m) {
-      real_map_.RemoveFarFrom(X_odom_imu.translation(), config_.real_map_radius_m);
-      real_map_pruned_at_ = X_odom_imu.translation();
-    }
-    if (alignment_ && alignment_->has_target() &&
-        (!last_alignment_ns_ || scan.end_ns - *last_alignment_ns_ >= ToNs(1.0 / config_.map_alignment.rate_hz))) {
-      last_alignment_ns_ = scan.end_ns;
-      const MapAlignmentResult aligned = alignment_->Align(points_odom, filter_.X_virtual_odom());
-      if (aligned.accepted) filter_.SetTransform(aligned.X_virtual_odom);
-      report.map_aligned = aligned.accepted;
-    }
-    last_scan_odom_ = std::move(points_odom);
-    status_ = virtual_usable ? FilterStatus::kTracking : FilterStatus::kLioOnly;
-    scans_without_update_ = 0;
-    report.pose = MakeOutput(filter_, true);
-    last_processed_stamp_ns_ = scan.stamp_ns;
-  } else {
-    ++counters_.scans_no_effective_points;
-    report.skipped = "no effective points";
-    if (++scans_without_update_ >= config_.lost_after_scans) status_ = FilterStatus::kLost;
+  if (alignment_ && alignment_->has_target() &&
+      (!last_alignment_ns_ || end_ns - *last_alignment_ns_ >= ToNs(1.0 / config_.map_alignment.rate_hz))) {
+    last_alignment_ns_ = end_ns;
+    const MapAlignmentResult aligned = alignment_->Align(points_odom, filter_.X_virtual_odom());
+    if (aligned.accepted) filter_.SetTransform(aligned.X_virtual_odom);
+    report.map_aligned = aligned.accepted;
   }
-  report.status = status_;
-  report.wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wall_start).count();
-  return report;
+  last_scan_odom_ = std::move(points_odom);
 }
 
 void Colocation::RebuildOutput() {

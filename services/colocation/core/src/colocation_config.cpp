@@ -1,4 +1,4 @@
-// ColocationConfig::FromYaml: the `colocation:` mapping of deploy/config/colocation.yaml.
+// ColocationConfig::FromConfig: the `colocation:` mapping of deploy/config/colocation.yaml.
 
 #include <cmath>
 #include <stdexcept>
@@ -50,7 +50,7 @@ void ReadMatching(const ConfigNode& node, PlaneMatching& m) {
 
 }  // namespace
 
-ColocationConfig ColocationConfig::FromYaml(const ConfigNode& node) {
+ColocationConfig ColocationConfig::FromConfig(const ConfigNode& node) {
   ColocationConfig c;
   c.drift_term = node.Get<bool>("drift_term", c.drift_term);
   if (auto imu = node.OptionalChild("imu_noise")) {

@@ -229,6 +229,53 @@ DriftStep SolveDriftStep(const DriftProblem& problem, const ErrorVector& dy, con
   return step;
 }
 
+RealStep SolveRealStep(const RealProblem& problem, const ErrorVector& dx, const std::vector<PlaneResidual>& residuals) {
+  RealStep step;
+  if (residuals.empty()) throw std::invalid_argument("SolveRealStep: no residuals");
+  const NavState x = BoxPlus(problem.prior, dx);
+  ErrorVector rhs = ErrorVector::Zero();
+  double sum_abs = 0;
+  {
+    // Gauss-Newton normal equations of the point-to-plane terms, in the pose blocks only.
+    const Eigen::Matrix3d R = x.q.toRotationMatrix();
+    const Eigen::Matrix<double, 6, 1> dx_pose = Gather(dx, kRealBlocks);
+    Eigen::Matrix<double, 6, 6> h = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+    for (const PlaneResidual& r : residuals) {
+      const RealCompact J = RealCompactJacobian(R, r);
+      h.noalias() += r.weight * J.transpose() * J;
+      g.noalias() += r.weight * (J.dot(dx_pose) - r.residual) * J.transpose();
+      sum_abs += std::abs(r.residual);
+    }
+    Scatter(h, g, kRealBlocks, step.information, rhs);
+  }
+  step.effective_points = static_cast<int>(residuals.size());
+  step.mean_abs_residual_m = sum_abs / static_cast<double>(residuals.size());
+  if (problem.velocity) {
+    const Eigen::Matrix<double, 3, kStateDim> Jv = BodyVelocityJacobian(x);
+    const Eigen::Vector3d e = x.q.conjugate() * x.v - problem.velocity->v_imu;
+    const Eigen::Matrix3d Wv = problem.velocity->sigma.cwiseAbs2().cwiseInverse().asDiagonal();
+    step.information.noalias() += Jv.transpose() * Wv * Jv;
+    rhs.noalias() += Jv.transpose() * Wv * (Jv * dx - e);
+  }
+  // The penalty rho ||dx - dy||_L of subproblem (A) pulls dx towards the drift step's copy.
+  rhs += problem.rho * problem.prior_information * problem.dy;
+  const StateMatrix A = (1 + problem.rho) * problem.prior_information + step.information;
+  step.dx = A.ldlt().solve(rhs);
+  step.step_translation_m = (step.dx - dx).segment<3>(kPos).norm();
+  step.step_rotation_rad = (step.dx - dx).segment<3>(kRot).norm();
+  return step;
+}
+
+bool IsDegenerate(const StateMatrix& information, double min_eigenvalue_ratio) {
+  Matrix6d pose_information;
+  pose_information << information.block<3, 3>(kPos, kPos), information.block<3, 3>(kPos, kRot),
+      information.block<3, 3>(kRot, kPos), information.block<3, 3>(kRot, kRot);
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(pose_information, Eigen::EigenvaluesOnly);
+  const double largest = eigen.eigenvalues()(5);
+  return largest <= 0 || eigen.eigenvalues()(0) / largest < min_eigenvalue_ratio;
+}
+
 LisFilter::LisFilter(const LisFilterConfig& config, const ImuNoiseDensities& imu_noise)
     : config_(config), imu_noise_(imu_noise) {
   config_.Validate();
@@ -348,36 +395,18 @@ LisUpdateReport LisFilter::Update(const std::vector<Eigen::Vector3d>& points_imu
         if (!any_update) return report;  // nothing to correct with: keep the prior
         break;
       }
-      real_information.setZero();
-      ErrorVector rhs = ErrorVector::Zero();
-      double sum_abs = 0;
-      {
-        const Eigen::Matrix3d R = x.q.toRotationMatrix();
-        const Eigen::Matrix<double, 6, 1> dx_pose = Gather(dx, kRealBlocks);
-        Eigen::Matrix<double, 6, 6> h = Eigen::Matrix<double, 6, 6>::Zero();
-        Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
-        for (const PlaneResidual& r : residuals) {
-          const RealCompact J = RealCompactJacobian(R, r);
-          h.noalias() += r.weight * J.transpose() * J;
-          g.noalias() += r.weight * (J.dot(dx_pose) - r.residual) * J.transpose();
-          sum_abs += std::abs(r.residual);
-        }
-        Scatter(h, g, kRealBlocks, real_information, rhs);
-      }
-      report.real_mean_residual_m = sum_abs / static_cast<double>(residuals.size());
-      if (velocity) {
-        const Eigen::Matrix<double, 3, kStateDim> Jv = BodyVelocityJacobian(x);
-        const Eigen::Vector3d e = x.q.conjugate() * x.v - velocity->v_imu;
-        const Eigen::Matrix3d Wv = velocity->sigma.cwiseAbs2().cwiseInverse().asDiagonal();
-        real_information.noalias() += Jv.transpose() * Wv * Jv;
-        rhs.noalias() += Jv.transpose() * Wv * (Jv * dx - e);
-      }
-      rhs += rho * L * dy;
-      const StateMatrix A = (1 + rho) * L + real_information;
-      const ErrorVector dx_new = A.ldlt().solve(rhs);
-      step_translation = (dx_new - dx).segment<3>(kPos).norm();
-      step_rotation = (dx_new - dx).segment<3>(kRot).norm();
-      dx = dx_new;
+      RealProblem problem;
+      problem.prior = prior;
+      problem.dy = dy;
+      problem.prior_information = L;
+      problem.rho = rho;
+      problem.velocity = velocity;
+      const RealStep real_step = SolveRealStep(problem, dx, residuals);
+      real_information = real_step.information;
+      report.real_mean_residual_m = real_step.mean_abs_residual_m;
+      step_translation = real_step.step_translation_m;
+      step_rotation = real_step.step_rotation_rad;
+      dx = real_step.dx;
     }
     // (B) the transform and the copy dy against the virtual map, dx fixed.
     if (drift) {
@@ -427,15 +456,9 @@ LisUpdateReport LisFilter::Update(const std::vector<Eigen::Vector3d>& points_imu
   state_ = BoxPlus(prior, have_real ? dx : dy);
   X_virtual_odom_ = T;
   report.updated = true;
-
-  // Degeneracy: how unevenly the scan constrains the pose (e.g. a long featureless corridor).
-  Matrix6d pose_information;
-  const StateMatrix& measured = have_real ? real_information : StateMatrix(drift_step.information.topLeftCorner<kStateDim, kStateDim>());
-  pose_information << measured.block<3, 3>(kPos, kPos), measured.block<3, 3>(kPos, kRot),
-      measured.block<3, 3>(kRot, kPos), measured.block<3, 3>(kRot, kRot);
-  const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(pose_information, Eigen::EigenvaluesOnly);
-  const double largest = eigen.eigenvalues()(5);
-  report.degenerate = largest <= 0 || eigen.eigenvalues()(0) / largest < config_.degenerate_ratio;
+  report.degenerate = IsDegenerate(have_real ? real_information
+                                             : StateMatrix(drift_step.information.topLeftCorner<kStateDim, kStateDim>()),
+                                   config_.degenerate_ratio);
   return report;
 }
 

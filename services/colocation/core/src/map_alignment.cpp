@@ -27,16 +27,19 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr ToCloud(const std::vector<Eigen::Vector3d>& 
 }  // namespace
 
 void MapAlignmentConfig::Validate() const {
-  const auto require = [](bool ok, const std::string& what) {
-    if (!ok) throw std::invalid_argument("map_alignment: " + what);
+  const auto require = [](bool ok, const std::string& field, const std::string& rule, double value) {
+    if (!ok) throw std::invalid_argument("map_alignment: " + field + " must be " + rule + " (got " + std::to_string(value) + ")");
   };
-  require(method == "none" || method == "gicp" || method == "ndt", "method must be none, gicp or ndt, got '" + method + "'");
-  require(std::isfinite(rate_hz) && rate_hz > 0, "rate_hz must be > 0");
-  require(std::isfinite(max_correspondence_m) && max_correspondence_m > 0, "max_correspondence_m must be > 0");
-  require(std::isfinite(ndt_resolution_m) && ndt_resolution_m > 0, "ndt_resolution_m must be > 0");
-  require(max_iterations >= 1, "max_iterations must be >= 1");
-  require(std::isfinite(target_voxel_m) && target_voxel_m > 0, "target_voxel_m must be > 0");
-  require(std::isfinite(max_fitness_m2) && max_fitness_m2 > 0, "max_fitness_m2 must be > 0");
+  if (method != "none" && method != "gicp" && method != "ndt") {
+    throw std::invalid_argument("map_alignment: method must be none, gicp or ndt, got '" + method + "'");
+  }
+  require(std::isfinite(rate_hz) && rate_hz > 0, "rate_hz", "> 0", rate_hz);
+  require(std::isfinite(max_correspondence_m) && max_correspondence_m > 0, "max_correspondence_m", "> 0",
+          max_correspondence_m);
+  require(std::isfinite(ndt_resolution_m) && ndt_resolution_m > 0, "ndt_resolution_m", "> 0", ndt_resolution_m);
+  require(max_iterations >= 1, "max_iterations", ">= 1", max_iterations);
+  require(std::isfinite(target_voxel_m) && target_voxel_m > 0, "target_voxel_m", "> 0", target_voxel_m);
+  require(std::isfinite(max_fitness_m2) && max_fitness_m2 > 0, "max_fitness_m2", "> 0", max_fitness_m2);
 }
 
 struct MapAlignment::Impl {

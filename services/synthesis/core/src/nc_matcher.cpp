@@ -21,6 +21,14 @@ constexpr double kGradientSigmaPx = 1.0;
 constexpr int kScales = 2;
 // Small against the gradient of an 8-bit step (1/255 per px), so flat areas stay near 0.
 constexpr float kMagnitudeFloor = 1e-3F;
+// Local contrast normalisation of the refinement images: the local mean and deviation are
+// Gaussian-weighted over about a refinement patch (sigma 4 px), and the deviation is floored
+// at 0.01 (2.5 grey levels of 255) so flat areas stay flat instead of amplifying noise.
+constexpr double kLcnSigmaPx = 4.0;
+constexpr double kLcnDeviationFloor = 0.01;
+constexpr int kSubCells = 4;  // 2 x 2 spatial layout per scale
+// A centred descriptor with a smaller norm is flat: it cannot be matched.
+constexpr double kMinDescriptorNorm = 1e-9;
 
 int CellCenter(int index, int cell_px) { return index * cell_px + cell_px / 2; }
 
@@ -43,15 +51,15 @@ struct ImageBuffers {
 // padded by @p pad (reflected) so every refinement window fits.
 const cv::Mat& LocalContrastNormalised(const cv::Mat& gray, int pad, ImageBuffers& b) {
   gray.convertTo(b.f, CV_32F, 1.0 / 255.0);
-  cv::GaussianBlur(b.f, b.mean, cv::Size(), 4.0);
+  cv::GaussianBlur(b.f, b.mean, cv::Size(), kLcnSigmaPx);
   cv::multiply(b.f, b.f, b.mean_sq);
-  cv::GaussianBlur(b.mean_sq, b.mean_sq, cv::Size(), 4.0);
-  // deviation = sqrt(max(E[f^2] - E[f]^2, 0)) + 0.01
+  cv::GaussianBlur(b.mean_sq, b.mean_sq, cv::Size(), kLcnSigmaPx);
+  // deviation = sqrt(max(E[f^2] - E[f]^2, 0)) + floor
   cv::multiply(b.mean, b.mean, b.deviation);
   cv::subtract(b.mean_sq, b.deviation, b.deviation);
   cv::max(b.deviation, 0.0, b.deviation);
   cv::sqrt(b.deviation, b.deviation);
-  cv::add(b.deviation, 0.01, b.deviation);
+  cv::add(b.deviation, kLcnDeviationFloor, b.deviation);
   cv::subtract(b.f, b.mean, b.lcn);
   cv::divide(b.lcn, b.deviation, b.lcn);
   cv::copyMakeBorder(b.lcn, b.lcn_padded, pad, pad, pad, pad, cv::BORDER_REFLECT101);
@@ -118,35 +126,19 @@ DenseDescriptors ComputeDenseDescriptors(const cv::Mat& gray, const NcConfig& co
 
 namespace {
 
-void ComputeDenseDescriptorsInto(const cv::Mat& gray, const NcConfig& config, ImageBuffers& b,
-                                 DenseDescriptors& out) {
-  const std::string where = "ComputeDenseDescriptors";
-  detail::RequireImage(gray, CV_8UC1, where, "image");
-  out.rows = gray.rows / config.cell_px;
-  out.cols = gray.cols / config.cell_px;
-  if (out.rows < 2 || out.cols < 2) {
-    throw std::invalid_argument(where + ": a " + std::to_string(gray.cols) + "x" +
-                                std::to_string(gray.rows) + " image has fewer than 2 x 2 cells of " +
-                                std::to_string(config.cell_px) + " px");
-  }
-  const int cells = out.rows * out.cols;
-  constexpr int kSubCells = 4;  // 2 x 2 spatial layout per scale
-  const int dims = kScales * kSubCells * kOrientationBins;
-  out.values.create(cells, dims, CV_32F);
-  out.values.setTo(0);
-  out.valid.assign(static_cast<std::size_t>(cells), false);
-
+// Step 1a: each pixel's gradient magnitude, divided by the local mean magnitude (invariant
+// to the worlds' differences in exposure, gamma and texture contrast, to first order), soft-
+// assigned to its two nearest orientation bins: one image per bin in b.channels; the raw
+// magnitude stays in b.magnitude.
+void OrientationChannels(const cv::Mat& gray, const NcConfig& config, ImageBuffers& b) {
   gray.convertTo(b.f, CV_32F, 1.0 / 255.0);
   cv::GaussianBlur(b.f, b.f, cv::Size(), kGradientSigmaPx);
   cv::Sobel(b.f, b.gx, CV_32F, 1, 0, 3, 1.0 / 8.0);
   cv::Sobel(b.f, b.gy, CV_32F, 0, 1, 3, 1.0 / 8.0);
   cv::cartToPolar(b.gx, b.gy, b.magnitude, b.angle);
-  // Dividing by the local mean magnitude makes the histograms invariant to the worlds'
-  // differences in exposure, gamma and texture contrast (to first order).
   cv::blur(b.magnitude, b.local_mean, cv::Size(3 * config.cell_px, 3 * config.cell_px));
   cv::add(b.local_mean, kMagnitudeFloor, b.local_mean);
   cv::divide(b.magnitude, b.local_mean, b.normalised);
-  // Soft assignment of each pixel's normalised magnitude to its two nearest orientation bins.
   for (auto& c : b.channels) {
     c.create(b.f.size(), CV_32F);
     c.setTo(0);
@@ -165,19 +157,28 @@ void ComputeDenseDescriptorsInto(const cv::Mat& gray, const NcConfig& config, Im
       rows[static_cast<std::size_t>((whole + 1) % kOrientationBins)][x] += m[x] * upper_weight;
     }
   }
+}
+
+// Step 1b: each cell's gradient energy (the raw magnitude pooled over the cell at its centre),
+// to leave out cells flatter than min_cell_energy times the mean.
+std::vector<float> CellEnergies(const NcConfig& config, const DenseDescriptors& out, ImageBuffers& b) {
   cv::blur(b.magnitude, b.pooled_magnitude, cv::Size(config.cell_px, config.cell_px));
-  std::vector<float> energy(static_cast<std::size_t>(cells), 0.0F);
+  std::vector<float> energy(static_cast<std::size_t>(out.rows * out.cols), 0.0F);
   for (int row = 0; row < out.rows; ++row) {
     for (int col = 0; col < out.cols; ++col) {
       energy[static_cast<std::size_t>(row * out.cols + col)] =
           SampleClamped(b.pooled_magnitude, CellCenter(col, config.cell_px), CellCenter(row, config.cell_px));
     }
   }
-  // Two scales of the same histograms: 2 x 2 sub-cells of one cell each, and of two cells
-  // each (context for repetitive texture such as dashed lines and facades). Each sub-cell is
-  // the box mean cv::blur would give at its centre (window [x - k/2, x - k/2 + k), reflected
-  // at the border), read from an integral image: 16 full-image blurs cost more than the rest
-  // of the descriptors, and only 4 samples per cell and scale are used.
+  return energy;
+}
+
+// Step 1c: two scales of the same histograms: 2 x 2 sub-cells of one cell each, and of two
+// cells each (context for repetitive texture such as dashed lines and facades). Each sub-cell
+// is the box mean cv::blur would give at its centre (window [x - k/2, x - k/2 + k), reflected
+// at the border), read from an integral image: 16 full-image blurs cost more than the rest of
+// the descriptors, and only 4 samples per cell and scale are used.
+void PoolSubCells(const NcConfig& config, ImageBuffers& b, DenseDescriptors& out) {
   const int pad = config.cell_px * kScales;
   for (int bin = 0; bin < kOrientationBins; ++bin) {
     cv::copyMakeBorder(b.channels[static_cast<std::size_t>(bin)], b.padded, pad, pad, pad, pad,
@@ -209,6 +210,14 @@ void ComputeDenseDescriptorsInto(const cv::Mat& gray, const NcConfig& config, Im
       }
     }
   }
+}
+
+// Step 1d: square roots (as RootSIFT) keep one strong edge from dominating; centring makes
+// unrelated histograms correlate near 0 rather than near their common mean; unit norm. Cells
+// flatter than min_cell_energy times the mean energy, or flat after centring, are invalid.
+void NormaliseDescriptors(const NcConfig& config, const std::vector<float>& energy, DenseDescriptors& out) {
+  const int cells = out.rows * out.cols;
+  const int dims = out.values.cols;
   double mean_energy = 0;
   for (float e : energy) mean_energy += e;
   mean_energy /= cells;
@@ -218,8 +227,6 @@ void ComputeDenseDescriptorsInto(const cv::Mat& gray, const NcConfig& config, Im
       std::fill(d, d + dims, 0.0F);
       continue;
     }
-    // Square roots (as RootSIFT) keep one strong edge from dominating; centring makes
-    // unrelated histograms correlate near 0 rather than near their common mean.
     double sum = 0;
     for (int i = 0; i < dims; ++i) {
       d[i] = std::sqrt(d[i]);
@@ -232,7 +239,7 @@ void ComputeDenseDescriptorsInto(const cv::Mat& gray, const NcConfig& config, Im
       norm_sq += static_cast<double>(d[i]) * d[i];
     }
     const double norm = std::sqrt(norm_sq);
-    if (norm < 1e-9) {
+    if (norm < kMinDescriptorNorm) {
       std::fill(d, d + dims, 0.0F);
       continue;
     }
@@ -240,6 +247,27 @@ void ComputeDenseDescriptorsInto(const cv::Mat& gray, const NcConfig& config, Im
     for (int i = 0; i < dims; ++i) d[i] *= inverse;
     out.valid[static_cast<std::size_t>(cell)] = true;
   }
+}
+
+void ComputeDenseDescriptorsInto(const cv::Mat& gray, const NcConfig& config, ImageBuffers& b,
+                                 DenseDescriptors& out) {
+  const std::string where = "ComputeDenseDescriptors";
+  detail::RequireImage(gray, CV_8UC1, where, "image");
+  out.rows = gray.rows / config.cell_px;
+  out.cols = gray.cols / config.cell_px;
+  if (out.rows < 2 || out.cols < 2) {
+    throw std::invalid_argument(where + ": a " + std::to_string(gray.cols) + "x" +
+                                std::to_string(gray.rows) + " image has fewer than 2 x 2 cells of " +
+                                std::to_string(config.cell_px) + " px");
+  }
+  const int cells = out.rows * out.cols;
+  out.values.create(cells, kScales * kSubCells * kOrientationBins, CV_32F);
+  out.values.setTo(0);
+  out.valid.assign(static_cast<std::size_t>(cells), false);
+  OrientationChannels(gray, config, b);
+  const std::vector<float> energy = CellEnergies(config, out, b);
+  PoolSubCells(config, b, out);
+  NormaliseDescriptors(config, energy, out);
 }
 
 }  // namespace

@@ -5,7 +5,7 @@
 //
 // Typical use in a service:
 //
-//   ImuConfig ImuConfig::FromYaml(const svr::ConfigNode& node) {
+//   ImuConfig ImuConfig::FromConfig(const svr::ConfigNode& node) {
 //     ImuConfig c;  // in-class defaults
 //     c.rate_hz = node.GetInRange("rate_hz", 1.0, 1000.0, c.rate_hz);
 //     c.frame_id = node.Get<std::string>("frame_id");
@@ -14,7 +14,7 @@
 //   }
 //
 //   auto root = svr::ConfigNode::LoadFile(options.config_path);
-//   auto imu = ImuConfig::FromYaml(root.Child("imu"));
+//   auto imu = ImuConfig::FromConfig(root.Child("imu"));
 //   root.RejectUnknownKeys();  // after everything was read: catches typos anywhere
 
 #include <cstdint>

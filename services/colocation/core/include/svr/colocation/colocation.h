@@ -99,7 +99,7 @@ struct ColocationConfig {
   void Validate() const;
   /// Reads a `colocation:` mapping (keys as the fields; poses as {x, y, z, roll_deg,
   /// pitch_deg, yaw_deg}). @throws svr::ConfigError.
-  static ColocationConfig FromYaml(const ConfigNode& node);
+  static ColocationConfig FromConfig(const ConfigNode& node);
 };
 
 /// A pose output: the real and the virtual pose of the base.
@@ -204,6 +204,16 @@ class Colocation {
   void TryInitialise();
   void ProcessReadyScans();
   ScanReport ProcessScan(PendingScan& scan);
+  /// The scan's valid points (finite, outside the blind radius, within range) in I at the
+  /// scan end, each column moved by the pose it fired from. Counts the dropped ones.
+  std::vector<Eigen::Vector3d> DeskewToScanEnd(const PendingScan& scan);
+  /// The wheel speed nearest @p t_ns as a body velocity in I, if recent enough and enabled.
+  std::optional<BodyVelocity> WheelVelocityAt(std::int64_t t_ns) const;
+  /// Switches between the coarse and the fine virtual map after an update.
+  void UpdateAlignmentPhase(const LisUpdateReport& update);
+  /// Adds the updated scan to the real map (pruned as the robot moves) and, when due, aligns
+  /// it to the static map (the GICP/NDT baseline).
+  void AddScanToMaps(const std::vector<Eigen::Vector3d>& downsampled, std::int64_t end_ns, ScanReport& report);
   void AdvanceFilterTo(std::int64_t t_ns);
   void RebuildOutput();
   PoseOutput MakeOutput(const LisFilter& filter, bool corrected) const;

@@ -186,7 +186,37 @@ Eigen::Isometry3d PerturbTransform(const Eigen::Isometry3d& X, const Vector6d& x
 /// [t_a - t_b, Log(R_a R_b^T)]: the xi that takes b to a.
 Vector6d TransformDifference(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b);
 
-/// Subproblem B alone: Gauss-Newton on (dy, T) against the virtual map with dx fixed.
+/// Subproblem A alone (the paper's subproblemA): the Kalman correction dx of the real state
+/// against the real map's planes, with (dy, T) fixed and the penalty rho ||dx - dy||_L.
+struct RealProblem {
+  NavState prior;                         ///< x0
+  ErrorVector dy = ErrorVector::Zero();   ///< subproblem B's current copy
+  StateMatrix prior_information = StateMatrix::Identity();  ///< L = P^-1
+  double rho = 0;                         ///< 0 without the drift term: plain IEKF
+  std::optional<BodyVelocity> velocity;   ///< the wheel-odometry residual R^T v - v_imu
+};
+
+struct RealStep {
+  ErrorVector dx = ErrorVector::Zero();
+  int effective_points = 0;
+  double mean_abs_residual_m = 0;
+  double step_translation_m = 0;  ///< size of this step in dx's position
+  double step_rotation_rad = 0;
+  /// The information the real map (and the velocity) gave, J'WJ over dx.
+  StateMatrix information = StateMatrix::Zero();
+};
+
+/// One Gauss-Newton step of subproblem A from @p dx with the planes @p residuals (associated
+/// at BoxPlus(prior, dx)). @throws std::invalid_argument if @p residuals is empty.
+RealStep SolveRealStep(const RealProblem& problem, const ErrorVector& dx, const std::vector<PlaneResidual>& residuals);
+
+/// Whether @p information constrains the pose unevenly (a long featureless corridor): the
+/// smallest eigenvalue of its position-and-angle block below @p min_eigenvalue_ratio times
+/// the largest.
+bool IsDegenerate(const StateMatrix& information, double min_eigenvalue_ratio);
+
+/// Subproblem B alone (the paper's subproblemB): Gauss-Newton on (dy, T) against the virtual
+/// map with dx fixed.
 struct DriftProblem {
   NavState prior;                         ///< x0
   ErrorVector dx = ErrorVector::Zero();   ///< subproblem A's current solution
