@@ -402,46 +402,5 @@ TEST_F(SynthesisNodeDepthWarpTest, AVirtualFrameWaitsForItsDepthAndTheReportHasT
   EXPECT_NEAR(cv::mean(ar_rgb(interior))[0], kObjectColour[0], 3);
 }
 
-TEST(SynthesisNodeConfig, RejectsUnknownKeysAndBadValuesNamingThem) {
-  EXPECT_THAT([] { SynthesisNodeConfig::FromConfig(ConfigNode::FromString("synthesis:\n  matchr: nc\n", "test")); },
-              ::testing::ThrowsMessage<ConfigError>(::testing::HasSubstr("matchr")));
-  EXPECT_THAT([] { SynthesisNodeConfig::FromConfig(ConfigNode::FromString("synthesis:\n  matcher: orb\n", "test")); },
-              ::testing::ThrowsMessage<ConfigError>(::testing::HasSubstr("unknown matcher 'orb'")));
-  EXPECT_THAT(
-      [] { SynthesisNodeConfig::FromConfig(ConfigNode::FromString("node:\n  speed_source: gps\n", "test")); },
-      ::testing::ThrowsMessage<ConfigError>(::testing::HasSubstr("'gps': use virtual_odom or wheel_odom")));
-  EXPECT_THAT([] {
-    SynthesisNodeConfig::FromConfig(
-        ConfigNode::FromString("synthesis:\n  motion_filter:\n    roi_area_fraction: 2\n", "test"));
-  },
-              ::testing::ThrowsMessage<ConfigError>(::testing::HasSubstr("roi_area_fraction must be in (0, 1]")));
-  EXPECT_THAT([] {
-    SynthesisNodeConfig::FromConfig(ConfigNode::FromString("synthesis:\n  transform:\n    roi_model: affine\n", "test"));
-  },
-              ::testing::ThrowsMessage<ConfigError>(::testing::HasSubstr("must be homography or similarity, got 'affine'")));
-  const SynthesisNodeConfig swapped = SynthesisNodeConfig::FromConfig(ConfigNode::FromString(
-      "synthesis:\n  transform:\n    model: similarity\n    roi_model: homography\n", "test"));
-  EXPECT_EQ(swapped.synthesis.transform.model, TransformModel::kSimilarity);
-  EXPECT_EQ(swapped.synthesis.transform.roi_model, TransformModel::kHomography);
-  const SynthesisNodeConfig defaults = SynthesisNodeConfig::FromConfig(ConfigNode::FromString("{}", "test"));
-  EXPECT_EQ(defaults.synthesis.matcher.kind, MatcherKind::kNc);
-  EXPECT_DOUBLE_EQ(defaults.pairing.max_offset_s, 0.033);
-  EXPECT_EQ(defaults.synthesis.transform.model, TransformModel::kHomography);
-  EXPECT_EQ(defaults.synthesis.transform.roi_model, TransformModel::kSimilarity);
-  // The shipped file says what the code does.
-  const SynthesisNodeConfig shipped =
-      SynthesisNodeConfig::LoadFile(std::string(SVR_SOURCE_DIR) + "/deploy/config/synthesis.yaml");
-  EXPECT_EQ(shipped.synthesis.transform.model, defaults.synthesis.transform.model);
-  EXPECT_EQ(shipped.synthesis.transform.roi_model, defaults.synthesis.transform.roi_model);
-  EXPECT_DOUBLE_EQ(shipped.synthesis.motion_filter.roi_area_fraction,
-                   defaults.synthesis.motion_filter.roi_area_fraction);
-  EXPECT_EQ(shipped.synthesis.exclude_object_matches, defaults.synthesis.exclude_object_matches);
-  EXPECT_EQ(shipped.synthesis.object_match_margin_px, defaults.synthesis.object_match_margin_px);
-  EXPECT_THAT([] {
-    SynthesisNodeConfig::FromConfig(ConfigNode::FromString("synthesis:\n  object_match_margin_px: 100\n", "test"));
-  },
-              ::testing::ThrowsMessage<ConfigError>(::testing::HasSubstr("object_match_margin_px")));
-}
-
 }  // namespace
 }  // namespace svr::synthesis

@@ -1,7 +1,8 @@
 # svr_synthesis_core: approximate-time frame pairing, the matchers behind one interface (none,
 # SIFT+BF, KAZE+BF, ECC, neighbourhood consensus), the motion-aware adaptive filter (MAAF),
 # the robust perspective transform with fallbacks, the instance-buffer segmenter and the
-# compositor. No DDS: the synthesis node converts messages and calls Synthesizer.
+# compositor, and the service's config loaded from YAML. No DDS: the synthesis node converts
+# messages and calls Synthesizer.
 # The top level finds only core/imgproc/imgcodecs; the registration needs more of OpenCV.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc features2d calib3d video)
 
@@ -15,12 +16,14 @@ add_library(svr_synthesis_core STATIC
   src/nc_matcher.cpp
   src/robust_transform.cpp
   src/segmenter.cpp
+  src/synthesis_node_config.cpp
   src/synthesizer.cpp
 )
 add_library(svr::synthesis_core ALIAS svr_synthesis_core)
 target_include_directories(svr_synthesis_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# Public headers use only OpenCV core and Eigen; features2d, calib3d and video stay private.
+# Public headers use only OpenCV core, Eigen and svr_base (ConfigNode); features2d, calib3d and
+# video stay private.
 target_link_libraries(svr_synthesis_core
-  PUBLIC Eigen3::Eigen opencv_core
+  PUBLIC svr_base Eigen3::Eigen opencv_core
   PRIVATE opencv_imgproc opencv_features2d opencv_calib3d opencv_video)
 target_compile_options(svr_synthesis_core PRIVATE ${SVR_WARNING_FLAGS})

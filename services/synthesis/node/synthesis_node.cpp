@@ -61,21 +61,6 @@ using Pairer = ApproximateTimePairer<RealFrame, VirtualFrame>;
 
 double Seconds(std::int64_t ns) { return static_cast<double>(ns) * 1e-9; }
 
-// X_base_camera of a forward-looking camera tilted down by pitch (optical z forward, x right,
-// y down), as svr::sim::CameraMountLookingForward builds the simulated robot's.
-Eigen::Isometry3d CameraMount(double x, double y, double z, double pitch_down_rad) {
-  const double c = std::cos(pitch_down_rad);
-  const double s = std::sin(pitch_down_rad);
-  Eigen::Matrix3d R_base_camera;
-  R_base_camera.col(0) = Eigen::Vector3d(0, -1, 0);  // optical x = right
-  R_base_camera.col(2) = Eigen::Vector3d(c, 0, -s);  // optical z = forward, tilted down
-  R_base_camera.col(1) = R_base_camera.col(2).cross(R_base_camera.col(0));  // y = z x x (down)
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = R_base_camera;
-  X.translation() = Eigen::Vector3d(x, y, z);
-  return X;
-}
-
 std::uint8_t SourceCode(TransformSource source) {
   namespace C = svr_msgs::msg::SynthesisReport_Constants;
   switch (source) {
@@ -133,114 +118,6 @@ cv::Mat InstancesOf(const sensor_msgs::msg::Image& image, const cv::Size& camera
 }
 
 }  // namespace
-
-SynthesisNodeConfig SynthesisNodeConfig::FromConfig(const ConfigNode& root) {
-  SynthesisNodeConfig config;
-  if (auto node = root.OptionalChild("node")) {
-    const std::string speed = node->Get<std::string>("speed_source", "virtual_odom");
-    if (speed != "virtual_odom" && speed != "wheel_odom") {
-      throw node->Error("speed_source", "'" + speed + "': use virtual_odom or wheel_odom");
-    }
-    config.speed_source = speed == "virtual_odom" ? SpeedSource::kVirtualOdom : SpeedSource::kWheelOdom;
-    config.max_steer_rad = node->GetInRange<double>("max_steer_rad", 1e-3, M_PI / 2 - 1e-3, config.max_steer_rad);
-    config.action_max_age_s = node->GetInRange<double>("action_max_age_s", 1e-3, 60, config.action_max_age_s);
-    const std::string objects = node->Get<std::string>("objects", "obstacles");
-    if (objects != "obstacles" && objects != "min_instance") {
-      throw node->Error("objects", "'" + objects + "': use obstacles or min_instance");
-    }
-    config.objects = objects == "obstacles" ? ObjectSource::kObstacles : ObjectSource::kMinInstance;
-    config.min_instance = node->GetInRange<int>("min_instance", 1, 65535, config.min_instance);
-    config.use_camera_info = node->Get<bool>("use_camera_info", config.use_camera_info);
-    config.progress_period_s = node->GetInRange<double>("progress_period_s", 0.1, 3600, config.progress_period_s);
-    if (auto mount = node->OptionalChild("camera_mount")) {
-      config.synthesis.camera.X_base_camera =
-          CameraMount(mount->Get<double>("x", 0.12), mount->Get<double>("y", 0.0), mount->Get<double>("z", 0.16),
-                      mount->GetInRange<double>("pitch_down_deg", -89, 89, 8.594) * M_PI / 180);
-    } else {
-      config.synthesis.camera.X_base_camera = CameraMount(0.12, 0, 0.16, 0.15);
-    }
-  } else {
-    config.synthesis.camera.X_base_camera = CameraMount(0.12, 0, 0.16, 0.15);
-  }
-  if (auto pairing = root.OptionalChild("pairing")) {
-    config.pairing.max_offset_s = pairing->GetInRange<double>("max_offset_s", 0, 10, 0.033);
-    config.pairing.max_pending = static_cast<std::size_t>(pairing->GetInRange<int>("max_pending", 1, 1000, 8));
-  } else {
-    config.pairing.max_offset_s = 0.033;  // half the 15 Hz camera's period
-  }
-  SynthesisConfig& s = config.synthesis;
-  if (auto synthesis = root.OptionalChild("synthesis")) {
-    const std::string matcher = synthesis->Get<std::string>("matcher", "nc");
-    try {
-      s.matcher.kind = MatcherKindFromString(matcher);
-    } catch (const std::invalid_argument& e) {
-      throw synthesis->Error("matcher", e.what());
-    }
-    s.use_motion_filter = synthesis->Get<bool>("use_motion_filter", s.use_motion_filter);
-    s.exclude_object_matches = synthesis->Get<bool>("exclude_object_matches", s.exclude_object_matches);
-    s.object_match_margin_px =
-        synthesis->GetInRange<int>("object_match_margin_px", 0, 64, s.object_match_margin_px);
-    s.depth_warp = synthesis->Get<bool>("depth_warp", s.depth_warp);
-    if (auto m = synthesis->OptionalChild("camera_motion")) {
-      CameraMotionConfig& c = s.camera_motion;
-      c.reprojection_threshold_px = m->Get<double>("reprojection_threshold_px", c.reprojection_threshold_px);
-      c.min_inliers = m->Get<int>("min_inliers", c.min_inliers);
-      c.max_depth_m = m->Get<double>("max_depth_m", c.max_depth_m);
-      c.max_translation_m = m->Get<double>("max_translation_m", c.max_translation_m);
-      c.max_rotation_rad = m->Get<double>("max_rotation_rad", c.max_rotation_rad);
-      c.max_fallback_age_frames = m->Get<int>("max_fallback_age_frames", c.max_fallback_age_frames);
-    }
-    if (auto camera = synthesis->OptionalChild("camera")) {
-      s.camera.width = camera->GetInRange<int>("width", 1, 16384, s.camera.width);
-      s.camera.height = camera->GetInRange<int>("height", 1, 16384, s.camera.height);
-      s.camera.fx = camera->Get<double>("fx", s.camera.fx);
-      s.camera.fy = camera->Get<double>("fy", s.camera.fy);
-      s.camera.cx = camera->Get<double>("cx", s.camera.cx);
-      s.camera.cy = camera->Get<double>("cy", s.camera.cy);
-    }
-    if (auto m = synthesis->OptionalChild("motion_filter")) {
-      MotionFilterConfig& f = s.motion_filter;
-      f.horizon_steps = m->Get<int>("horizon_steps", f.horizon_steps);
-      f.step_s = m->Get<double>("step_s", f.step_s);
-      f.min_lookahead_m = m->Get<double>("min_lookahead_m", f.min_lookahead_m);
-      f.start_ahead_m = m->Get<double>("start_ahead_m", f.start_ahead_m);
-      f.wheelbase_m = m->Get<double>("wheelbase_m", f.wheelbase_m);
-      f.roi_area_fraction = m->Get<double>("roi_area_fraction", f.roi_area_fraction);
-      f.roi_aspect = m->Get<double>("roi_aspect", f.roi_aspect);
-      f.max_shear_rad = m->Get<double>("max_shear_rad", f.max_shear_rad);
-    }
-    if (auto t = synthesis->OptionalChild("transform")) {
-      for (auto [key, model] : {std::pair<const char*, TransformModel*>{"model", &s.transform.model},
-                                {"roi_model", &s.transform.roi_model}}) {
-        const std::string name = t->Get<std::string>(key, ToString(*model));
-        try {
-          *model = TransformModelFromString(name);
-        } catch (const std::invalid_argument& e) {
-          throw t->Error(key, e.what());
-        }
-      }
-      s.transform.reprojection_threshold_px = t->Get<double>("reprojection_threshold_px", s.transform.reprojection_threshold_px);
-      s.transform.min_inliers = t->Get<int>("min_inliers", s.transform.min_inliers);
-      s.transform.max_fallback_age_frames = t->Get<int>("max_fallback_age_frames", s.transform.max_fallback_age_frames);
-    }
-    if (auto c = synthesis->OptionalChild("compositor")) {
-      s.compositor.feather_px = c->Get<double>("feather_px", s.compositor.feather_px);
-      s.compositor.match_exposure = c->Get<bool>("match_exposure", s.compositor.match_exposure);
-    }
-  }
-  root.RejectUnknownKeys();
-  try {
-    config.pairing.Validate();
-    s.Validate();
-  } catch (const std::invalid_argument& e) {
-    throw root.Error("", e.what());
-  }
-  return config;
-}
-
-SynthesisNodeConfig SynthesisNodeConfig::LoadFile(const std::string& path) {
-  return FromConfig(ConfigNode::LoadFile(path));
-}
 
 struct SynthesisNode::Impl {
   dds::Node& node;

@@ -12,3 +12,4 @@ svr_add_test(synthesis_compositor_test SOURCES compositor_test.cpp segmenter_tes
              LIBS svr_synthesis_core GTest::gmock)
 svr_add_test(synthesis_synthesizer_test SOURCES synthesizer_test.cpp test_images.cpp
              LIBS svr_synthesis_core svr_sim svr_world GTest::gmock)
+svr_add_test(synthesis_config_test SOURCES synthesis_node_config_test.cpp LIBS svr_synthesis_core GTest::gmock)
