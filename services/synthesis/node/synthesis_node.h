@@ -13,32 +13,19 @@
 // Configuration: SynthesisNodeConfig (svr/synthesis/synthesis_node_config.h, the YAML keys there).
 
 #include <atomic>
-#include <cstdint>
 #include <memory>
 
 #include "svr/dds/node.h"
-#include "svr/synthesis/frame_pairer.h"
+#include "svr/synthesis/run_stats.h"
 #include "svr/synthesis/synthesis_node_config.h"
-#include "svr/synthesis/synthesizer.h"
 
 namespace svr::synthesis {
-
-/// Counters since start (also in every SynthesisReport).
-struct SynthesisRunStats {
-  PairingCounts pairing;
-  std::uint64_t composited = 0;      ///< AR images published
-  std::uint64_t skipped_busy = 0;    ///< pairs superseded by a newer one while the worker was busy
-  std::uint64_t rejected_input = 0;  ///< frames with a wrong encoding or size, dropped
-  std::uint64_t failed = 0;          ///< pairs the core threw on
-  std::uint64_t fallbacks = 0;       ///< AR frames composited with a fallback transform
-  std::uint64_t saved = 0;           ///< AR frames written to save_dir (with their real frames)
-  double mean_total_ms = 0;          ///< of the composited frames
-};
 
 class SynthesisNode {
  public:
   /// Creates every endpoint and the worker thread, and config.save_dir if it is set.
-  /// @throws std::invalid_argument for save_every < 1 with a save_dir, or a save_dir that
+  /// @throws std::invalid_argument for a config the pairer, the Synthesizer or the
+  ///         DriveActionLatch refuses, save_every < 1 with a save_dir, or a save_dir that
   ///         cannot be created (naming it); DdsError.
   SynthesisNode(dds::Node& node, const SynthesisNodeConfig& config);
   ~SynthesisNode();

@@ -84,6 +84,10 @@ std::string ToString(TransformSource source) {
   return "unknown";
 }
 
+bool IsFallback(TransformSource source) {
+  return source == TransformSource::kPreviousTransform || source == TransformSource::kIdentity;
+}
+
 TransformEstimate EstimatePerspectiveTransform(const Correspondences& matches,
                                                cv::Size image_size,
                                                const TransformConfig& config) {

@@ -1,7 +1,9 @@
 #include "svr/synthesis/segmenter.h"
 
 #include <algorithm>
+#include <limits>
 #include <stdexcept>
+#include <string>
 
 #include "image_checks.h"
 
@@ -30,6 +32,26 @@ cv::Mat InstanceBufferSegmenter::Segment(const cv::Mat& virtual_rgb,
     }
   }
   return mask;
+}
+
+std::vector<std::uint16_t> InstanceIdsAtLeast(const cv::Mat& instances, int min_instance) {
+  const std::string where = "InstanceIdsAtLeast";
+  if (min_instance < 1) {
+    throw std::invalid_argument(where + ": min_instance must be >= 1 (0 is the sky), got " +
+                                std::to_string(min_instance));
+  }
+  if (instances.empty()) return {};
+  detail::RequireImage(instances, CV_16UC1, where, "instances");
+  std::vector<bool> present(std::size_t{std::numeric_limits<std::uint16_t>::max()} + 1, false);
+  for (int row = 0; row < instances.rows; ++row) {
+    const auto* id = instances.ptr<std::uint16_t>(row);
+    for (int col = 0; col < instances.cols; ++col) present[id[col]] = true;
+  }
+  std::vector<std::uint16_t> ids;
+  for (std::size_t id = static_cast<std::size_t>(min_instance); id < present.size(); ++id) {
+    if (present[id]) ids.push_back(static_cast<std::uint16_t>(id));
+  }
+  return ids;
 }
 
 }  // namespace svr::synthesis

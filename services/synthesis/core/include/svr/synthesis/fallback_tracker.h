@@ -18,6 +18,9 @@ enum class TransformSource {
   kNotRequested,       ///< matcher "none": identity by choice, not a fallback
 };
 std::string ToString(TransformSource source);
+/// True for the fallbacks (kPreviousTransform, kIdentity): this frame's estimate was not used
+/// although one was asked for.
+bool IsFallback(TransformSource source);
 
 template <typename Model>
 class FallbackTracker {

@@ -32,4 +32,10 @@ class InstanceBufferSegmenter final : public Segmenter {
                   const std::vector<std::uint16_t>& object_ids) const override;
 };
 
+/// The instance ids >= @p min_instance that occur in @p instances (CV_16UC1, may be empty),
+/// ascending, each once: the objects to paste when every instance from min_instance up is one.
+/// @throws std::invalid_argument if @p instances is neither empty nor CV_16UC1, or
+///   @p min_instance < 1 (id 0 is the sky).
+std::vector<std::uint16_t> InstanceIdsAtLeast(const cv::Mat& instances, int min_instance);
+
 }  // namespace svr::synthesis

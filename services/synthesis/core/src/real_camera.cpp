@@ -1,0 +1,45 @@
+#include "svr/synthesis/real_camera.h"
+
+#include <stdexcept>
+#include <string>
+
+#include "svr/synthesis/synthesizer.h"
+
+namespace svr::synthesis {
+
+bool SamePinhole(const CameraIntrinsics& a, const CameraIntrinsics& b) {
+  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy && a.cx == b.cx && a.cy == b.cy;
+}
+
+void RequireRealImageSize(const cv::Mat& image, const cv::Size& camera, const std::string& what) {
+  if (image.size() != camera) {
+    throw std::invalid_argument(what + " is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                                ", the camera " + std::to_string(camera.width) + "x" + std::to_string(camera.height));
+  }
+}
+
+void RequireVirtualImageSize(const cv::Mat& image, const cv::Size& camera, const std::string& what) {
+  try {
+    OverscanOf(image.size(), camera);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(what + ": " + e.what() + " (the camera's)");
+  }
+}
+
+RealCamera::RealCamera(const CameraIntrinsics& configured) : intrinsics_(configured) {}
+
+bool RealCamera::Receive(const CameraIntrinsics& received) {
+  if (SamePinhole(received, intrinsics_)) return false;
+  received.Validate();
+  intrinsics_ = received;
+  update_ = received;
+  return true;
+}
+
+std::optional<CameraIntrinsics> RealCamera::TakeUpdate() {
+  std::optional<CameraIntrinsics> update = std::move(update_);
+  update_.reset();
+  return update;
+}
+
+}  // namespace svr::synthesis

@@ -1,0 +1,82 @@
+// RealCamera: a CameraInfo with the same pinhole changes nothing, a different one is taken once
+// for the worker, an invalid one is refused; the size checks of real and virtual images.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+
+#include <opencv2/core.hpp>
+
+#include "svr/synthesis/real_camera.h"
+
+namespace svr::synthesis {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
+
+CameraIntrinsics Vga() {
+  CameraIntrinsics k;
+  k.width = 640;
+  k.height = 480;
+  k.fx = k.fy = 457.0;
+  k.cx = 319.5;
+  k.cy = 239.5;
+  return k;
+}
+
+TEST(SamePinhole, ComparesSizeFocalLengthsAndPrincipalPointOnly) {
+  const CameraIntrinsics a;
+  CameraIntrinsics b = a;
+  b.k1 = 0.1;  // distortion and mount are not a CameraInfo update's
+  b.X_base_camera.translation().x() = 1.0;
+  EXPECT_TRUE(SamePinhole(a, b));
+  b.cy += 0.5;
+  EXPECT_FALSE(SamePinhole(a, b));
+}
+
+TEST(RealCamera, TheSamePinholeChangesNothing) {
+  RealCamera camera{CameraIntrinsics()};
+  EXPECT_FALSE(camera.Receive(CameraIntrinsics()));
+  EXPECT_FALSE(camera.TakeUpdate());
+  EXPECT_EQ(camera.image_size(), cv::Size(320, 240));  // CameraIntrinsics' defaults
+}
+
+TEST(RealCamera, ANewPinholeIsTakenAndHandedToTheWorkerOnce) {
+  RealCamera camera{CameraIntrinsics()};
+  ASSERT_TRUE(camera.Receive(Vga()));
+  EXPECT_EQ(camera.image_size(), cv::Size(640, 480));
+  EXPECT_DOUBLE_EQ(camera.intrinsics().fx, 457.0);
+  const std::optional<CameraIntrinsics> update = camera.TakeUpdate();
+  ASSERT_TRUE(update);
+  EXPECT_EQ(update->width, 640);
+  EXPECT_FALSE(camera.TakeUpdate());
+  EXPECT_FALSE(camera.Receive(Vga()));  // again: no change
+}
+
+TEST(RealCamera, RefusesInvalidIntrinsicsAndKeepsTheCurrentOnes) {
+  RealCamera camera{CameraIntrinsics()};
+  CameraIntrinsics bad = Vga();
+  bad.fx = -1;
+  EXPECT_THAT([&] { camera.Receive(bad); }, ThrowsMessage<std::invalid_argument>(HasSubstr("fx must be finite and > 0")));
+  EXPECT_EQ(camera.image_size(), cv::Size(320, 240));
+  EXPECT_FALSE(camera.TakeUpdate());
+}
+
+TEST(RequireRealImageSize, AcceptsTheCameraSizeAndNamesBothSizesOtherwise) {
+  EXPECT_NO_THROW(RequireRealImageSize(cv::Mat(240, 320, CV_8UC3), cv::Size(320, 240), "real image"));
+  EXPECT_THAT([] { RequireRealImageSize(cv::Mat(120, 160, CV_8UC3), cv::Size(320, 240), "real image"); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("real image is 160x120, the camera 320x240")));
+}
+
+TEST(RequireVirtualImageSize, AcceptsAnOverscanMarginAndSaysWhyNotOtherwise) {
+  EXPECT_NO_THROW(RequireVirtualImageSize(cv::Mat(240, 320, CV_16UC1), cv::Size(320, 240), "virtual instances"));
+  EXPECT_NO_THROW(RequireVirtualImageSize(cv::Mat(304, 384, CV_8UC3), cv::Size(320, 240), "virtual image"));
+  EXPECT_THAT([] { RequireVirtualImageSize(cv::Mat(120, 160, CV_8UC3), cv::Size(320, 240), "virtual image"); },
+              ThrowsMessage<std::invalid_argument>(AllOf(::testing::StartsWith("virtual image: "),
+                                                         HasSubstr("(the camera's)"))));
+}
+
+}  // namespace
+}  // namespace svr::synthesis
