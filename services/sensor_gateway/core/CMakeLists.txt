@@ -1,9 +1,11 @@
-# svr_gateway_core: drive-command arbitration, the `sim` source's configuration and real-time
-# pacer (its simulator is svr::sim::PhysicalSim in common/sim) and the DDS-free part of the
-# `ros2` source.
-# No DDS and no IDL types on the link line: the node converts messages.
+# svr_gateway_core: drive-command arbitration, the gateway's configuration, the `sim` source's
+# configuration and real-time pacer (its simulator is svr::sim::PhysicalSim in common/sim) and
+# the DDS-free part of the `ros2` source.
+# No DDS and no IDL types on the link line: the node converts messages. svr_bag has no DDS
+# either (its DDS side is svr_bag_dds, linked by the node).
 add_library(svr_gateway_core STATIC
   src/command_arbiter.cpp
+  src/gateway_config.cpp
   src/real_time_pacer.cpp
   src/ros2_topic_map.cpp
   src/sim_source_config.cpp
@@ -12,4 +14,4 @@ add_library(svr::gateway_core ALIAS svr_gateway_core)
 
 target_include_directories(svr_gateway_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_options(svr_gateway_core PRIVATE ${SVR_WARNING_FLAGS})
-target_link_libraries(svr_gateway_core PUBLIC svr_sim svr_vehicle svr_world svr_scenario svr_base Eigen3::Eigen)
+target_link_libraries(svr_gateway_core PUBLIC svr_bag svr_sim svr_vehicle svr_world svr_scenario svr_base Eigen3::Eigen)

@@ -1,5 +1,5 @@
 # The gateway's DDS side: command intake and arbitration, sim and ros2 sources.
-add_library(svr_gateway_node STATIC gateway_config.cpp gateway_node.cpp)
+add_library(svr_gateway_node STATIC gateway_node.cpp)
 target_include_directories(svr_gateway_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(svr_gateway_node PUBLIC svr_gateway_core svr_dds svr_msgs svr_base PRIVATE svr_bag svr_bag_dds)
 target_compile_options(svr_gateway_node PRIVATE ${SVR_WARNING_FLAGS})

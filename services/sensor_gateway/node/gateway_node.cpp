@@ -428,9 +428,6 @@ void GatewayNode::Impl::RunRos2(const std::atomic<bool>& stop) {
   while (!stop) std::this_thread::sleep_for(std::chrono::milliseconds(50));
 }
 
-static_assert(kDefaultReplayRealtimePriority == bag::PlayOptions::kDefaultRealtimePriority,
-              "the replay source plays with svr bag play's real-time priority by default");
-
 void GatewayNode::Impl::CreateReplay() {
   bag::PlayOptions options;
   options.rate = config.replay.rate;

@@ -1,14 +1,15 @@
 #pragma once
 
 // The sensor gateway's DDS side: drive-command intake and arbitration, and one source of
-// real sensor data (sim: the physical stand-in world; ros2: a real robot's driver topics).
+// real sensor data (sim: the physical stand-in world; ros2: a real robot's driver topics;
+// replay: a bag recorded from a robot).
 
 #include <atomic>
 #include <cstdint>
 #include <memory>
 
-#include "gateway_config.h"
 #include "svr/dds/node.h"
+#include "svr/gateway/gateway_config.h"
 
 namespace svr::gateway {
 

@@ -20,8 +20,11 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
+#include "svr/bag/bag_player.h"
 #include "svr/base/config.h"
+#include "svr/base/time.h"
 #include "svr/gateway/command_arbiter.h"
 #include "svr/gateway/ros2_topic_map.h"
 #include "svr/gateway/sim_source_config.h"
@@ -36,35 +39,56 @@ struct Ros2SourceConfig {
   Ros2TopicMap topics;
   std::string scan;  ///< LaserScan input converted to PointCloud2 on topics.svr_lidar_points; "" = none
   CommandOutput command_output = CommandOutput::kTwist;
+
+  /// The sensor relays the source runs: topics.SensorRoutes(), without the lidar cloud's when
+  /// `scan` feeds topics.svr_lidar_points instead.
+  std::vector<TopicRoute> RelayedRoutes() const;
+
+  /// Reads scan, command_output (twist | ackermann) and the Ros2TopicMap keys from the `ros2`
+  /// section @p node, defaults for absent keys.
+  /// @throws svr::ConfigError naming file, key and line for an unknown output, a scan that is
+  ///   not an absolute topic name, or what Ros2TopicMap::FromConfig throws.
+  static Ros2SourceConfig FromConfig(const ConfigNode& node);
 };
 
-/// bag::PlayOptions::kDefaultRealtimePriority, as `svr bag play` (static_assert in
-/// gateway_node.cpp; this header stays free of the recorder's).
-inline constexpr int kDefaultReplayRealtimePriority = 10;
-
 struct ReplaySourceConfig {
-  std::string bag;
-  double rate = 1.0;
-  double start_offset_s = 0;
+  std::string bag;  ///< absolute, or relative to the working directory; "" = none given
+  double rate = 1.0;  ///< in [1e-3, 1e3]; 2 = twice as fast
+  double start_offset_s = 0;  ///< s of the bag's beginning skipped, in [0, 1e9]
   bool loop = false;
-  bool ground_truth = true;
+  bool ground_truth = true;  ///< also replay the /svr/sim/... topics (a bag recorded in the sim)
   /// The player's threads run SCHED_FIFO at this priority where the process may (root,
   /// CAP_SYS_NICE, RLIMIT_RTPRIO; the shipped unit forbids it: RestrictRealtime=yes), else the
   /// normal scheduler and a warning; 0 = the normal scheduler (PlayOptions::realtime_priority).
-  int realtime_priority = kDefaultReplayRealtimePriority;
+  /// In [0, 99]; the default is `svr bag play`'s.
+  int realtime_priority = bag::PlayOptions::kDefaultRealtimePriority;
+
+  /// Reads the keys above from the `replay` section @p node, defaults for absent keys; a
+  /// relative `bag` is resolved against the configuration file's folder.
+  /// @throws svr::ConfigError naming file, key and line for a value of the wrong type or out
+  ///   of range.
+  static ReplaySourceConfig FromConfig(const ConfigNode& node);
 };
 
 struct GatewayConfig {
   SourceKind source = SourceKind::kSim;
-  double status_rate_hz = 50;
+  double status_rate_hz = 50;  ///< in [1, 1000]
   CommandArbiterConfig arbitration;
   std::optional<SimSourceConfig> sim;  ///< set when source is sim
-  double wait_for_command_s = 30;
+  double wait_for_command_s = 30;  ///< s, in [0, 3600]; 0 = start at once
   Ros2SourceConfig ros2;  ///< also the robot topic names a replayed bag may use
   ReplaySourceConfig replay;
 
-  /// @throws svr::ConfigError naming file, key and line.
+  /// The period of /svr/drive/status under the sim and replay sources: 1 / status_rate_hz,
+  /// rounded to the nearest ns.
+  Nanoseconds StatusPeriodNs() const;
+
+  /// Reads the file layout above; rejects unknown keys.
+  /// @throws svr::ConfigError naming file, key and line: an unknown source, a sim source
+  ///   without a sim section, a replay source without replay.bag, and what the sections'
+  ///   FromConfig throw.
   static GatewayConfig FromConfig(const ConfigNode& root);
+  /// FromConfig(ConfigNode::LoadFile(path)).
   static GatewayConfig LoadFile(const std::string& path);
 };
 
