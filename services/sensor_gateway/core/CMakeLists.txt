@@ -1,12 +1,13 @@
 # svr_gateway_core: drive-command arbitration, the gateway's configuration, the `sim` source's
-# configuration and real-time pacer (its simulator is svr::sim::PhysicalSim in common/sim) and
-# the DDS-free part of the `ros2` source.
+# configuration and real-time pacer (its simulator is svr::sim::PhysicalSim in common/sim), the
+# DDS-free part of the `ros2` source and the `replay` source's routing rules.
 # No DDS and no IDL types on the link line: the node converts messages. svr_bag has no DDS
 # either (its DDS side is svr_bag_dds, linked by the node).
 add_library(svr_gateway_core STATIC
   src/command_arbiter.cpp
   src/gateway_config.cpp
   src/real_time_pacer.cpp
+  src/replay_routes.cpp
   src/ros2_topic_map.cpp
   src/sim_source_config.cpp
 )

@@ -98,5 +98,17 @@ TEST(TwistFromCommand, RejectsBadInputs) {
   EXPECT_THROW((void)TwistFromCommand(nan_steer, 0, params, 0.05), std::invalid_argument);
 }
 
+
+TEST(AckermannFromCommand, SteersToTheCommandedAngleAtTheTwistsSpeed) {
+  const vehicle::VehicleParams params;
+  vehicle::ActuatorCommand command;
+  command.steer = -0.5;
+  command.throttle = 1;
+  const TwistCommand twist = TwistFromCommand(command, 1.0, params, 0.05);
+  const AckermannCommand ackermann = AckermannFromCommand(command, twist, params);
+  EXPECT_DOUBLE_EQ(ackermann.steering_angle_rad, -0.5 * params.max_steer_rad);  // -0.2042 rad
+  EXPECT_DOUBLE_EQ(ackermann.speed_m_s, twist.linear_x_m_s);
+}
+
 }  // namespace
 }  // namespace svr::gateway

@@ -124,4 +124,9 @@ TwistCommand TwistFromCommand(const vehicle::ActuatorCommand& command, double cu
   return twist;
 }
 
+AckermannCommand AckermannFromCommand(const vehicle::ActuatorCommand& command, const TwistCommand& twist,
+                                      const vehicle::VehicleParams& params) {
+  return {command.steer * params.max_steer_rad, twist.linear_x_m_s};
+}
+
 }  // namespace svr::gateway

@@ -91,4 +91,16 @@ struct TwistCommand {
 TwistCommand TwistFromCommand(const vehicle::ActuatorCommand& command, double current_speed_m_s,
                               const vehicle::VehicleParams& params, double horizon_s);
 
+/// An ackermann_msgs/AckermannDrive for a base that takes a steering angle and a speed.
+struct AckermannCommand {
+  double steering_angle_rad = 0;  ///< positive turning left
+  double speed_m_s = 0;           ///< forward speed, m/s
+};
+
+/// The AckermannDrive that does what `command` would: steering_angle = command.steer *
+/// params.max_steer_rad (not clamped: the arbiter's output is in [-1, 1]) and the speed of
+/// @p twist, TwistFromCommand's for the same command.
+AckermannCommand AckermannFromCommand(const vehicle::ActuatorCommand& command, const TwistCommand& twist,
+                                      const vehicle::VehicleParams& params);
+
 }  // namespace svr::gateway
