@@ -24,6 +24,7 @@
 
 #include "svr/base/config.h"
 #include "svr/dds/node.h"
+#include "svr/virtual_world/scenario_summary.h"
 #include "svr/virtual_world/virtual_world_config.h"
 
 namespace svr::virtual_world {
@@ -41,37 +42,12 @@ struct VirtualWorldNodeConfig {
   double progress_period_s = 2;
   double min_progress_m = 1.0;
 
-  /// @throws svr::ConfigError naming file, key and line.
+  /// The file's whole tree; render_lidar and render_camera also need the sensor enabled in
+  /// the `virtual_world:` section.
+  /// @throws svr::ConfigError naming file, key and line (also for an unknown key).
   static VirtualWorldNodeConfig FromConfig(const ConfigNode& root);
+  /// @throws svr::ConfigError for an unreadable file, or as FromConfig.
   static VirtualWorldNodeConfig LoadFile(const std::string& path);
-};
-
-/// The run's outcome as the virtual world saw it.
-struct ScenarioSummary {
-  std::string scenario;
-  std::string world;
-  bool finished = false;
-  bool passed = false;
-  double scenario_time_s = 0;
-  std::int64_t start_stamp_ns = 0;  ///< node time of scenario time 0
-  std::int64_t end_stamp_ns = 0;    ///< node time of the last tick stepped
-  double distance_m = 0;
-  double route_progress_m = 0;
-  std::uint32_t collisions = 0;
-  std::uint32_t road_exits = 0;
-  std::uint32_t missed_turns = 0;
-  std::uint32_t junctions_passed = 0;  ///< junctions of the route driven through
-  double min_time_to_collision_s = 0;  ///< +inf if nothing ever closed in
-  std::string message;
-  std::uint64_t lidar_renders = 0;
-  std::uint64_t camera_renders = 0;
-  std::uint64_t renders_skipped = 0;  ///< real frames that arrived while a render was busy
-  std::uint64_t stale_poses = 0;      ///< ticks or renders without a current ego pose
-
-  /// A Markdown table, for the launcher's report.
-  std::string ToTable() const;
-  /// YAML, for scripts.
-  std::string ToYaml() const;
 };
 
 class VirtualWorldNode {
@@ -86,6 +62,7 @@ class VirtualWorldNode {
   /// Ticks and renders until @p stop, or, with exit_when_finished, until the scenario ends.
   void Run(const std::atomic<bool>& stop);
 
+  /// The run so far (svr/virtual_world/scenario_summary.h).
   ScenarioSummary Summary() const;
 
  private:

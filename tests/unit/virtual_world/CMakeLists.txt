@@ -4,3 +4,10 @@ svr_add_test(virtual_world_twin_test SOURCES virtual_world_test.cpp LIBS svr_vir
 svr_add_test(virtual_world_static_map_test SOURCES static_map_sampler_test.cpp LIBS svr_virtual_world_core)
 svr_add_test(virtual_world_config_test SOURCES virtual_world_config_test.cpp LIBS svr_virtual_world_core)
 svr_add_test(virtual_world_render_cost_test SOURCES render_cost_test.cpp LIBS svr_virtual_world_core)
+svr_add_test(virtual_world_session_test SOURCES scenario_session_test.cpp LIBS svr_virtual_world_core)
+svr_add_test(virtual_world_summary_test SOURCES scenario_summary_test.cpp LIBS svr_virtual_world_core yaml-cpp)
+svr_add_test(virtual_world_passthrough_feed_test SOURCES passthrough_feed_test.cpp LIBS svr_virtual_world_core)
+# The node's message conversions (node/conversions.h), where this build has the node.
+if(TARGET svr_virtual_world_node)
+  svr_add_test(virtual_world_conversions_test SOURCES virtual_world_conversions_test.cpp LIBS svr_virtual_world_node)
+endif()

@@ -1,0 +1,27 @@
+#include "svr/virtual_world/passthrough_feed.h"
+
+namespace svr::virtual_world {
+
+bool PassthroughFeed::Calibrate(const PassthroughConfig& config) {
+  if (passthrough_) return false;
+  passthrough_.emplace(config);
+  return true;
+}
+
+FeedOutcome PassthroughFeed::Push(const PhysicalPoseSample& sample) {
+  FeedOutcome outcome;
+  if (!passthrough_) {
+    outcome.result = FeedResult::kNotCalibrated;
+    return outcome;
+  }
+  if (last_fed_ns_ && sample.t_ns <= *last_fed_ns_) {
+    outcome.result = FeedResult::kRepeatedOrOld;
+    return outcome;
+  }
+  last_fed_ns_ = sample.t_ns;
+  outcome.result = FeedResult::kFed;
+  outcome.released = passthrough_->Push(sample);
+  return outcome;
+}
+
+}  // namespace svr::virtual_world
