@@ -28,7 +28,7 @@
 namespace {
 
 using ::testing::HasSubstr;
-namespace rec = svr::recorder;
+namespace rec = svr::bag;
 
 const std::string kBin = SVR_BINARY_DIR;
 
