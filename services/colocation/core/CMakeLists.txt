@@ -1,13 +1,17 @@
 # svr_colocation_core: the iterated error-state Kalman filter with the paper's drift term
 # (penalty alternating minimization against the virtual map), voxel maps, de-skew, IMU
-# initialisation, the VR matching error, and the GICP/NDT map-alignment baseline (PCL, in
-# map_alignment.cpp only). No DDS.
+# initialisation, the VR matching error, the GICP/NDT map-alignment baseline (PCL, in
+# map_alignment.cpp only), and what the node keeps between messages: its config, the pairing
+# of virtual clouds with their poses and the run's counts. No DDS.
 add_library(svr_colocation_core STATIC
   src/colocation.cpp
   src/colocation_config.cpp
+  src/colocation_node_config.cpp
   src/lis_filter.cpp
   src/map_alignment.cpp
   src/nav_state.cpp
+  src/run_stats.cpp
+  src/virtual_scan_pairer.cpp
   src/voxel_map.cpp
   src/vr_matching.cpp
 )

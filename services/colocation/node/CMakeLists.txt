@@ -1,5 +1,5 @@
-# The colocation service's DDS side and its executable.
-add_library(svr_colocation_node STATIC colocation_node.cpp)
+# The colocation service's DDS side, its message conversions and its executable.
+add_library(svr_colocation_node STATIC colocation_node.cpp conversions.cpp)
 target_include_directories(svr_colocation_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(svr_colocation_node PUBLIC svr_colocation_core svr_dds svr_msgs svr_base
                                           PRIVATE svr_scenario svr_world svr_vehicle)

@@ -291,7 +291,7 @@ void Colocation::AddScan(std::int64_t stamp_ns, const std::vector<LidarPoint>& p
   while (recent_scans_.size() > kRecentScans) recent_scans_.pop_front();
   if (status_ == FilterStatus::kInitialising) {
     ++counters_.scans_before_init;
-    report.skipped = "initialising";
+    report.skipped = kSkippedInitialising;
     reports_.push_back(std::move(report));
     return;
   }

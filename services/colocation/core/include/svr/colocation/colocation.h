@@ -127,6 +127,9 @@ struct ScanReport {
   std::optional<PoseOutput> pose;  ///< the corrected pose, if updated
 };
 
+/// ScanReport::skipped of a scan that came before the IMU initialisation finished.
+inline constexpr char kSkippedInitialising[] = "initialising";
+
 struct ColocationCounters {
   std::uint64_t imu = 0, imu_out_of_order = 0, imu_non_finite = 0, imu_gaps = 0;
   std::uint64_t scans = 0, scans_out_of_order = 0, scans_before_init = 0, scans_no_effective_points = 0,
