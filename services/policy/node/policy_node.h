@@ -1,49 +1,19 @@
 #pragma once
 
 // The policy service's DDS side: the driver (svr/policy/policy.h) at its control rate on the
-// node's clock, and the route planner's high-level command.
-//
-// Config file (deploy/config/policy.yaml):
-//
-//   scenario: ../scenarios/cut_in.yaml   # the route and cruise speed (relative to this file)
-//   driver: expert                       # expert | cruise (expert blind to obstacles and lights) | teleop
-//   rate_hz: 20                          # drive commands per second
-//   route_command_rate_hz: 10
-//   announce_distance_m: 1.5             # a turn is announced this far before its junction
-//   hold_without_pose: false             # brake while there is no fresh ego pose (colocation runs)
-//   teleop:                              # driver teleop only (svr/policy/teleop.h)
-//     device: /dev/input/js0             # Linux joystick API
-//     steer_axis: 0                      # and invert_steer, steer_gain, throttle_axis,
-//     estop_button: 0                    # brake_axis, throttle/brake_released/_pressed,
-//     mode_button: 1                     # mode_button (-1 = none)
+// node's clock, and the route planner's high-level command. The config file is
+// PolicyNodeConfig's (svr/policy/policy_node_config.h); what a control tick does is
+// ControlState's (svr/policy/control_state.h); message conversions are in conversions.h.
 
 #include <atomic>
+#include <cstdint>
 #include <memory>
 #include <string>
 
-#include "svr/base/config.h"
 #include "svr/dds/node.h"
-#include "svr/policy/teleop.h"
+#include "svr/policy/policy_node_config.h"
 
 namespace svr::policy {
-
-struct PolicyNodeConfig {
-  std::string scenario_path;
-  std::string driver = "expert";
-  double rate_hz = 20;
-  double route_command_rate_hz = 10;
-  double announce_distance_m = 1.5;
-  /// Without a fresh ego pose, brake (an explicit stand-still command) instead of sending
-  /// nothing: the sim's clock then starts with the robot standing, so colocation can
-  /// initialise and produce the first pose.
-  bool hold_without_pose = false;
-  std::string joystick_device = "/dev/input/js0";
-  TeleopConfig teleop;  ///< axis and button mapping (defaults: a Logitech G29 with pedals)
-
-  /// @throws svr::ConfigError naming file, key and line.
-  static PolicyNodeConfig FromConfig(const ConfigNode& root);
-  static PolicyNodeConfig LoadFile(const std::string& path);
-};
 
 struct PolicyRunStats {
   std::uint64_t commands_sent = 0;

@@ -1,6 +1,6 @@
 // TeleopMapping (axes and buttons to ActuatorCommand, G29 pedal ranges, deadzones, e-stop latch,
 // mode edge) and JoystickReader (js_event records from a pipe, split records, malformed events,
-// end of stream).
+// end of stream), and TeleopSession (the e-stop sent once, the mode toggled per button press).
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <cstring>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
@@ -152,6 +153,33 @@ TEST(JoystickReader, OpenNamesTheDeviceThatIsMissing) {
     EXPECT_THAT(e.what(), HasSubstr("cannot open joystick /nonexistent/js7: No such file or directory"));
   }
   EXPECT_THROW(JoystickReader(-1), std::invalid_argument);
+}
+
+TEST(TeleopSession, SendsTheEmergencyStopOnceWhileTheLatchHolds) {
+  TeleopSession session{TeleopConfig{}};
+  JoystickState state = G29(0, 32767, 32767);
+  EXPECT_FALSE(session.Step(state).send_estop);
+  state.Apply({0, 1, JS_EVENT_BUTTON, 0});  // the e-stop button (0) down
+  const TeleopStep pressed = session.Step(state);
+  EXPECT_TRUE(pressed.send_estop);
+  EXPECT_DOUBLE_EQ(pressed.command.brake, 1);  // the latch brakes fully
+  state.Apply({0, 0, JS_EVENT_BUTTON, 0});
+  const TeleopStep released = session.Step(state);
+  EXPECT_FALSE(released.send_estop);           // sent already
+  EXPECT_DOUBLE_EQ(released.command.brake, 1);  // still latched
+}
+
+TEST(TeleopSession, EachPressOfTheModeButtonTogglesManualThenBackToAutomatic) {
+  TeleopSession session{TeleopConfig{}};
+  JoystickState state = G29(0, 32767, 32767);
+  EXPECT_FALSE(session.Step(state).manual_mode.has_value());
+  state.Apply({0, 1, JS_EVENT_BUTTON, 1});  // the mode button (1) down: manual
+  EXPECT_EQ(session.Step(state).manual_mode, std::optional<bool>(true));
+  EXPECT_FALSE(session.Step(state).manual_mode.has_value());  // held: no new edge
+  state.Apply({0, 0, JS_EVENT_BUTTON, 1});
+  EXPECT_FALSE(session.Step(state).manual_mode.has_value());
+  state.Apply({0, 1, JS_EVENT_BUTTON, 1});  // down again: back to automatic
+  EXPECT_EQ(session.Step(state).manual_mode, std::optional<bool>(false));
 }
 
 }  // namespace

@@ -132,6 +132,23 @@ TeleopOutput TeleopMapping::Map(const JoystickState& state) {
   return out;
 }
 
+TeleopSession::TeleopSession(const TeleopConfig& config) : mapping_(config) {}
+
+TeleopStep TeleopSession::Step(const JoystickState& state) {
+  const TeleopOutput output = mapping_.Map(state);
+  TeleopStep step;
+  step.command = output.command;
+  if (output.estop && !estop_sent_) {
+    step.send_estop = true;
+    estop_sent_ = true;
+  }
+  if (output.mode_toggled) {
+    manual_mode_ = !manual_mode_;
+    step.manual_mode = manual_mode_;
+  }
+  return step;
+}
+
 JoystickReader JoystickReader::Open(const std::string& device) {
   const int fd = ::open(device.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) {

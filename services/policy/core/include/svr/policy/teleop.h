@@ -7,6 +7,7 @@
 // SOURCE_HUMAN.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -99,6 +100,32 @@ class TeleopMapping {
   TeleopConfig config_;
   bool estop_latched_ = false;
   bool mode_was_down_ = false;
+};
+
+/// What the teleop driver does at one tick.
+struct TeleopStep {
+  vehicle::ActuatorCommand command;
+  /// The e-stop latch is on and no emergency stop was sent yet this session: send one now.
+  bool send_estop = false;
+  /// The mode button went down: the drive mode to request now (true = manual, false = back
+  /// to the expert); nullopt when the button did not go down.
+  std::optional<bool> manual_mode;
+};
+
+/// The teleop driver's memory across ticks: the mapping with its e-stop latch, whether the
+/// emergency stop was sent, and the drive mode the mode button toggles (starting automatic).
+class TeleopSession {
+ public:
+  /// @throws std::invalid_argument if config.Validate() does.
+  explicit TeleopSession(const TeleopConfig& config);
+
+  /// Maps @p state (TeleopMapping::Map) and says what to send besides the command.
+  TeleopStep Step(const JoystickState& state);
+
+ private:
+  TeleopMapping mapping_;
+  bool estop_sent_ = false;
+  bool manual_mode_ = false;
 };
 
 /// Reads js_event records from a file descriptor without blocking.
