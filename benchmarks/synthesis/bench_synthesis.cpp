@@ -227,12 +227,7 @@ class WorldBench {
     svr::sim::CameraConfig config = svr::sim::RobotCamera();
     config.threads = 1;
     camera_ = std::make_unique<svr::sim::CameraModel>(config);
-    intrinsics_.width = config.width;
-    intrinsics_.height = config.height;
-    intrinsics_.fx = config.fx;
-    intrinsics_.fy = config.fy;
-    intrinsics_.cx = config.cx;
-    intrinsics_.cy = config.cy;
+    static_cast<svr::geometry::CameraIntrinsics&>(intrinsics_) = config;
     intrinsics_.X_base_camera = config.X_base_camera;
     overscan_px_ = overscan_px;
     virtual_intrinsics_ = syn::OverscanIntrinsics(intrinsics_, overscan_px);
@@ -485,8 +480,8 @@ class WorldBench {
   svr::sim::Scene physical_scene_;
   std::unique_ptr<svr::sim::CameraModel> camera_;
   std::unique_ptr<svr::sim::CameraModel> virtual_camera_;  // with the overscan margin
-  syn::CameraIntrinsics intrinsics_;
-  syn::CameraIntrinsics virtual_intrinsics_;
+  syn::MountedCamera intrinsics_;
+  syn::MountedCamera virtual_intrinsics_;
   int overscan_px_ = 0;
   std::vector<Lane> lanes_;
 };

@@ -8,3 +8,5 @@ set_tests_properties(architecture.dependency_rule architecture.dependency_rule_c
                      PROPERTIES TIMEOUT 120)
 add_test(NAME architecture.layout_block COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_layout_block.sh ${CMAKE_SOURCE_DIR})
 set_tests_properties(architecture.layout_block PROPERTIES TIMEOUT 60)
+add_test(NAME architecture.service_readmes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_service_readmes.sh ${CMAKE_SOURCE_DIR})
+set_tests_properties(architecture.service_readmes PROPERTIES TIMEOUT 60)

@@ -45,6 +45,17 @@ const Eigen::Vector3d kPhysicalInVirtual(0.5, -0.2, 0);
 // The robot's camera (svr::sim::RobotCamera): 320 x 240, 70 degree horizontal field of view.
 const double kFocal = 160.0 / std::tan(35.0 * M_PI / 180.0);
 
+// The recorded camera: 320 x 240, kFocal, no distortion.
+svr::geometry::CameraIntrinsics TestCamera() {
+  svr::geometry::CameraIntrinsics camera;
+  camera.width = 320;
+  camera.height = 240;
+  camera.fx = camera.fy = kFocal;
+  camera.cx = 159.5;
+  camera.cy = 119.5;
+  return camera;
+}
+
 struct BagContent {
   double twin_error_left_m = 0;   ///< the twin (and so the virtual camera) this far to the left
   double h_shift_u_px = 0;        ///< the reports' H: p_real = p_virtual + (this, 0)
@@ -100,7 +111,7 @@ class CliSynthesisDeviation : public ::testing::Test {
     const Eigen::Isometry3d X_virtual_physical{Eigen::Translation3d(kPhysicalInVirtual)};
     writer.Write(topics::kRealCameraInfo, kT0,
                  svr::dds::EncodeCdr<sensor_msgs::msg::CameraInfoPubSubType>(svr::msgs::ToCameraInfoMsg(
-                     {320, 240, kFocal, kFocal, 159.5, 119.5}, svr::msgs::MakeHeader(kT0, frames::kCamera))));
+                     TestCamera(), svr::msgs::MakeHeader(kT0, frames::kCamera))));
     if (content.ground_truth) {
       geometry_msgs::msg::TransformStamped offset;
       offset.header(svr::msgs::MakeHeader(kT0, frames::kVirtualWorld));

@@ -71,7 +71,7 @@ struct Recorded {
   std::map<std::int64_t, std::map<std::uint16_t, int>> instance_pixels;  ///< per virtual frame: instance -> pixels
   std::map<std::int64_t, std::vector<Box>> obstacles;
   std::vector<Report> reports;
-  std::optional<msgs::PinholeIntrinsics> camera_info;
+  std::optional<geometry::CameraIntrinsics> camera_info;
   std::map<std::string, std::uint64_t> decode_failures;  ///< per topic
 };
 
@@ -209,7 +209,7 @@ struct Tally {
   std::size_t no_obstacles = 0;
 };
 
-Tally Evaluate(const Recorded& recorded, const msgs::PinholeIntrinsics& camera, const Eigen::Isometry3d& X_base_camera,
+Tally Evaluate(const Recorded& recorded, const geometry::CameraIntrinsics& camera, const Eigen::Isometry3d& X_base_camera,
                int min_object_pixels) {
   Tally tally;
   for (const Report& report : recorded.reports) {
@@ -399,9 +399,7 @@ int BagSynthesisDeviation(const SynthesisDeviationCommand& command) {
     return 1;
   }
   const sim::CameraConfig robot_camera = sim::RobotCamera();
-  const msgs::PinholeIntrinsics camera = recorded.camera_info.value_or(
-      msgs::PinholeIntrinsics{robot_camera.width, robot_camera.height, robot_camera.fx, robot_camera.fy, robot_camera.cx,
-                 robot_camera.cy});
+  const geometry::CameraIntrinsics camera = recorded.camera_info.value_or(robot_camera);
   const Tally tally = Evaluate(recorded, camera, robot_camera.X_base_camera, command.min_object_pixels);
   PrintTable(tally, recorded.reports, command.min_object_pixels);
   return 0;

@@ -1,6 +1,8 @@
 #include "svr/msgs/sensor_info.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "svr/msgs/conversion_error.h"
 #include "svr/msgs/geometry.h"
@@ -9,7 +11,9 @@ namespace svr::msgs {
 
 namespace {
 
-void CheckIntrinsics(const PinholeIntrinsics& in) {
+constexpr const char* kPlumbBob = "plumb_bob";
+
+void CheckIntrinsics(const geometry::CameraIntrinsics& in) {
   if (in.width <= 0 || in.height <= 0) {
     throw ConversionError("camera size " + std::to_string(in.width) + "x" + std::to_string(in.height) +
                           " must be positive");
@@ -20,32 +24,48 @@ void CheckIntrinsics(const PinholeIntrinsics& in) {
                           " cx=" + std::to_string(in.cx) + " cy=" + std::to_string(in.cy) +
                           ": focal lengths must be > 0 and all finite");
   }
+  for (const double d : {in.k1, in.k2, in.p1, in.p2, in.k3}) {
+    if (!std::isfinite(d)) {
+      throw ConversionError("camera distortion coefficient " + std::to_string(d) + " must be finite");
+    }
+  }
 }
 
 }  // namespace
 
-sensor_msgs::msg::CameraInfo ToCameraInfoMsg(const PinholeIntrinsics& in, const std_msgs::msg::Header& header) {
+sensor_msgs::msg::CameraInfo ToCameraInfoMsg(const geometry::CameraIntrinsics& in, const std_msgs::msg::Header& header) {
   CheckIntrinsics(in);
   sensor_msgs::msg::CameraInfo info;
   info.header(header);
   info.width(static_cast<std::uint32_t>(in.width));
   info.height(static_cast<std::uint32_t>(in.height));
-  info.distortion_model("plumb_bob");
-  info.d({0.0, 0.0, 0.0, 0.0, 0.0});
+  info.distortion_model(kPlumbBob);
+  info.d({in.k1, in.k2, in.p1, in.p2, in.k3});
   info.k({in.fx, 0.0, in.cx, 0.0, in.fy, in.cy, 0.0, 0.0, 1.0});
   info.r({1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0});
   info.p({in.fx, 0.0, in.cx, 0.0, 0.0, in.fy, in.cy, 0.0, 0.0, 0.0, 1.0, 0.0});
   return info;
 }
 
-PinholeIntrinsics FromCameraInfo(const sensor_msgs::msg::CameraInfo& info) {
-  PinholeIntrinsics in;
+geometry::CameraIntrinsics FromCameraInfo(const sensor_msgs::msg::CameraInfo& info) {
+  geometry::CameraIntrinsics in;
   in.width = static_cast<int>(info.width());
   in.height = static_cast<int>(info.height());
   in.fx = info.k()[0];
   in.cx = info.k()[2];
   in.fy = info.k()[4];
   in.cy = info.k()[5];
+  const std::vector<double>& d = info.d();
+  if (info.distortion_model() == kPlumbBob && d.size() == 5) {
+    in.k1 = d[0];
+    in.k2 = d[1];
+    in.p1 = d[2];
+    in.p2 = d[3];
+    in.k3 = d[4];
+  } else if (std::any_of(d.begin(), d.end(), [](double c) { return c != 0; })) {
+    throw ConversionError("camera distortion model '" + info.distortion_model() + "' with " + std::to_string(d.size()) +
+                          " coefficients is not plumb_bob with 5: it cannot be represented");
+  }
   CheckIntrinsics(in);
   return in;
 }

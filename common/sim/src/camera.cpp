@@ -65,45 +65,23 @@ struct Scratch {
   throw std::invalid_argument(message.str());
 }
 
-struct Distortion {
-  double k1, k2, p1, p2, k3;
-
-  // (x_d, y_d) of (x, y) and, if J is given, the Jacobian d(x_d, y_d) / d(x, y).
-  Eigen::Vector2d Apply(const Eigen::Vector2d& p, Eigen::Matrix2d* J = nullptr) const {
-    const double x = p.x();
-    const double y = p.y();
-    const double r2 = x * x + y * y;
-    const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
-    const Eigen::Vector2d d(x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x),
-                            y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y);
-    if (J != nullptr) {
-      const double dradial = k1 + r2 * (2 * k2 + 3 * k3 * r2);  // d radial / d r^2
-      (*J)(0, 0) = radial + 2 * x * x * dradial + 2 * p1 * y + 6 * p2 * x;
-      (*J)(0, 1) = 2 * x * y * dradial + 2 * p1 * x + 2 * p2 * y;
-      (*J)(1, 0) = 2 * x * y * dradial + 2 * p1 * x + 2 * p2 * y;
-      (*J)(1, 1) = radial + 2 * y * y * dradial + 6 * p1 * y + 2 * p2 * x;
-    }
-    return d;
+// The undistorted normalised (x, y) whose distortion is @p target, by Newton's method from the
+// target itself; nullopt if it does not converge or lands where the mapping folds (det J <= 0).
+std::optional<Eigen::Vector2d> Undistort(const geometry::CameraIntrinsics& camera, const Eigen::Vector2d& target) {
+  Eigen::Vector2d p = target;
+  Eigen::Matrix2d J;
+  for (int i = 0; i < kUndistortIterations; ++i) {
+    const Eigen::Vector2d residual = camera.DistortNormalised(p, &J) - target;
+    if (residual.norm() < kUndistortResidual) break;
+    const double det = J.determinant();
+    if (!(det > 0)) return std::nullopt;
+    p -= J.inverse() * residual;
+    if (!p.allFinite()) return std::nullopt;
   }
-
-  // The undistorted (x, y) whose distortion is @p target, by Newton's method from the target
-  // itself; nullopt if it does not converge or lands where the mapping folds (det J <= 0).
-  std::optional<Eigen::Vector2d> Invert(const Eigen::Vector2d& target) const {
-    Eigen::Vector2d p = target;
-    Eigen::Matrix2d J;
-    for (int i = 0; i < kUndistortIterations; ++i) {
-      const Eigen::Vector2d residual = Apply(p, &J) - target;
-      if (residual.norm() < kUndistortResidual) break;
-      const double det = J.determinant();
-      if (!(det > 0)) return std::nullopt;
-      p -= J.inverse() * residual;
-      if (!p.allFinite()) return std::nullopt;
-    }
-    Apply(p, &J);
-    if (!(J.determinant() > 0)) return std::nullopt;
-    return p;
-  }
-};
+  camera.DistortNormalised(p, &J);
+  if (!(J.determinant() > 0)) return std::nullopt;
+  return p;
+}
 
 // Periodic patterns on surface coordinates (m). Period = pattern_scale_m.
 float Hash(std::int64_t x, std::int64_t y) {
@@ -163,13 +141,7 @@ std::uint8_t ToByte(float c) {
 }  // namespace
 
 CameraConfig WithOverscan(CameraConfig config, int margin_px) {
-  if (margin_px < 0) {
-    throw std::invalid_argument("WithOverscan: margin_px must be >= 0, got " + std::to_string(margin_px));
-  }
-  config.width += 2 * margin_px;
-  config.height += 2 * margin_px;
-  config.cx += margin_px;
-  config.cy += margin_px;
+  static_cast<geometry::CameraIntrinsics&>(config) = config.WithOverscan(margin_px);
   return config;
 }
 
@@ -220,7 +192,6 @@ void CameraConfig::Validate() const {
 
 struct CameraModel::Impl {
   CameraConfig config;
-  Distortion distortion{};
   std::vector<Eigen::Vector3d> ray_d;  // per pixel (v * width + u), unit, in C
   std::vector<Eigen::Vector3f> ray_f;
   std::vector<std::uint8_t> valid;
@@ -238,7 +209,6 @@ CameraModel::CameraModel(CameraConfig config) {
   impl_ = std::make_unique<Impl>(std::move(config));
   Impl& m = *impl_;
   const CameraConfig& c = m.config;
-  m.distortion = {c.k1, c.k2, c.p1, c.p2, c.k3};
   const std::size_t pixels = static_cast<std::size_t>(c.width) * static_cast<std::size_t>(c.height);
   m.ray_d.assign(pixels, Eigen::Vector3d::UnitZ());
   m.ray_f.assign(pixels, Eigen::Vector3f::UnitZ());
@@ -247,10 +217,10 @@ CameraModel::CameraModel(CameraConfig config) {
   for (int v = 0; v < c.height; ++v) {
     for (int u = 0; u < c.width; ++u) {
       const Eigen::Vector2d target((u - c.cx) / c.fx, (v - c.cy) / c.fy);
-      const std::optional<Eigen::Vector2d> p = m.distortion.Invert(target);
+      const std::optional<Eigen::Vector2d> p = Undistort(c, target);
       const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(c.width) +
                             static_cast<std::size_t>(u);
-      if (!p || (m.distortion.Apply(*p) - target).norm() > accept) {
+      if (!p || (c.DistortNormalised(*p) - target).norm() > accept) {
         ++m.invalid;
         continue;
       }
@@ -290,9 +260,7 @@ std::optional<Eigen::Vector3d> CameraModel::PixelRay(int u, int v) const {
 }
 
 Eigen::Vector2d CameraModel::Project(const Eigen::Vector3d& p_camera_point) const {
-  const CameraConfig& c = impl_->config;
-  const Eigen::Vector2d d = impl_->distortion.Apply(p_camera_point.head<2>() / p_camera_point.z());
-  return {c.fx * d.x() + c.cx, c.fy * d.y() + c.cy};
+  return impl_->config.PixelOf(p_camera_point);
 }
 
 CameraFrame CameraModel::Render(const Scene& scene, const Eigen::Isometry3d& X_world_base,

@@ -69,8 +69,7 @@ class SimPublisher : public sim::SimSink {
   /// Once at start (transient local): camera intrinsics and the true virtual<-real offset.
   void PublishStatic(Nanoseconds now_ns) {
     const sim::CameraConfig& camera = sim_.config().camera_model;
-    camera_info_->Publish(msgs::ToCameraInfoMsg({camera.width, camera.height, camera.fx, camera.fy, camera.cx, camera.cy},
-                                                MakeHeader(now_ns, frames::kCamera)));
+    camera_info_->Publish(msgs::ToCameraInfoMsg(camera, MakeHeader(now_ns, frames::kCamera)));
     geometry_msgs::msg::TransformStamped offset;
     offset.header(MakeHeader(now_ns, frames::kVirtualWorld));
     offset.child_frame_id(frames::kPhysicalWorld);

@@ -31,6 +31,6 @@ target_include_directories(svr_synthesis_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 # Public headers use only OpenCV core, Eigen and svr_base (ConfigNode); features2d, calib3d and
 # video stay private.
 target_link_libraries(svr_synthesis_core
-  PUBLIC svr_base Eigen3::Eigen opencv_core
+  PUBLIC svr_base svr_geometry Eigen3::Eigen opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_features2d opencv_calib3d opencv_video)
 target_compile_options(svr_synthesis_core PRIVATE ${SVR_WARNING_FLAGS})

@@ -62,16 +62,17 @@ std::vector<std::uint16_t> InstanceIdsOf(const svr_msgs::msg::ObstacleArray& obs
   return ids;
 }
 
-CameraIntrinsics IntrinsicsFromCameraInfo(const sensor_msgs::msg::CameraInfo& info, const CameraIntrinsics& base) {
-  const msgs::PinholeIntrinsics k = msgs::FromCameraInfo(info);
-  CameraIntrinsics intrinsics = base;
-  intrinsics.width = k.width;
-  intrinsics.height = k.height;
-  intrinsics.fx = k.fx;
-  intrinsics.fy = k.fy;
-  intrinsics.cx = k.cx;
-  intrinsics.cy = k.cy;
-  return intrinsics;
+MountedCamera IntrinsicsFromCameraInfo(const sensor_msgs::msg::CameraInfo& info, const MountedCamera& base) {
+  // K (and the size) from the CameraInfo; distortion and mount as configured.
+  const geometry::CameraIntrinsics k = msgs::FromCameraInfo(info);
+  MountedCamera camera = base;
+  camera.width = k.width;
+  camera.height = k.height;
+  camera.fx = k.fx;
+  camera.fy = k.fy;
+  camera.cx = k.cx;
+  camera.cy = k.cy;
+  return camera;
 }
 
 std::uint8_t ToTransformSourceCode(TransformSource source) {

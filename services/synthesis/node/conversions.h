@@ -51,7 +51,7 @@ std::vector<std::uint16_t> InstanceIdsOf(const svr_msgs::msg::ObstacleArray& obs
 
 /// @p base with the size, focal lengths and principal point of @p info's K (distortion and
 /// mount stay @p base's). @throws svr::msgs::ConversionError as msgs::FromCameraInfo.
-CameraIntrinsics IntrinsicsFromCameraInfo(const sensor_msgs::msg::CameraInfo& info, const CameraIntrinsics& base);
+MountedCamera IntrinsicsFromCameraInfo(const sensor_msgs::msg::CameraInfo& info, const MountedCamera& base);
 
 /// SynthesisReport_Constants::SOURCE_* of @p source.
 std::uint8_t ToTransformSourceCode(TransformSource source);

@@ -178,7 +178,7 @@ void SynthesisNode::Impl::OnCameraInfo(const sensor_msgs::msg::CameraInfo& info)
     Reject("camera_info", e);
     return;
   }
-  const CameraIntrinsics& k = camera.intrinsics();
+  const MountedCamera& k = camera.intrinsics();
   spdlog::info("real camera: {}x{}, fx {:.1f} fy {:.1f} cx {:.1f} cy {:.1f}", k.width, k.height, k.fx, k.fy, k.cx, k.cy);
 }
 
@@ -205,7 +205,7 @@ void SynthesisNode::Impl::Work() {
 }
 
 void SynthesisNode::Impl::ApplyCameraUpdate() {
-  const std::optional<CameraIntrinsics> update = camera.TakeUpdate();
+  const std::optional<MountedCamera> update = camera.TakeUpdate();
   if (!update) return;
   SynthesisConfig updated = synthesizer.config();
   updated.camera = *update;

@@ -136,8 +136,7 @@ void VirtualWorldNode::Impl::CreateEndpoints() {
     Advertise(camera_pose, topics::kVirtualCameraPose);
     Advertise(camera_info, topics::kVirtualCameraInfo);
     const sim::CameraConfig camera = config.world.VirtualCamera();
-    camera_info->Publish(msgs::ToCameraInfoMsg({camera.width, camera.height, camera.fx, camera.fy, camera.cx, camera.cy},
-                                               MakeHeader(node.Now(), frames::kCamera)));
+    camera_info->Publish(msgs::ToCameraInfoMsg(camera, MakeHeader(node.Now(), frames::kCamera)));
     subscriptions.push_back(node.CreateSubscription<sensor_msgs::msg::Image>(
         topics::kRealCameraImage, dds::QosOf(topics::kRealCameraImage),
         [this](const sensor_msgs::msg::Image& image, const dds::MessageInfo&) {

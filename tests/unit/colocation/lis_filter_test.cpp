@@ -178,7 +178,8 @@ TEST(SolveRealStep, WithZeroResidualsDxIsThePenaltyAverageOfPriorAndCopy) {
   problem.dy = ErrorVector::Zero();
   problem.dy(kAccelBias) = 0.2;
   std::vector<PlaneResidual> residuals;
-  for (const Eigen::Vector3d& n : {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ()}) {
+  const std::vector<Eigen::Vector3d> normals = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ()};
+  for (const Eigen::Vector3d& n : normals) {
     PlaneResidual r;
     r.point_imu = 2.0 * n;
     r.point_map = r.point_imu;

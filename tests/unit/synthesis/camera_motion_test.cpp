@@ -21,14 +21,14 @@ using ::testing::ThrowsMessage;
 
 constexpr int kOverscan = 16;
 
-CameraIntrinsics RealCamera() {
-  CameraIntrinsics c;  // 320 x 240, f 228.5
+MountedCamera RealCamera() {
+  MountedCamera c;  // 320 x 240, f 228.5
   return c;
 }
 
 // Depth of a scene seen by the virtual camera: the ground 0.16 m below the optical centre
 // (camera y is down) up to a wall 6 m ahead, the wall above the horizon.
-cv::Mat SceneDepth(const CameraIntrinsics& c) {
+cv::Mat SceneDepth(const MountedCamera& c) {
   cv::Mat depth(c.height, c.width, CV_32FC1);
   for (int v = 0; v < c.height; ++v) {
     for (int u = 0; u < c.width; ++u) {
@@ -40,11 +40,11 @@ cv::Mat SceneDepth(const CameraIntrinsics& c) {
   return depth;
 }
 
-cv::Vec3d BackProject(const CameraIntrinsics& c, double u, double v, double z) {
+cv::Vec3d BackProject(const MountedCamera& c, double u, double v, double z) {
   return {(u - c.cx) / c.fx * z, (v - c.cy) / c.fy * z, z};
 }
 
-cv::Point2f Project(const CameraIntrinsics& c, const cv::Vec3d& p) {
+cv::Point2f Project(const MountedCamera& c, const cv::Vec3d& p) {
   return {static_cast<float>(c.fx * p[0] / p[2] + c.cx), static_cast<float>(c.fy * p[1] / p[2] + c.cy)};
 }
 
@@ -57,8 +57,8 @@ CameraMotion Motion(double tx, double ty, double tz, double yaw_rad) {
 
 // Matches on a grid of the virtual image, moved exactly by @p motion, with pixel noise, and
 // @p outlier_share of them moved anywhere.
-Correspondences GridMatches(const CameraMotion& motion, const cv::Mat& depth, const CameraIntrinsics& virtual_camera,
-                            const CameraIntrinsics& real_camera, double outlier_share, std::mt19937& rng) {
+Correspondences GridMatches(const CameraMotion& motion, const cv::Mat& depth, const MountedCamera& virtual_camera,
+                            const MountedCamera& real_camera, double outlier_share, std::mt19937& rng) {
   std::normal_distribution<double> noise(0, 0.3);
   std::uniform_real_distribution<double> unit(0, 1);
   Correspondences matches;
@@ -78,7 +78,7 @@ Correspondences GridMatches(const CameraMotion& motion, const cv::Mat& depth, co
 }
 
 TEST(OverscanIntrinsics, GrowsTheImageAndMovesThePrincipalPoint) {
-  const CameraIntrinsics c = OverscanIntrinsics(RealCamera(), kOverscan);
+  const MountedCamera c = OverscanIntrinsics(RealCamera(), kOverscan);
   EXPECT_EQ(c.width, 320 + 2 * kOverscan);
   EXPECT_EQ(c.height, 240 + 2 * kOverscan);
   EXPECT_DOUBLE_EQ(c.cx, 159.5 + kOverscan);
@@ -89,8 +89,8 @@ TEST(OverscanIntrinsics, GrowsTheImageAndMovesThePrincipalPoint) {
 }
 
 TEST(EstimateCameraMotion, RecoversAColocationErrorDespiteAThirdOfOutliers) {
-  const CameraIntrinsics real = RealCamera();
-  const CameraIntrinsics virtual_camera = OverscanIntrinsics(real, kOverscan);
+  const MountedCamera real = RealCamera();
+  const MountedCamera virtual_camera = OverscanIntrinsics(real, kOverscan);
   const cv::Mat depth = SceneDepth(virtual_camera);
   const CameraMotion truth = Motion(0.04, -0.005, 0.02, 0.3 * M_PI / 180);
   std::mt19937 rng(7);
@@ -109,8 +109,8 @@ TEST(EstimateCameraMotion, RecoversAColocationErrorDespiteAThirdOfOutliers) {
 }
 
 TEST(EstimateCameraMotion, LeavesOutMatchesWithoutDepthOrOnDepthEdges) {
-  const CameraIntrinsics real = RealCamera();
-  const CameraIntrinsics virtual_camera = OverscanIntrinsics(real, kOverscan);
+  const MountedCamera real = RealCamera();
+  const MountedCamera virtual_camera = OverscanIntrinsics(real, kOverscan);
   // A wall 6 m ahead with a box face 0.8 m ahead in front of it.
   cv::Mat depth(virtual_camera.height, virtual_camera.width, CV_32FC1, cv::Scalar(6.0F));
   const cv::Rect face(97, 85, 120, 90);  // edges on the match grid (u, v = 24 + 12 k)
@@ -142,8 +142,8 @@ TEST(EstimateCameraMotion, LeavesOutMatchesWithoutDepthOrOnDepthEdges) {
 }
 
 TEST(EstimateCameraMotion, RejectsAMotionBeyondTheBounds) {
-  const CameraIntrinsics real = RealCamera();
-  const CameraIntrinsics virtual_camera = OverscanIntrinsics(real, kOverscan);
+  const MountedCamera real = RealCamera();
+  const MountedCamera virtual_camera = OverscanIntrinsics(real, kOverscan);
   const cv::Mat depth = SceneDepth(virtual_camera);
   std::mt19937 rng(5);
   const Correspondences matches = GridMatches(Motion(0.12, 0, 0, 0), depth, virtual_camera, real, 0.0, rng);
@@ -156,7 +156,7 @@ TEST(EstimateCameraMotion, RejectsAMotionBeyondTheBounds) {
 }
 
 TEST(EstimateCameraMotion, RefusesBadInput) {
-  const CameraIntrinsics real = RealCamera();
+  const MountedCamera real = RealCamera();
   EXPECT_THAT([&] { EstimateCameraMotion({}, cv::Mat(240, 320, CV_32FC1, 1.0F), OverscanIntrinsics(real, 2), real, {}); },
               ThrowsMessage<std::invalid_argument>(HasSubstr("virtual_depth is 320x240 but the virtual camera is 324x244")));
   EXPECT_THAT([&] { EstimateCameraMotion({}, cv::Mat(240, 320, CV_8UC1), real, real, {}); },
@@ -168,8 +168,8 @@ TEST(EstimateCameraMotion, RefusesBadInput) {
 }
 
 TEST(ObjectHomography, MovesANearObjectByItsOwnParallax) {
-  const CameraIntrinsics real = RealCamera();
-  const CameraIntrinsics virtual_camera = OverscanIntrinsics(real, kOverscan);
+  const MountedCamera real = RealCamera();
+  const MountedCamera virtual_camera = OverscanIntrinsics(real, kOverscan);
   // A box face 0.8 m ahead in front of a wall at 6 m; the real camera 4 cm to the right.
   cv::Mat depth(virtual_camera.height, virtual_camera.width, CV_32FC1, cv::Scalar(6.0F));
   cv::Mat mask = cv::Mat::zeros(depth.size(), CV_8UC1);

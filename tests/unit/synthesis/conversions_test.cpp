@@ -85,16 +85,16 @@ TEST(InstanceIdsOf, ListsTheObstaclesInstancesInOrder) {
 }
 
 TEST(IntrinsicsFromCameraInfo, TakesThePinholeAndKeepsTheMount) {
-  msgs::PinholeIntrinsics pinhole;
+  geometry::CameraIntrinsics pinhole;
   pinhole.width = 640;
   pinhole.height = 480;
   pinhole.fx = 457.0;
   pinhole.fy = 458.0;
   pinhole.cx = 319.5;
   pinhole.cy = 239.5;
-  CameraIntrinsics base;
+  MountedCamera base;
   base.X_base_camera.translation() = Eigen::Vector3d(0.12, 0, 0.16);
-  const CameraIntrinsics k = IntrinsicsFromCameraInfo(msgs::ToCameraInfoMsg(pinhole, Header()), base);
+  const MountedCamera k = IntrinsicsFromCameraInfo(msgs::ToCameraInfoMsg(pinhole, Header()), base);
   EXPECT_EQ(k.width, 640);
   EXPECT_EQ(k.height, 480);
   EXPECT_DOUBLE_EQ(k.fx, 457.0);
@@ -105,7 +105,7 @@ TEST(IntrinsicsFromCameraInfo, TakesThePinholeAndKeepsTheMount) {
 }
 
 TEST(IntrinsicsFromCameraInfo, RefusesAnEmptyCameraInfo) {
-  EXPECT_THROW(IntrinsicsFromCameraInfo(sensor_msgs::msg::CameraInfo(), CameraIntrinsics()), msgs::ConversionError);
+  EXPECT_THROW(IntrinsicsFromCameraInfo(sensor_msgs::msg::CameraInfo(), MountedCamera()), msgs::ConversionError);
 }
 
 TEST(ToTransformSourceCode, MapsEachSourceToItsConstant) {

@@ -21,8 +21,8 @@ constexpr double kTolM = 1e-9;
 // The robot camera of svr::sim::RobotCamera(): 320 x 240, 70 deg horizontal field of view,
 // 12 cm ahead of and 16 cm above the rear axle, pitched down 0.15 rad (optical z forward,
 // x right, y down).
-CameraIntrinsics RobotCamera() {
-  CameraIntrinsics c;
+MountedCamera RobotCamera() {
+  MountedCamera c;
   c.fx = c.fy = 160.0 / std::tan(35.0 * M_PI / 180.0);
   c.cx = 159.5;
   c.cy = 119.5;
@@ -144,7 +144,7 @@ TEST(MotionRoi, ContainsExactlyTheParallelogram) {
 }
 
 TEST(MotionRoi, IsAbsentWhenNoPredictedPointIsInFront) {
-  CameraIntrinsics backwards = RobotCamera();
+  MountedCamera backwards = RobotCamera();
   backwards.X_base_camera.linear() =
       Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
       backwards.X_base_camera.linear();
@@ -211,18 +211,18 @@ TEST(MotionAwareFilter, KeepsThePathMatchesAndDropsAPlantedOutlierCluster) {
   EXPECT_GT(std::abs(unfiltered.H_real_virtual(0, 2) / unfiltered.H_real_virtual(2, 2) - 3.0), 5.0);
 }
 
-TEST(CameraIntrinsics, ProjectsThePrincipalRayToThePrincipalPoint) {
-  const CameraIntrinsics c = RobotCamera();
+TEST(MountedCamera, ProjectsThePrincipalRayToThePrincipalPoint) {
+  const MountedCamera c = RobotCamera();
   const auto p = c.Project({0, 0, 2});
   ASSERT_TRUE(p.has_value());
   EXPECT_NEAR(p->x, 159.5, 1e-4);
   EXPECT_NEAR(p->y, 119.5, 1e-4);
   EXPECT_FALSE(c.Project({0, 0, -1}).has_value());
-  CameraIntrinsics bad = c;
+  MountedCamera bad = c;
   bad.fx = 0;
   EXPECT_THAT([&] { bad.Validate(); },
               ::testing::ThrowsMessage<std::invalid_argument>(
-                  ::testing::HasSubstr("CameraIntrinsics: fx must be finite and > 0, got 0")));
+                  ::testing::HasSubstr("MountedCamera: fx must be finite and > 0, got 0")));
 }
 
 }  // namespace

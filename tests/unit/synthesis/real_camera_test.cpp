@@ -16,8 +16,8 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
 
-CameraIntrinsics Vga() {
-  CameraIntrinsics k;
+MountedCamera Vga() {
+  MountedCamera k;
   k.width = 640;
   k.height = 480;
   k.fx = k.fy = 457.0;
@@ -27,8 +27,8 @@ CameraIntrinsics Vga() {
 }
 
 TEST(SamePinhole, ComparesSizeFocalLengthsAndPrincipalPointOnly) {
-  const CameraIntrinsics a;
-  CameraIntrinsics b = a;
+  const MountedCamera a;
+  MountedCamera b = a;
   b.k1 = 0.1;  // distortion and mount are not a CameraInfo update's
   b.X_base_camera.translation().x() = 1.0;
   EXPECT_TRUE(SamePinhole(a, b));
@@ -37,18 +37,18 @@ TEST(SamePinhole, ComparesSizeFocalLengthsAndPrincipalPointOnly) {
 }
 
 TEST(RealCamera, TheSamePinholeChangesNothing) {
-  RealCamera camera{CameraIntrinsics()};
-  EXPECT_FALSE(camera.Receive(CameraIntrinsics()));
+  RealCamera camera{MountedCamera()};
+  EXPECT_FALSE(camera.Receive(MountedCamera()));
   EXPECT_FALSE(camera.TakeUpdate());
-  EXPECT_EQ(camera.image_size(), cv::Size(320, 240));  // CameraIntrinsics' defaults
+  EXPECT_EQ(camera.image_size(), cv::Size(320, 240));  // MountedCamera' defaults
 }
 
 TEST(RealCamera, ANewPinholeIsTakenAndHandedToTheWorkerOnce) {
-  RealCamera camera{CameraIntrinsics()};
+  RealCamera camera{MountedCamera()};
   ASSERT_TRUE(camera.Receive(Vga()));
   EXPECT_EQ(camera.image_size(), cv::Size(640, 480));
   EXPECT_DOUBLE_EQ(camera.intrinsics().fx, 457.0);
-  const std::optional<CameraIntrinsics> update = camera.TakeUpdate();
+  const std::optional<MountedCamera> update = camera.TakeUpdate();
   ASSERT_TRUE(update);
   EXPECT_EQ(update->width, 640);
   EXPECT_FALSE(camera.TakeUpdate());
@@ -56,8 +56,8 @@ TEST(RealCamera, ANewPinholeIsTakenAndHandedToTheWorkerOnce) {
 }
 
 TEST(RealCamera, RefusesInvalidIntrinsicsAndKeepsTheCurrentOnes) {
-  RealCamera camera{CameraIntrinsics()};
-  CameraIntrinsics bad = Vga();
+  RealCamera camera{MountedCamera()};
+  MountedCamera bad = Vga();
   bad.fx = -1;
   EXPECT_THAT([&] { camera.Receive(bad); }, ThrowsMessage<std::invalid_argument>(HasSubstr("fx must be finite and > 0")));
   EXPECT_EQ(camera.image_size(), cv::Size(320, 240));

@@ -88,7 +88,7 @@ TEST(NcMatcherRegistration, RecoversAKnownHomographyAcrossAnAppearanceChange) {
   const cv::Mat virtual_gray = Gray(test::RenderMocamView());
   const cv::Matx33d H_true = KnownHomography();
   const cv::Mat real_gray = WithPhysicalAppearance(test::Warp(virtual_gray, H_true));
-  const NcMatcher matcher(NcConfig{});
+  NcMatcher matcher(NcConfig{});
   const Correspondences matches = matcher.Match(virtual_gray, real_gray);
   const TransformEstimate estimate =
       EstimatePerspectiveTransform(matches, virtual_gray.size(), TransformConfig{});
@@ -122,7 +122,7 @@ TEST(NcMatcherRegistration, WithARoiSpendsItsBudgetInsideAndRecoversTheHomograph
   const std::optional<MotionRoi> roi =
       ComputeMotionRoi({{0.5, 0.0}}, test::RobotCameraIntrinsics(), MotionFilterConfig{});
   ASSERT_TRUE(roi.has_value());
-  const NcMatcher matcher(NcConfig{});
+  NcMatcher matcher(NcConfig{});
   const std::size_t whole_then_filtered = KeepInsideRoi(matcher.Match(virtual_gray, real_gray), *roi).size();
   const Correspondences hinted = matcher.Match(virtual_gray, real_gray, *roi);
   const Correspondences hinted_inside = KeepInsideRoi(hinted, *roi);

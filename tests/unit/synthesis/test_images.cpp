@@ -58,15 +58,10 @@ BoxViews RenderBoxViews(const cv::Vec3d& virtual_base, const cv::Vec3d& real_bas
   return views;
 }
 
-CameraIntrinsics RobotCameraIntrinsics() {
+MountedCamera RobotCameraIntrinsics() {
   const sim::CameraConfig c = sim::RobotCamera();
-  CameraIntrinsics out;
-  out.width = c.width;
-  out.height = c.height;
-  out.fx = c.fx;
-  out.fy = c.fy;
-  out.cx = c.cx;
-  out.cy = c.cy;
+  MountedCamera out;
+  static_cast<geometry::CameraIntrinsics&>(out) = c;
   out.X_base_camera = c.X_base_camera;
   return out;
 }

@@ -37,8 +37,8 @@ struct BoxViews {
 BoxViews RenderBoxViews(const cv::Vec3d& virtual_base, const cv::Vec3d& real_base, double box_x, double box_y,
                         int overscan_px);
 
-/// The robot camera as CameraIntrinsics (svr::sim::RobotCamera()).
-CameraIntrinsics RobotCameraIntrinsics();
+/// The robot camera as MountedCamera (svr::sim::RobotCamera()).
+MountedCamera RobotCameraIntrinsics();
 
 /// @p image warped by @p H (p_out ~ H p_in), bilinear, replicated border.
 cv::Mat Warp(const cv::Mat& image, const cv::Matx33d& H);

@@ -18,10 +18,10 @@ namespace {
   throw std::invalid_argument("CameraMotionConfig: " + what);
 }
 
-cv::Matx33d K(const CameraIntrinsics& c) { return {c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1}; }
+cv::Matx33d K(const MountedCamera& c) { return {c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1}; }
 
 /// The 3-D point (virtual optical frame) of pixel (u, v) at depth z.
-cv::Vec3d BackProject(const CameraIntrinsics& c, double u, double v, double z) {
+cv::Vec3d BackProject(const MountedCamera& c, double u, double v, double z) {
   return {(u - c.cx) / c.fx * z, (v - c.cy) / c.fy * z, z};
 }
 
@@ -48,7 +48,7 @@ float DepthOffEdges(const cv::Mat& depth, double u, double v, double max_edge_ra
   return depth.at<float>(y, x);
 }
 
-void RequireDepth(const cv::Mat& depth, const CameraIntrinsics& virtual_camera, const std::string& where) {
+void RequireDepth(const cv::Mat& depth, const MountedCamera& virtual_camera, const std::string& where) {
   detail::RequireImage(depth, CV_32FC1, where, "virtual_depth");
   if (depth.cols != virtual_camera.width || depth.rows != virtual_camera.height) {
     throw std::invalid_argument(where + ": virtual_depth is " + std::to_string(depth.cols) + "x" +
@@ -84,21 +84,18 @@ void CameraMotionConfig::Validate() const {
   }
 }
 
-CameraIntrinsics OverscanIntrinsics(const CameraIntrinsics& real_camera, int overscan_px) {
+MountedCamera OverscanIntrinsics(const MountedCamera& real_camera, int overscan_px) {
   if (overscan_px < 0) {
     throw std::invalid_argument("OverscanIntrinsics: overscan_px must be >= 0, got " + std::to_string(overscan_px));
   }
-  CameraIntrinsics c = real_camera;
-  c.width += 2 * overscan_px;
-  c.height += 2 * overscan_px;
-  c.cx += overscan_px;
-  c.cy += overscan_px;
+  MountedCamera c = real_camera;
+  static_cast<geometry::CameraIntrinsics&>(c) = real_camera.WithOverscan(overscan_px);
   return c;
 }
 
 CameraMotionEstimate EstimateCameraMotion(const Correspondences& matches, const cv::Mat& virtual_depth,
-                                          const CameraIntrinsics& virtual_camera,
-                                          const CameraIntrinsics& real_camera,
+                                          const MountedCamera& virtual_camera,
+                                          const MountedCamera& real_camera,
                                           const CameraMotionConfig& config) {
   config.Validate();
   RequireDepth(virtual_depth, virtual_camera, "EstimateCameraMotion");
@@ -164,8 +161,8 @@ CameraMotionEstimate EstimateCameraMotion(const Correspondences& matches, const 
 
 std::optional<cv::Matx33d> ObjectHomography(const CameraMotion& motion, const cv::Mat& object_mask,
                                             const cv::Mat& virtual_depth,
-                                            const CameraIntrinsics& virtual_camera,
-                                            const CameraIntrinsics& real_camera) {
+                                            const MountedCamera& virtual_camera,
+                                            const MountedCamera& real_camera) {
   const std::string where = "ObjectHomography";
   RequireDepth(virtual_depth, virtual_camera, where);
   detail::RequireImage(object_mask, CV_8UC1, where, "object_mask");

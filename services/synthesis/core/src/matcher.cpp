@@ -21,7 +21,7 @@ void RequirePair(const cv::Mat& virtual_gray, const cv::Mat& real_gray, const st
 
 class NoneMatcher final : public Matcher {
  public:
-  Correspondences Match(const cv::Mat& virtual_gray, const cv::Mat& real_gray) const override {
+  Correspondences Match(const cv::Mat& virtual_gray, const cv::Mat& real_gray) override {
     RequirePair(virtual_gray, real_gray, "Matcher(none)::Match");
     return {};
   }
@@ -41,7 +41,7 @@ class FeatureBfMatcher final : public Matcher {
     }
   }
 
-  Correspondences Match(const cv::Mat& virtual_gray, const cv::Mat& real_gray) const override {
+  Correspondences Match(const cv::Mat& virtual_gray, const cv::Mat& real_gray) override {
     RequirePair(virtual_gray, real_gray, "Matcher(" + ToString(kind_) + ")::Match");
     std::vector<cv::KeyPoint> virtual_keys;
     std::vector<cv::KeyPoint> real_keys;
@@ -88,7 +88,7 @@ class EccMatcher final : public Matcher {
  public:
   explicit EccMatcher(const EccConfig& config) : config_(config) {}
 
-  Correspondences Match(const cv::Mat& virtual_gray, const cv::Mat& real_gray) const override {
+  Correspondences Match(const cv::Mat& virtual_gray, const cv::Mat& real_gray) override {
     RequirePair(virtual_gray, real_gray, "Matcher(ecc)::Match");
     std::vector<cv::Mat> virtual_levels{virtual_gray};
     std::vector<cv::Mat> real_levels{real_gray};
@@ -147,11 +147,11 @@ class EccMatcher final : public Matcher {
 class NcMatcherAdapter final : public Matcher {
  public:
   explicit NcMatcherAdapter(const NcConfig& config) : matcher_(config) {}
-  Correspondences Match(const cv::Mat& virtual_gray, const cv::Mat& real_gray) const override {
+  Correspondences Match(const cv::Mat& virtual_gray, const cv::Mat& real_gray) override {
     return matcher_.Match(virtual_gray, real_gray);
   }
   Correspondences MatchInRoi(const cv::Mat& virtual_gray, const cv::Mat& real_gray,
-                             const MotionRoi& real_roi) const override {
+                             const MotionRoi& real_roi) override {
     return matcher_.Match(virtual_gray, real_gray, real_roi);
   }
   MatcherKind kind() const override { return MatcherKind::kNc; }
@@ -163,7 +163,7 @@ class NcMatcherAdapter final : public Matcher {
 }  // namespace
 
 Correspondences Matcher::MatchInRoi(const cv::Mat& virtual_gray, const cv::Mat& real_gray,
-                                    const MotionRoi& /*real_roi*/) const {
+                                    const MotionRoi& /*real_roi*/) {
   return Match(virtual_gray, real_gray);
 }
 

@@ -18,20 +18,14 @@ bool Finite(double v) { return std::isfinite(v); }
 
 }  // namespace
 
-std::optional<cv::Point2f> CameraIntrinsics::Project(const Eigen::Vector3d& p) const {
+std::optional<cv::Point2f> MountedCamera::Project(const Eigen::Vector3d& p) const {
   if (!(p.z() > kMinDepthM)) return std::nullopt;
-  // Plumb-bob distortion, as svr/sim/camera.h renders it.
-  const double x = p.x() / p.z();
-  const double y = p.y() / p.z();
-  const double r2 = x * x + y * y;
-  const double radial = 1 + k1 * r2 + k2 * r2 * r2 + k3 * r2 * r2 * r2;
-  const double xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
-  const double yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
-  return cv::Point2f(static_cast<float>(fx * xd + cx), static_cast<float>(fy * yd + cy));
+  const Eigen::Vector2d pixel = PixelOf(p);  // plumb-bob, as svr/sim/camera.h renders it
+  return cv::Point2f(static_cast<float>(pixel.x()), static_cast<float>(pixel.y()));
 }
 
-void CameraIntrinsics::Validate() const {
-  const std::string where = "CameraIntrinsics";
+void MountedCamera::Validate() const {
+  const std::string where = "MountedCamera";
   if (width < 1) Fail(where, "width must be >= 1, got " + std::to_string(width));
   if (height < 1) Fail(where, "height must be >= 1, got " + std::to_string(height));
   if (!(Finite(fx) && fx > 0)) Fail(where, "fx must be finite and > 0, got " + std::to_string(fx));
@@ -127,7 +121,7 @@ std::vector<Eigen::Vector3d> PredictPath(const std::vector<DriveAction>& actions
 }
 
 std::optional<MotionRoi> ComputeMotionRoi(const std::vector<DriveAction>& actions,
-                                          const CameraIntrinsics& camera,
+                                          const MountedCamera& camera,
                                           const MotionFilterConfig& config) {
   camera.Validate();
   const std::vector<Eigen::Vector3d> states = PredictPath(actions, config);

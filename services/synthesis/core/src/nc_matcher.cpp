@@ -489,17 +489,17 @@ NcMatcher::~NcMatcher() = default;
 NcMatcher::NcMatcher(NcMatcher&&) noexcept = default;
 NcMatcher& NcMatcher::operator=(NcMatcher&&) noexcept = default;
 
-Correspondences NcMatcher::Match(const cv::Mat& virtual_gray, const cv::Mat& real_gray) const {
+Correspondences NcMatcher::Match(const cv::Mat& virtual_gray, const cv::Mat& real_gray) {
   return MatchWindows(virtual_gray, real_gray, nullptr);
 }
 
 Correspondences NcMatcher::Match(const cv::Mat& virtual_gray, const cv::Mat& real_gray,
-                                 const MotionRoi& real_roi) const {
+                                 const MotionRoi& real_roi) {
   return MatchWindows(virtual_gray, real_gray, &real_roi);
 }
 
 Correspondences NcMatcher::MatchWindows(const cv::Mat& virtual_gray, const cv::Mat& real_gray,
-                                        const MotionRoi* roi) const {
+                                        const MotionRoi* roi) {
   RequirePair(virtual_gray, real_gray);
   Workspace& ws = *workspace_;
   ComputeDenseDescriptorsInto(virtual_gray, config_, ws.virtual_buffers, ws.a);

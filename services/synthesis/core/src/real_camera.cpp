@@ -7,7 +7,7 @@
 
 namespace svr::synthesis {
 
-bool SamePinhole(const CameraIntrinsics& a, const CameraIntrinsics& b) {
+bool SamePinhole(const MountedCamera& a, const MountedCamera& b) {
   return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy && a.cx == b.cx && a.cy == b.cy;
 }
 
@@ -26,9 +26,9 @@ void RequireVirtualImageSize(const cv::Mat& image, const cv::Size& camera, const
   }
 }
 
-RealCamera::RealCamera(const CameraIntrinsics& configured) : intrinsics_(configured) {}
+RealCamera::RealCamera(const MountedCamera& configured) : intrinsics_(configured) {}
 
-bool RealCamera::Receive(const CameraIntrinsics& received) {
+bool RealCamera::Receive(const MountedCamera& received) {
   if (SamePinhole(received, intrinsics_)) return false;
   received.Validate();
   intrinsics_ = received;
@@ -36,8 +36,8 @@ bool RealCamera::Receive(const CameraIntrinsics& received) {
   return true;
 }
 
-std::optional<CameraIntrinsics> RealCamera::TakeUpdate() {
-  std::optional<CameraIntrinsics> update = std::move(update_);
+std::optional<MountedCamera> RealCamera::TakeUpdate() {
+  std::optional<MountedCamera> update = std::move(update_);
   update_.reset();
   return update;
 }

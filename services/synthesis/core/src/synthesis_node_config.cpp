@@ -72,7 +72,7 @@ void ReadCameraMotion(const ConfigNode& m, CameraMotionConfig& c) {
   c.max_fallback_age_frames = m.Get<int>("max_fallback_age_frames", c.max_fallback_age_frames);
 }
 
-void ReadCamera(const ConfigNode& camera, CameraIntrinsics& c) {
+void ReadCamera(const ConfigNode& camera, MountedCamera& c) {
   c.width = camera.GetInRange<int>("width", 1, kMaxImageSidePx, c.width);
   c.height = camera.GetInRange<int>("height", 1, kMaxImageSidePx, c.height);
   c.fx = camera.Get<double>("fx", c.fx);

@@ -214,7 +214,7 @@ SynthesisResult Synthesizer::Synthesize(const SynthesisInput& input) {
   } else {
     // One homography per object; painted far to near, so a nearer object covers a farther one.
     // The segmenter's mask is split by instance: its pixels on no listed object are not pasted.
-    const CameraIntrinsics virtual_camera = OverscanIntrinsics(config_.camera, report.overscan_px);
+    const MountedCamera virtual_camera = OverscanIntrinsics(config_.camera, report.overscan_px);
     struct Pasted {
       ObjectWarp warp;
       cv::Mat mask;

@@ -2,11 +2,10 @@
 
 // The one camera-intrinsics type of SVR: a pinhole camera of width x height pixels with ROS's
 // "plumb_bob" distortion (sensor_msgs/CameraInfo D = [k1, k2, p1, p2, k3]). The sim's camera
-// model, synthesis and the CameraInfo conversions all use it. The optical frame C has z
-// forward, x right, y down.
+// model (svr::sim::CameraConfig), synthesis (svr::synthesis::MountedCamera) and the CameraInfo
+// conversions (svr/msgs/sensor_info.h) all are, or hold, this type. The optical frame C has
+// z forward, x right, y down.
 
-#include <cmath>
-#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -15,10 +14,10 @@
 namespace svr::geometry {
 
 struct CameraIntrinsics {
-  int width = 0;   ///< px, >= 1
-  int height = 0;  ///< px, >= 1
-  double fx = 0;   ///< px, > 0
-  double fy = 0;   ///< px, > 0
+  int width = 0;   ///< px
+  int height = 0;  ///< px
+  double fx = 0;   ///< px
+  double fy = 0;   ///< px
   double cx = 0;   ///< px, principal point
   double cy = 0;   ///< px
   double k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0;  ///< plumb-bob distortion
@@ -32,8 +31,8 @@ struct CameraIntrinsics {
   /// @throws std::invalid_argument if @p margin_px < 0.
   CameraIntrinsics WithOverscan(int margin_px) const {
     if (margin_px < 0) {
-      throw std::invalid_argument("CameraIntrinsics::WithOverscan: margin_px must be >= 0 (got " +
-                                  std::to_string(margin_px) + ")");
+      throw std::invalid_argument("CameraIntrinsics::WithOverscan: margin_px must be >= 0, got " +
+                                  std::to_string(margin_px));
     }
     CameraIntrinsics grown = *this;
     grown.width += 2 * margin_px;
@@ -43,30 +42,29 @@ struct CameraIntrinsics {
     return grown;
   }
 
-  /// The ideal pinhole pixel of @p p_camera (distortion not applied); nullopt unless it is at
-  /// least @p min_depth_m in front of the camera.
-  std::optional<Eigen::Vector2d> ProjectPinhole(const Eigen::Vector3d& p_camera, double min_depth_m = 1e-2) const {
-    if (!(p_camera.z() >= min_depth_m)) return std::nullopt;
-    return Eigen::Vector2d(fx * p_camera.x() / p_camera.z() + cx, fy * p_camera.y() / p_camera.z() + cy);
+  /// The plumb-bob distortion of normalised image coordinates @p xy = (x / z, y / z) and, if
+  /// @p J is given, its Jacobian d(x_d, y_d) / d(x, y).
+  Eigen::Vector2d DistortNormalised(const Eigen::Vector2d& xy, Eigen::Matrix2d* J = nullptr) const {
+    const double x = xy.x();
+    const double y = xy.y();
+    const double r2 = x * x + y * y;
+    const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
+    const Eigen::Vector2d d(x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x),
+                            y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y);
+    if (J != nullptr) {
+      const double dradial = k1 + r2 * (2 * k2 + 3 * k3 * r2);  // d radial / d r^2
+      (*J)(0, 0) = radial + 2 * x * x * dradial + 2 * p1 * y + 6 * p2 * x;
+      (*J)(0, 1) = 2 * x * y * dradial + 2 * p1 * x + 2 * p2 * y;
+      (*J)(1, 0) = 2 * x * y * dradial + 2 * p1 * x + 2 * p2 * y;
+      (*J)(1, 1) = radial + 2 * y * y * dradial + 6 * p1 * y + 2 * p2 * x;
+    }
+    return d;
   }
 
-  /// @throws std::invalid_argument naming the first bad field and its value (sizes >= 1,
-  ///   focal lengths > 0, every number finite).
-  void Validate(const std::string& owner = "CameraIntrinsics") const {
-    const auto fail = [&](const std::string& field, const std::string& rule, double value) {
-      throw std::invalid_argument(owner + "." + field + " must be " + rule + " (got " + std::to_string(value) + ")");
-    };
-    if (width < 1) fail("width", ">= 1", width);
-    if (height < 1) fail("height", ">= 1", height);
-    if (!(std::isfinite(fx) && fx > 0)) fail("fx", "finite and > 0", fx);
-    if (!(std::isfinite(fy) && fy > 0)) fail("fy", "finite and > 0", fy);
-    if (!std::isfinite(cx)) fail("cx", "finite", cx);
-    if (!std::isfinite(cy)) fail("cy", "finite", cy);
-    const double distortion[] = {k1, k2, p1, p2, k3};
-    const char* names[] = {"k1", "k2", "p1", "p2", "k3"};
-    for (int i = 0; i < 5; ++i) {
-      if (!std::isfinite(distortion[i])) fail(names[i], "finite", distortion[i]);
-    }
+  /// The (distorted) pixel of @p p_camera; precondition: p_camera.z() > 0.
+  Eigen::Vector2d PixelOf(const Eigen::Vector3d& p_camera) const {
+    const Eigen::Vector2d d = DistortNormalised(p_camera.head<2>() / p_camera.z());
+    return {fx * d.x() + cx, fy * d.y() + cy};
   }
 };
 

@@ -10,27 +10,21 @@
 #include "nav_msgs/msg/Odometry.h"
 #include "sensor_msgs/msg/CameraInfo.h"
 #include "std_msgs/msg/Header.h"
+#include "svr/geometry/camera_intrinsics.h"
 
 namespace svr::msgs {
 
-/// Pinhole intrinsics of an undistorted image, in pixels.
-struct PinholeIntrinsics {
-  int width = 0;
-  int height = 0;
-  double fx = 0;
-  double fy = 0;
-  double cx = 0;
-  double cy = 0;
-};
+/// A CameraInfo of @p intrinsics: distortion "plumb_bob" with D = [k1, k2, p1, p2, k3], K from
+/// the intrinsics, R identity, P = [K | 0] (monocular).
+/// @throws ConversionError if width or height is not > 0, a focal length is not > 0 and
+///   finite, or any other number is not finite.
+sensor_msgs::msg::CameraInfo ToCameraInfoMsg(const geometry::CameraIntrinsics& intrinsics,
+                                             const std_msgs::msg::Header& header);
 
-/// A CameraInfo for an ideal pinhole camera: distortion "plumb_bob" with zero coefficients,
-/// K from the intrinsics, R identity, P = [K | 0] (monocular).
-/// @throws ConversionError if width or height is not > 0 or a focal length is not > 0 and finite.
-sensor_msgs::msg::CameraInfo ToCameraInfoMsg(const PinholeIntrinsics& intrinsics, const std_msgs::msg::Header& header);
-
-/// The intrinsics of a CameraInfo's K matrix (distortion is not read).
-/// @throws ConversionError if the size or focal lengths are not positive and finite.
-PinholeIntrinsics FromCameraInfo(const sensor_msgs::msg::CameraInfo& info);
+/// The intrinsics of a CameraInfo: K, and D for "plumb_bob" (or an empty D, no distortion).
+/// @throws ConversionError if the size or focal lengths are not positive and finite, or for
+///   another distortion model with a non-zero coefficient (it cannot be represented).
+geometry::CameraIntrinsics FromCameraInfo(const sensor_msgs::msg::CameraInfo& info);
 
 /// An Odometry of frame `child_frame` in header.frame_id: pose X_parent_child, twist in the
 /// child frame (ROS convention, REP 105); covariances are left zero (not estimated).

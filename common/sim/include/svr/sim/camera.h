@@ -30,8 +30,10 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+
 #include <opencv2/core/mat.hpp>
 
+#include "svr/geometry/camera_intrinsics.h"
 #include "svr/sim/scene.h"
 
 namespace svr::sim {
@@ -42,19 +44,17 @@ namespace svr::sim {
 Eigen::Isometry3d CameraMountLookingForward(const Eigen::Vector3d& p_base_camera,
                                             double pitch_down_rad = 0);
 
-struct CameraConfig {
-  int width = 320;      ///< px, >= 1
-  int height = 240;     ///< px, >= 1
-  double fx = 277.128;  ///< px, > 0 (with width 320: a 60° horizontal field of view)
-  double fy = 277.128;  ///< px, > 0
-  double cx = 159.5;    ///< px, principal point (image centre for 320 x 240)
-  double cy = 119.5;    ///< px
-  // Plumb-bob distortion (ROS D = [k1, k2, p1, p2, k3]).
-  double k1 = 0;
-  double k2 = 0;
-  double p1 = 0;
-  double p2 = 0;
-  double k3 = 0;
+/// The camera: its intrinsics (the one type, svr/geometry/camera_intrinsics.h; by default
+/// 320 x 240 px, fx = fy = 277.128 px, a 60 degree horizontal field of view, principal point
+/// at the image centre, no distortion) and how it renders.
+struct CameraConfig : geometry::CameraIntrinsics {
+  CameraConfig() {
+    width = 320;
+    height = 240;
+    fx = fy = 277.128;
+    cx = 159.5;
+    cy = 119.5;
+  }
   /// Pose of the optical frame C in the base frame B; default: at the base origin, looking
   /// forward.
   Eigen::Isometry3d X_base_camera = CameraMountLookingForward(Eigen::Vector3d::Zero());

@@ -69,7 +69,7 @@ struct CameraMotionEstimate {
 
 /// Pinhole intrinsics of the virtual image: the real camera's, with the principal point moved
 /// by @p overscan_px (>= 0) and the size grown by 2 overscan_px.
-CameraIntrinsics OverscanIntrinsics(const CameraIntrinsics& real_camera, int overscan_px);
+MountedCamera OverscanIntrinsics(const MountedCamera& real_camera, int overscan_px);
 
 /// The camera motion from @p matches (virtual points in the pixels of @p virtual_camera's image,
 /// real points in @p real_camera's), their depths in @p virtual_depth (CV_32FC1, metres along
@@ -77,8 +77,8 @@ CameraIntrinsics OverscanIntrinsics(const CameraIntrinsics& real_camera, int ove
 /// camera is a pinhole and synthesis registers undistorted images).
 /// @throws std::invalid_argument for a wrongly typed or sized depth image or a bad config.
 CameraMotionEstimate EstimateCameraMotion(const Correspondences& matches, const cv::Mat& virtual_depth,
-                                          const CameraIntrinsics& virtual_camera,
-                                          const CameraIntrinsics& real_camera,
+                                          const MountedCamera& virtual_camera,
+                                          const MountedCamera& real_camera,
                                           const CameraMotionConfig& config);
 
 /// The homography p_real ~ H p_virtual that @p motion induces on the pixels where
@@ -87,8 +87,8 @@ CameraMotionEstimate EstimateCameraMotion(const Correspondences& matches, const 
 /// is degenerate.
 std::optional<cv::Matx33d> ObjectHomography(const CameraMotion& motion, const cv::Mat& object_mask,
                                             const cv::Mat& virtual_depth,
-                                            const CameraIntrinsics& virtual_camera,
-                                            const CameraIntrinsics& real_camera);
+                                            const MountedCamera& virtual_camera,
+                                            const MountedCamera& real_camera);
 
 /// Median depth of @p object_mask's pixels with a depth (0 if none): the compositing order.
 double MedianObjectDepth(const cv::Mat& object_mask, const cv::Mat& virtual_depth);

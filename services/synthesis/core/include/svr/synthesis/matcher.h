@@ -61,15 +61,15 @@ class Matcher {
  public:
   virtual ~Matcher() = default;
   /// Correspondences between @p virtual_gray and @p real_gray, both CV_8UC1 of the same
-  /// non-empty size. May be empty (nothing matched, or ECC did not converge).
+  /// non-empty size. Not const: a matcher may reuse buffers between calls (nc does). May be empty (nothing matched, or ECC did not converge).
   /// @throws std::invalid_argument for empty, differently sized or non-CV_8UC1 images.
-  virtual Correspondences Match(const cv::Mat& virtual_gray, const cv::Mat& real_gray) const = 0;
+  virtual Correspondences Match(const cv::Mat& virtual_gray, const cv::Mat& real_gray) = 0;
   /// As Match, told that only correspondences whose real point lies in @p real_roi will be
   /// kept (MAAF). A matcher with a budget spends it there (nc); the default ignores the hint
   /// and the filter drops the rest afterwards. The result may still hold points outside.
   /// @throws std::invalid_argument as Match.
   virtual Correspondences MatchInRoi(const cv::Mat& virtual_gray, const cv::Mat& real_gray,
-                                     const MotionRoi& real_roi) const;
+                                     const MotionRoi& real_roi);
   virtual MatcherKind kind() const = 0;
 };
 

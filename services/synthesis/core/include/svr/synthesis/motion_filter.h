@@ -23,20 +23,22 @@
 #include <Eigen/Geometry>
 #include <opencv2/core/types.hpp>
 
+#include "svr/geometry/camera_intrinsics.h"
 #include "svr/synthesis/correspondence.h"
 
 namespace svr::synthesis {
 
-/// Intrinsics and mount of the real camera (what its CameraInfo and the robot's tf give).
-/// Plumb-bob distortion in ROS order (k1, k2, p1, p2, k3).
-struct CameraIntrinsics {
-  int width = 320;      ///< px, >= 1
-  int height = 240;     ///< px, >= 1
-  double fx = 228.5;    ///< px, > 0
-  double fy = 228.5;    ///< px, > 0
-  double cx = 159.5;    ///< px
-  double cy = 119.5;    ///< px
-  double k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0;
+/// The real camera as synthesis sees it: the one intrinsics type (plumb-bob distortion in ROS
+/// order; by default 320 x 240 px, fx = fy = 228.5 px, no distortion) and its mount on the
+/// base (what its CameraInfo and the robot's tf give).
+struct MountedCamera : geometry::CameraIntrinsics {
+  MountedCamera() {
+    width = 320;
+    height = 240;
+    fx = fy = 228.5;
+    cx = 159.5;
+    cy = 119.5;
+  }
   Eigen::Isometry3d X_base_camera = Eigen::Isometry3d::Identity();
 
   /// Pixel of @p p_camera_point (in C); nullopt if it is not in front of the camera (z <= 1 cm).
@@ -95,7 +97,7 @@ std::vector<Eigen::Vector3d> PredictPath(const std::vector<DriveAction>& actions
 /// The RoI of the predicted path; nullopt if no predicted point lies in front of the camera.
 /// @throws std::invalid_argument as PredictPath or for an invalid config / camera.
 std::optional<MotionRoi> ComputeMotionRoi(const std::vector<DriveAction>& actions,
-                                          const CameraIntrinsics& camera,
+                                          const MountedCamera& camera,
                                           const MotionFilterConfig& config);
 
 /// The correspondences whose real-image point lies inside @p roi, in their order.

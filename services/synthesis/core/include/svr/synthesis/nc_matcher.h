@@ -145,7 +145,8 @@ struct RoiWindows {
 RoiWindows WindowsForRoi(const MotionRoi& roi, int rows, int cols, const NcConfig& config);
 
 /// Not thread-safe: Match reuses the instance's buffers (correlation, descriptor and
-/// refinement images: fresh pages cost more than the arithmetic here). One per thread.
+/// refinement images: fresh pages cost more than the arithmetic here), hence not const. One
+/// per thread.
 class NcMatcher {
  public:
   /// @throws std::invalid_argument if config.Validate() does.
@@ -156,20 +157,20 @@ class NcMatcher {
 
   /// Steps 1-7 on two CV_8UC1 images of the same size, over the whole images.
   /// @throws std::invalid_argument for empty, differently sized or non-CV_8UC1 images.
-  Correspondences Match(const cv::Mat& virtual_gray, const cv::Mat& real_gray) const;
+  Correspondences Match(const cv::Mat& virtual_gray, const cv::Mat& real_gray);
   /// Steps 1-7 with the match budget spent inside @p real_roi (see the file comment): every
   /// returned match has its real cell inside the RoI (its refined point may lie up to
   /// refine_radius_px outside). Falls back to the whole images if the windows have fewer
   /// than 2 x 2 cells.
   /// @throws std::invalid_argument as Match.
   Correspondences Match(const cv::Mat& virtual_gray, const cv::Mat& real_gray,
-                        const MotionRoi& real_roi) const;
+                        const MotionRoi& real_roi);
   const NcConfig& config() const { return config_; }
 
  private:
   struct Workspace;
   Correspondences MatchWindows(const cv::Mat& virtual_gray, const cv::Mat& real_gray,
-                               const MotionRoi* real_roi) const;
+                               const MotionRoi* real_roi);
 
   NcConfig config_;
   std::unique_ptr<Workspace> workspace_;

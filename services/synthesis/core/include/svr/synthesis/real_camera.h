@@ -16,7 +16,7 @@ namespace svr::synthesis {
 
 /// True if @p a and @p b have the same size, focal lengths and principal point (distortion and
 /// mount are not compared: a CameraInfo update keeps them).
-bool SamePinhole(const CameraIntrinsics& a, const CameraIntrinsics& b);
+bool SamePinhole(const MountedCamera& a, const MountedCamera& b);
 
 /// @throws std::invalid_argument "<what> is WxH, the camera WxH" unless @p image is of
 ///   @p camera's size.
@@ -30,24 +30,24 @@ class RealCamera {
  public:
   /// @p configured: the intrinsics until Receive() changes them (not validated here: the
   /// Synthesizer built with them validates them).
-  explicit RealCamera(const CameraIntrinsics& configured);
+  explicit RealCamera(const MountedCamera& configured);
 
   /// Takes @p received if its pinhole differs from the current one (SamePinhole); the worker
   /// then finds it in TakeUpdate().
   /// @returns true if the intrinsics changed.
   /// @throws std::invalid_argument if @p received differs and fails Validate() (nothing changes).
-  bool Receive(const CameraIntrinsics& received);
+  bool Receive(const MountedCamera& received);
 
   /// The intrinsics received last changed to, once; nullopt if none since the last call.
-  std::optional<CameraIntrinsics> TakeUpdate();
+  std::optional<MountedCamera> TakeUpdate();
 
-  const CameraIntrinsics& intrinsics() const { return intrinsics_; }
+  const MountedCamera& intrinsics() const { return intrinsics_; }
   /// The size of the real images: width x height of intrinsics().
   cv::Size image_size() const { return {intrinsics_.width, intrinsics_.height}; }
 
  private:
-  CameraIntrinsics intrinsics_;
-  std::optional<CameraIntrinsics> update_;
+  MountedCamera intrinsics_;
+  std::optional<MountedCamera> update_;
 };
 
 }  // namespace svr::synthesis

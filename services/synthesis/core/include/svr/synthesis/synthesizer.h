@@ -32,7 +32,7 @@ struct SynthesisConfig {
   MatcherConfig matcher;
   bool use_motion_filter = true;  ///< MAAF on the matcher's correspondences
   MotionFilterConfig motion_filter;
-  CameraIntrinsics camera;  ///< of the real camera; MAAF projects the path with it
+  MountedCamera camera;  ///< of the real camera; MAAF projects the path with it
   TransformConfig transform;
   CompositorConfig compositor;
   /// Drop correspondences whose virtual point is on a virtual object or within
