@@ -39,9 +39,9 @@ echo "== main: svr topic hz /svr/real/imu for 3 s"
 echo "== main: svr topic hz /svr/ar/camera/image for 3 s (synthesis's AR images)"
 "$svr" topic hz /svr/ar/camera/image --duration 3 | tail -n 2 || true
 echo "== main: svr topic echo /svr/virtual/obstacles --count 1"
-"$svr" topic echo /svr/virtual/obstacles --count 1 --timeout 10 | head -n 30 || true
+"$svr" topic echo /svr/virtual/obstacles --count 1 --timeout 10 --duration 10 | head -n 30 || true
 echo "== main: svr topic echo /svr/coloc/status --count 1"
-"$svr" topic echo /svr/coloc/status --count 1 --reliable --timeout 10 | head -n 40 || true
+"$svr" topic echo /svr/coloc/status --count 1 --reliable --timeout 10 --duration 10 | head -n 40 || true
 set +e
 wait "$run_pid"
 scenario_exit=$?
