@@ -1,7 +1,7 @@
 # svr_virtual_world_core: the digital twin (scenario world + scripted agents in an Embree
 # scene), its noise-free lidar and camera, the ego pose buffer, the static map sampler, a
 # ground-truth passthrough stand-in for colocation, the scenario session (twin + episode
-# monitor on the service's ticks) and its summary. No DDS: the node converts and publishes.
+# monitor on the service's ticks) and its summary, and the service's config file. No DDS: the node converts and publishes.
 add_library(svr_virtual_world_core STATIC
   src/passthrough_colocation.cpp
   src/passthrough_feed.cpp
@@ -11,6 +11,7 @@ add_library(svr_virtual_world_core STATIC
   src/static_map_sampler.cpp
   src/virtual_world.cpp
   src/virtual_world_config.cpp
+  src/virtual_world_node_config.cpp
 )
 add_library(svr::virtual_world_core ALIAS svr_virtual_world_core)
 

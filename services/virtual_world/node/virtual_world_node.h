@@ -4,14 +4,14 @@
 // the ego's virtual pose, ticks it on the node's clock, renders its sensors at the real
 // sensors' stamps, and publishes obstacles, lights, collisions and the scenario state.
 //
-// Config: virtual_world_node_config.h.
+// Config: svr/virtual_world/virtual_world_node_config.h (in the core).
 
 #include <atomic>
 #include <memory>
 
 #include "svr/dds/node.h"
 #include "svr/virtual_world/scenario_summary.h"
-#include "virtual_world_node_config.h"
+#include "svr/virtual_world/virtual_world_node_config.h"
 
 namespace svr::virtual_world {
 

@@ -16,7 +16,7 @@ using ::testing::HasSubstr;
 constexpr double kPi = 3.14159265358979323846;
 
 VirtualWorldConfig Parse(const std::string& yaml) {
-  return VirtualWorldConfig::FromYaml(ConfigNode::FromString(yaml, "/etc/svr/virtual_world.yaml"));
+  return VirtualWorldConfig::FromConfig(ConfigNode::FromString(yaml, "/etc/svr/virtual_world.yaml"));
 }
 
 /// The ConfigError message of parsing @p yaml ("" if it parsed).

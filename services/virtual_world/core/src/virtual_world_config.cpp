@@ -187,7 +187,7 @@ void VirtualWorldConfig::Validate() const {
 
 sim::CameraConfig VirtualWorldConfig::VirtualCamera() const { return sim::WithOverscan(camera, camera_overscan_px); }
 
-VirtualWorldConfig VirtualWorldConfig::FromYaml(const ConfigNode& node) {
+VirtualWorldConfig VirtualWorldConfig::FromConfig(const ConfigNode& node) {
   VirtualWorldConfig c;
   std::filesystem::path scenario = node.Get<std::string>("scenario");
   if (scenario.is_relative()) {
@@ -217,7 +217,7 @@ VirtualWorldConfig VirtualWorldConfig::FromYaml(const ConfigNode& node) {
 }
 
 VirtualWorldConfig LoadVirtualWorldConfig(const std::string& path) {
-  return VirtualWorldConfig::FromYaml(ConfigNode::LoadFile(path));
+  return VirtualWorldConfig::FromConfig(ConfigNode::LoadFile(path));
 }
 
 }  // namespace svr::virtual_world

@@ -100,10 +100,10 @@ struct VirtualWorldConfig {
   /// @throws svr::ConfigError naming file, key, line and reason for a missing scenario, an
   ///   unknown key, a value of the wrong type or out of range, an unknown lidar preset, or
   ///   both forms of X_virtual_physical at once.
-  static VirtualWorldConfig FromYaml(const ConfigNode& node);
+  static VirtualWorldConfig FromConfig(const ConfigNode& node);
 };
 
-/// ConfigNode::LoadFile(path) then FromYaml. @throws svr::ConfigError as FromYaml.
+/// ConfigNode::LoadFile(path) then FromConfig. @throws svr::ConfigError as FromConfig.
 VirtualWorldConfig LoadVirtualWorldConfig(const std::string& path);
 
 }  // namespace svr::virtual_world

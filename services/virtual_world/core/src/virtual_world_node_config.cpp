@@ -1,4 +1,4 @@
-#include "virtual_world_node_config.h"
+#include "svr/virtual_world/virtual_world_node_config.h"
 
 #include <string>
 
@@ -6,7 +6,7 @@ namespace svr::virtual_world {
 
 VirtualWorldNodeConfig VirtualWorldNodeConfig::FromConfig(const ConfigNode& root) {
   VirtualWorldNodeConfig config;
-  config.world = VirtualWorldConfig::FromYaml(root.Child("virtual_world"));
+  config.world = VirtualWorldConfig::FromConfig(root.Child("virtual_world"));
   if (auto node = root.OptionalChild("node")) {
     const std::string ego_pose = node->Get<std::string>("ego_pose", "passthrough");
     if (ego_pose == "passthrough") {
