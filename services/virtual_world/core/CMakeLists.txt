@@ -6,6 +6,7 @@ add_library(svr_virtual_world_core STATIC
   src/passthrough_colocation.cpp
   src/passthrough_feed.cpp
   src/pose_buffer.cpp
+  src/render_requests.cpp
   src/scenario_session.cpp
   src/scenario_summary.cpp
   src/static_map_sampler.cpp

@@ -3,7 +3,6 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
-#include <condition_variable>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -26,6 +25,7 @@
 #include "svr/msgs/time.h"
 #include "svr/virtual_world/passthrough_feed.h"
 #include "svr/virtual_world/pose_buffer.h"
+#include "svr/virtual_world/render_requests.h"
 #include "svr/virtual_world/scenario_session.h"
 #include "svr/virtual_world/virtual_world.h"
 #include "svr_msgs/msg/CollisionEvent.h"
@@ -67,15 +67,9 @@ struct VirtualWorldNode::Impl {
   PassthroughFeed passthrough;
   std::atomic<std::uint64_t> stale_poses{0};
 
-  // Render requests: only the newest pending one per sensor is kept.
-  std::mutex render_mutex;
-  std::condition_variable render_wake;
-  std::optional<std::int64_t> pending_lidar_ns;
-  std::optional<std::int64_t> pending_camera_ns;
-  bool render_stop = false;
+  RenderRequests renders;
   std::atomic<std::uint64_t> lidar_renders{0};
   std::atomic<std::uint64_t> camera_renders{0};
-  std::atomic<std::uint64_t> renders_skipped{0};
   std::atomic<bool> finished{false};
 
   std::unique_ptr<dds::Publisher<nav_msgs::msg::Odometry>> virtual_odom;
@@ -102,7 +96,6 @@ struct VirtualWorldNode::Impl {
   void Advertise(std::unique_ptr<dds::Publisher<Msg>>& publisher, const char* topic, std::optional<int> depth = {}) {
     publisher = node.CreatePublisher<Msg>(topic, depth ? dds::QosOf(topic).WithDepth(*depth) : dds::QosOf(topic));
   }
-  void RequestRender(std::optional<std::int64_t>& pending_ns, std::int64_t t_ns);
   void OnGroundTruth(const nav_msgs::msg::Odometry& odom);
   void OnEgoPose(const PoseSample& sample);
   void Tick(std::int64_t t_ns);
@@ -126,7 +119,7 @@ void VirtualWorldNode::Impl::CreateEndpoints() {
     subscriptions.push_back(node.CreateSubscription<sensor_msgs::msg::PointCloud2>(
         topics::kRealLidar, dds::QosOf(topics::kRealLidar),
         [this](const sensor_msgs::msg::PointCloud2& cloud, const dds::MessageInfo&) {
-          RequestRender(pending_lidar_ns, msgs::ToNanoseconds(cloud.header().stamp()));
+          renders.Request(RenderRequests::Sensor::kLidar, msgs::ToNanoseconds(cloud.header().stamp()));
         }));
   }
   if (config.render_camera) {
@@ -140,7 +133,7 @@ void VirtualWorldNode::Impl::CreateEndpoints() {
     subscriptions.push_back(node.CreateSubscription<sensor_msgs::msg::Image>(
         topics::kRealCameraImage, dds::QosOf(topics::kRealCameraImage),
         [this](const sensor_msgs::msg::Image& image, const dds::MessageInfo&) {
-          RequestRender(pending_camera_ns, msgs::ToNanoseconds(image.header().stamp()));
+          renders.Request(RenderRequests::Sensor::kCamera, msgs::ToNanoseconds(image.header().stamp()));
         }));
   }
 
@@ -167,13 +160,6 @@ void VirtualWorldNode::Impl::CreateEndpoints() {
         topics::kVirtualOdom, dds::QosOf(topics::kVirtualOdom).WithDepth(kOdomDepth),
         [this](const nav_msgs::msg::Odometry& odom, const dds::MessageInfo&) { OnEgoPose(PoseSampleFromOdometry(odom)); }));
   }
-}
-
-void VirtualWorldNode::Impl::RequestRender(std::optional<std::int64_t>& pending_ns, std::int64_t t_ns) {
-  std::lock_guard<std::mutex> lock(render_mutex);
-  if (pending_ns) renders_skipped.fetch_add(1);
-  pending_ns = t_ns;
-  render_wake.notify_one();
 }
 
 void VirtualWorldNode::Impl::OnGroundTruth(const nav_msgs::msg::Odometry& odom) {
@@ -270,18 +256,9 @@ void VirtualWorldNode::Impl::RenderLoop() {
     spdlog::info("static map: {} points from {} viewpoints{}", map.points.size(), map.viewpoints,
                  map.capped ? " (capped)" : "");
   }
-  while (true) {
-    std::optional<std::int64_t> lidar_ns;
-    std::optional<std::int64_t> camera_ns;
-    {
-      std::unique_lock<std::mutex> lock(render_mutex);
-      render_wake.wait(lock, [&] { return render_stop || pending_lidar_ns || pending_camera_ns; });
-      if (render_stop) return;
-      std::swap(lidar_ns, pending_lidar_ns);
-      std::swap(camera_ns, pending_camera_ns);
-    }
-    if (lidar_ns) RenderLidar(*lidar_ns);
-    if (camera_ns) RenderCamera(*camera_ns);
+  while (const std::optional<RenderRequests::Batch> batch = renders.Wait()) {
+    if (batch->lidar_ns) RenderLidar(*batch->lidar_ns);
+    if (batch->camera_ns) RenderCamera(*batch->camera_ns);
   }
 }
 
@@ -335,34 +312,23 @@ void VirtualWorldNode::Run(const std::atomic<bool>& stop) {
         static_cast<std::int64_t>(static_cast<double>(kNanosecondsPerSecond) / impl_->config.world.tick_rate_hz));
     dds::PeriodicTimer ticker(impl_->node, "tick", period, [this](std::int64_t due_ns) { impl_->Tick(due_ns); });
     impl_->node.SetHealth(dds::Health::kOk, "");
-    std::uint64_t ticks_seen = ticker.ticks();
-    auto last_tick_wall = std::chrono::steady_clock::now();
+    // While the sim holds its clock (waiting for the driver's first command) no tick comes:
+    // the latest state is repeated so that readers that matched late still get obstacles.
+    HeldClockDetector held_clock(std::chrono::nanoseconds(kRepublishAfterNoTick).count());
     while (!stop && !(impl_->config.exit_when_finished && impl_->finished)) {
       std::this_thread::sleep_for(kRunPollPeriod);
-      // While the sim holds its clock (waiting for the driver's first command) no tick comes:
-      // repeat the latest state so that readers that matched late still get obstacles.
-      if (ticker.ticks() != ticks_seen) {
-        ticks_seen = ticker.ticks();
-        last_tick_wall = std::chrono::steady_clock::now();
-      } else if (std::chrono::steady_clock::now() - last_tick_wall > kRepublishAfterNoTick) {
-        impl_->RepublishState();
-        last_tick_wall = std::chrono::steady_clock::now();
-      }
+      if (held_clock.Held(ticker.ticks(), SteadyNowNs())) impl_->RepublishState();
     }
   }
   if (impl_->finished) std::this_thread::sleep_for(kFinalStateLinger);
-  {
-    std::lock_guard<std::mutex> lock(impl_->render_mutex);
-    impl_->render_stop = true;
-  }
-  impl_->render_wake.notify_one();
+  impl_->renders.Stop();
   renderer.join();
 }
 
 ScenarioSummary VirtualWorldNode::Summary() const {
   std::lock_guard<std::mutex> lock(impl_->world_mutex);
   return SummarizeScenario(impl_->session, {impl_->lidar_renders.load(), impl_->camera_renders.load(),
-                                            impl_->renders_skipped.load(), impl_->stale_poses.load()});
+                                            impl_->renders.superseded(), impl_->stale_poses.load()});
 }
 
 }  // namespace svr::virtual_world

@@ -11,3 +11,4 @@ svr_add_test(virtual_world_passthrough_feed_test SOURCES passthrough_feed_test.c
 if(TARGET svr_virtual_world_node)
   svr_add_test(virtual_world_conversions_test SOURCES virtual_world_conversions_test.cpp LIBS svr_virtual_world_node)
 endif()
+svr_add_test(virtual_world_render_requests_test SOURCES render_requests_test.cpp LIBS svr_virtual_world_core)
