@@ -240,11 +240,8 @@ class WorldBench {
     }
   }
 
-  WorldRun Run(int sequences, int frames_per_sequence, std::mt19937_64& rng, const std::string& images_dir,
-               const syn::MotionFilterConfig& motion_filter) {
-    WorldRun run;
-    run.name = name_;
-    run.scores.resize(Methods().size());
+  // One synthesizer per method, configured as the method says.
+  std::vector<syn::Synthesizer> MakeSynthesizers(const syn::MotionFilterConfig& motion_filter) const {
     std::vector<syn::Synthesizer> synthesizers;
     for (const Method& m : Methods()) {
       syn::SynthesisConfig config;
@@ -258,6 +255,127 @@ class WorldBench {
       config.camera = intrinsics_;
       synthesizers.emplace_back(config);
     }
+    return synthesizers;
+  }
+
+  // What bounds the R-rate on this frame: the twin rendered from the true pose, the best one
+  // homography (fitted to the object's own corners) and the true camera motion's warp.
+  FrameBound OracleBounds(bool pedestrian, const svr::sim::CameraFrame& true_pose_frame,
+                          const svr::sim::CameraFrame& real_frame, const svr::sim::CameraFrame& virtual_frame,
+                          const cv::Mat& truth_mask, const cv::Mat& virtual_mask,
+                          const std::vector<Eigen::Vector2d>& virtual_landmarks,
+                          const std::vector<Eigen::Vector2d>& truth_landmarks, const Eigen::Isometry3d& X_P_base,
+                          const Eigen::Isometry3d& X_V_base_colocated) const {
+    FrameBound bound;
+    bound.pedestrian = pedestrian;
+    bound.true_pose_iou = IoU(true_pose_frame.instances == kObjectInstance, truth_mask);
+    if (virtual_landmarks.size() >= 4) {
+      std::vector<cv::Point2f> from;
+      std::vector<cv::Point2f> to;
+      for (std::size_t k = 0; k < virtual_landmarks.size(); ++k) {
+        from.emplace_back(cv::Point2f(static_cast<float>(virtual_landmarks[k].x()),
+                                      static_cast<float>(virtual_landmarks[k].y())));
+        to.emplace_back(cv::Point2f(static_cast<float>(truth_landmarks[k].x()),
+                                    static_cast<float>(truth_landmarks[k].y())));
+      }
+      const cv::Mat H = cv::findHomography(from, to, 0);
+      if (!H.empty()) {
+        const syn::CompositeResult oracle =
+            syn::Composite(real_frame.rgb, virtual_frame.rgb, virtual_mask, cv::Matx33d(H),
+                           syn::CompositorConfig{}, real_frame.depth, virtual_frame.depth);
+        bound.oracle_iou = IoU(oracle.object_mask, truth_mask);
+        bound.oracle_valid = true;
+      }
+    }
+    {
+      // x_realcam = X_realcam_virtualcam x_virtualcam for the object's points.
+      const Eigen::Isometry3d X_real_virtual = (X_P_base * intrinsics_.X_base_camera).inverse() *
+                                               physical_.X_physical_virtual *
+                                               (X_V_base_colocated * intrinsics_.X_base_camera);
+      syn::CameraMotion motion;
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) motion.R_real_virtual(r, c) = X_real_virtual.linear()(r, c);
+        motion.t_real_virtual[r] = X_real_virtual.translation()[r];
+      }
+      const std::optional<cv::Matx33d> H =
+          syn::ObjectHomography(motion, virtual_mask, virtual_frame.depth, virtual_intrinsics_, intrinsics_);
+      if (H) {
+        const syn::CompositeResult oracle =
+            syn::Composite(real_frame.rgb, virtual_frame.rgb, virtual_mask, *H, syn::CompositorConfig{},
+                           real_frame.depth, virtual_frame.depth);
+        bound.oracle_motion_iou = IoU(oracle.object_mask, truth_mask);
+      }
+    }
+    return bound;
+  }
+
+  // One method's score on one frame: IoU with the truth, timing and transform report, and the
+  // OD of the object's own warp (the landmarks are in the overscan image's pixels).
+  FrameScore ScoreFrame(const Method& method, const syn::SynthesisResult& result, const cv::Mat& truth_mask,
+                        bool pedestrian, const std::vector<Eigen::Vector2d>& virtual_landmarks,
+                        const std::vector<Eigen::Vector2d>& truth_landmarks, const cv::Size& image_size) const {
+    FrameScore score;
+    score.iou = IoU(result.object_mask, truth_mask);
+    score.recognizable = score.iou >= kRecognizableIoU;
+    score.ms = result.report.times.total_ms;
+    score.times = result.report.times;
+    score.source = result.report.transform_source;
+    score.inliers = result.report.inliers;
+    score.pedestrian = pedestrian;
+    score.rejection = result.report.rejection;
+    score.matches_after_filter = result.report.matches_after_filter;
+    score.depth_warp_applied = result.report.depth_warp_applied;
+    score.motion_source = result.report.motion_source;
+    score.motion_inliers = result.report.motion_inliers;
+    if (virtual_landmarks.size() >= 4) {
+      // The object's own warp; the landmarks are in the overscan image's pixels.
+      cv::Matx33d H = result.report.H_real_virtual;
+      for (const syn::ObjectWarp& w : result.report.object_warps) {
+        if (w.instance_id == kObjectInstance) H = w.H_real_virtual;
+      }
+      if (!method.overscan) {
+        H = H * cv::Matx33d(1, 0, -overscan_px_, 0, 1, -overscan_px_, 0, 0, 1);
+      }
+      std::vector<Eigen::Vector2d> synthesized;
+      for (const Eigen::Vector2d& v : virtual_landmarks) {
+        const cv::Vec3d q = H * cv::Vec3d(v.x(), v.y(), 1);
+        synthesized.emplace_back(q[0] / q[2], q[1] / q[2]);
+      }
+      score.od = svr::metrics::ObjectDeviation(truth_landmarks, synthesized, image_size.width, image_size.height);
+      score.od_valid = true;
+    }
+    return score;
+  }
+
+  // The example strip of docs/images: virtual, real, each method's AR image, the truth, in
+  // rows of four panels. @throws std::runtime_error if it cannot be written.
+  void WriteStrip(const std::string& images_dir, const cv::Mat& virtual_rgb, const cv::Mat& real_rgb,
+                  const std::vector<cv::Mat>& composites, const cv::Mat& truth_rgb) const {
+    std::vector<cv::Mat> panels = {Labelled(virtual_rgb, "virtual"), Labelled(real_rgb, "real")};
+    panels.insert(panels.end(), composites.begin(), composites.end());
+    panels.push_back(Labelled(truth_rgb, "ground truth"));
+    // Rows of four panels, the last one padded with black.
+    std::vector<cv::Mat> rows;
+    for (std::size_t i = 0; i < panels.size(); i += 4) {
+      std::vector<cv::Mat> row(panels.begin() + static_cast<long>(i),
+                               panels.begin() + static_cast<long>(std::min(panels.size(), i + 4)));
+      while (row.size() < 4) row.push_back(cv::Mat::zeros(panels[0].size(), panels[0].type()));
+      cv::Mat joined;
+      cv::hconcat(row, joined);
+      rows.push_back(joined);
+    }
+    cv::Mat strip;
+    cv::vconcat(rows, strip);
+    const std::string path = images_dir + "/synthesis_" + name_ + "_strip.png";
+    if (!cv::imwrite(path, strip)) throw std::runtime_error("cannot write " + path);
+  }
+
+  WorldRun Run(int sequences, int frames_per_sequence, std::mt19937_64& rng, const std::string& images_dir,
+               const syn::MotionFilterConfig& motion_filter) {
+    WorldRun run;
+    run.name = name_;
+    run.scores.resize(Methods().size());
+    std::vector<syn::Synthesizer> synthesizers = MakeSynthesizers(motion_filter);
     const svr::vehicle::VehicleParams vehicle;
     std::uniform_real_distribution<double> unit(0, 1);
     std::normal_distribution<double> normal(0, 1);
@@ -358,81 +476,16 @@ class WorldBench {
         central_input.virtual_rgb = virtual_frame.rgb(central);
         central_input.virtual_instances = virtual_frame.instances(central);
         central_input.virtual_depth = virtual_frame.depth(central);
-        FrameBound bound;
-        bound.pedestrian = !vehicle_object;
-        bound.true_pose_iou = IoU(true_pose_frame.instances == kObjectInstance, truth_mask);
-        if (virtual_landmarks.size() >= 4) {
-          std::vector<cv::Point2f> from;
-          std::vector<cv::Point2f> to;
-          for (std::size_t k = 0; k < virtual_landmarks.size(); ++k) {
-            from.emplace_back(cv::Point2f(static_cast<float>(virtual_landmarks[k].x()),
-                                          static_cast<float>(virtual_landmarks[k].y())));
-            to.emplace_back(cv::Point2f(static_cast<float>(truth_landmarks[k].x()),
-                                        static_cast<float>(truth_landmarks[k].y())));
-          }
-          const cv::Mat H = cv::findHomography(from, to, 0);
-          if (!H.empty()) {
-            const syn::CompositeResult oracle =
-                syn::Composite(real_frame.rgb, virtual_frame.rgb, virtual_mask, cv::Matx33d(H),
-                               syn::CompositorConfig{}, real_frame.depth, virtual_frame.depth);
-            bound.oracle_iou = IoU(oracle.object_mask, truth_mask);
-            bound.oracle_valid = true;
-          }
-        }
-        {
-          // x_realcam = X_realcam_virtualcam x_virtualcam for the object's points.
-          const Eigen::Isometry3d X_real_virtual = (X_P_base * intrinsics_.X_base_camera).inverse() *
-                                                   physical_.X_physical_virtual *
-                                                   (X_V_base_colocated * intrinsics_.X_base_camera);
-          syn::CameraMotion motion;
-          for (int r = 0; r < 3; ++r) {
-            for (int c = 0; c < 3; ++c) motion.R_real_virtual(r, c) = X_real_virtual.linear()(r, c);
-            motion.t_real_virtual[r] = X_real_virtual.translation()[r];
-          }
-          const std::optional<cv::Matx33d> H =
-              syn::ObjectHomography(motion, virtual_mask, virtual_frame.depth, virtual_intrinsics_, intrinsics_);
-          if (H) {
-            const syn::CompositeResult oracle =
-                syn::Composite(real_frame.rgb, virtual_frame.rgb, virtual_mask, *H, syn::CompositorConfig{},
-                               real_frame.depth, virtual_frame.depth);
-            bound.oracle_motion_iou = IoU(oracle.object_mask, truth_mask);
-          }
-        }
+        const FrameBound bound = OracleBounds(!vehicle_object, true_pose_frame, real_frame, virtual_frame, truth_mask,
+                                              virtual_mask, virtual_landmarks, truth_landmarks, X_P_base,
+                                              X_V_base_colocated);
         run.bounds.push_back(bound);
         std::vector<cv::Mat> composites;
         for (std::size_t m = 0; m < Methods().size(); ++m) {
           const syn::SynthesisResult result =
               synthesizers[m].Synthesize(Methods()[m].overscan ? input : central_input);
-          FrameScore score;
-          score.iou = IoU(result.object_mask, truth_mask);
-          score.recognizable = score.iou >= kRecognizableIoU;
-          score.ms = result.report.times.total_ms;
-          score.times = result.report.times;
-          score.source = result.report.transform_source;
-          score.inliers = result.report.inliers;
-          score.pedestrian = !vehicle_object;
-          score.rejection = result.report.rejection;
-          score.matches_after_filter = result.report.matches_after_filter;
-          score.depth_warp_applied = result.report.depth_warp_applied;
-          score.motion_source = result.report.motion_source;
-          score.motion_inliers = result.report.motion_inliers;
-          if (virtual_landmarks.size() >= 4) {
-            // The object's own warp; the landmarks are in the overscan image's pixels.
-            cv::Matx33d H = result.report.H_real_virtual;
-            for (const syn::ObjectWarp& w : result.report.object_warps) {
-              if (w.instance_id == kObjectInstance) H = w.H_real_virtual;
-            }
-            if (!Methods()[m].overscan) {
-              H = H * cv::Matx33d(1, 0, -overscan_px_, 0, 1, -overscan_px_, 0, 0, 1);
-            }
-            std::vector<Eigen::Vector2d> synthesized;
-            for (const Eigen::Vector2d& v : virtual_landmarks) {
-              const cv::Vec3d q = H * cv::Vec3d(v.x(), v.y(), 1);
-              synthesized.emplace_back(q[0] / q[2], q[1] / q[2]);
-            }
-            score.od = svr::metrics::ObjectDeviation(truth_landmarks, synthesized, real_frame.rgb.cols, real_frame.rgb.rows);
-            score.od_valid = true;
-          }
+          const FrameScore score = ScoreFrame(Methods()[m], result, truth_mask, !vehicle_object, virtual_landmarks,
+                                              truth_landmarks, real_frame.rgb.size());
           run.scores[m].push_back(score);
           if (!strip_written && !Methods()[m].ablation) {
             composites.push_back(Labelled(result.ar_rgb, Methods()[m].label));
@@ -440,24 +493,7 @@ class WorldBench {
         }
         ++run.frames;
         if (!strip_written && frame == frames_per_sequence / 2) {
-          std::vector<cv::Mat> panels = {Labelled(virtual_frame.rgb(central).clone(), "virtual"),
-                                         Labelled(real_frame.rgb, "real")};
-          panels.insert(panels.end(), composites.begin(), composites.end());
-          panels.push_back(Labelled(truth_frame.rgb, "ground truth"));
-          // Two rows of four plus... keep one image: rows of 4 panels.
-          std::vector<cv::Mat> rows;
-          for (std::size_t i = 0; i < panels.size(); i += 4) {
-            std::vector<cv::Mat> row(panels.begin() + static_cast<long>(i),
-                                     panels.begin() + static_cast<long>(std::min(panels.size(), i + 4)));
-            while (row.size() < 4) row.push_back(cv::Mat::zeros(panels[0].size(), panels[0].type()));
-            cv::Mat joined;
-            cv::hconcat(row, joined);
-            rows.push_back(joined);
-          }
-          cv::Mat strip;
-          cv::vconcat(rows, strip);
-          const std::string path = images_dir + "/synthesis_" + name_ + "_strip.png";
-          if (!cv::imwrite(path, strip)) throw std::runtime_error("cannot write " + path);
+          WriteStrip(images_dir, virtual_frame.rgb(central).clone(), real_frame.rgb, composites, truth_frame.rgb);
           strip_written = true;
         }
       }
