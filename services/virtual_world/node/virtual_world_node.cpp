@@ -62,9 +62,8 @@ struct VirtualWorldNode::Impl {
   mutable std::mutex world_mutex;
   ScenarioSession session;
 
-  std::mutex pose_mutex;
-  PoseBuffer poses;
-  PassthroughFeed passthrough;
+  PoseBuffer poses;            // thread-safe
+  PassthroughFeed passthrough;  // thread-safe
   std::atomic<std::uint64_t> stale_poses{0};
 
   RenderRequests renders;
@@ -91,10 +90,16 @@ struct VirtualWorldNode::Impl {
       : node(n), config(c), session(c.world, c.min_progress_m, c.progress_period_s), poses(c.world.pose_buffer) {}
 
   void CreateEndpoints();
-  /// Creates @p publisher on @p topic with the topic's QoS, its history depth replaced if given.
+  // Advertise and Subscribe use the topic's QoS, its history depth replaced if given.
   template <typename Msg>
   void Advertise(std::unique_ptr<dds::Publisher<Msg>>& publisher, const char* topic, std::optional<int> depth = {}) {
     publisher = node.CreatePublisher<Msg>(topic, depth ? dds::QosOf(topic).WithDepth(*depth) : dds::QosOf(topic));
+  }
+  template <typename Msg, typename Callback>
+  void Subscribe(const char* topic, Callback on_message, std::optional<int> depth = {}) {
+    subscriptions.push_back(node.CreateSubscription<Msg>(
+        topic, depth ? dds::QosOf(topic).WithDepth(*depth) : dds::QosOf(topic),
+        [on_message](const Msg& msg, const dds::MessageInfo&) { on_message(msg); }));
   }
   void OnGroundTruth(const nav_msgs::msg::Odometry& odom);
   void OnEgoPose(const PoseSample& sample);
@@ -104,7 +109,8 @@ struct VirtualWorldNode::Impl {
   void RenderLoop();
   void RenderLidar(std::int64_t t_ns);
   void RenderCamera(std::int64_t t_ns);
-  std::optional<Eigen::Isometry3d> EgoPoseAt(std::int64_t t_ns);
+  /// The ego's pose for a render at @p t_ns; none (counted stale) if no pose is current.
+  std::optional<Eigen::Isometry3d> EgoPoseForRender(std::int64_t t_ns);
 };
 
 void VirtualWorldNode::Impl::CreateEndpoints() {
@@ -116,11 +122,9 @@ void VirtualWorldNode::Impl::CreateEndpoints() {
   if (config.render_lidar) {
     Advertise(lidar, topics::kVirtualLidar);
     Advertise(lidar_pose, topics::kVirtualLidarPose);
-    subscriptions.push_back(node.CreateSubscription<sensor_msgs::msg::PointCloud2>(
-        topics::kRealLidar, dds::QosOf(topics::kRealLidar),
-        [this](const sensor_msgs::msg::PointCloud2& cloud, const dds::MessageInfo&) {
-          renders.Request(RenderRequests::Sensor::kLidar, msgs::ToNanoseconds(cloud.header().stamp()));
-        }));
+    Subscribe<sensor_msgs::msg::PointCloud2>(topics::kRealLidar, [this](const sensor_msgs::msg::PointCloud2& cloud) {
+      renders.Request(RenderRequests::Sensor::kLidar, msgs::ToNanoseconds(cloud.header().stamp()));
+    });
   }
   if (config.render_camera) {
     Advertise(camera_rgb, topics::kVirtualCameraImage);
@@ -128,47 +132,34 @@ void VirtualWorldNode::Impl::CreateEndpoints() {
     Advertise(camera_instances, topics::kVirtualCameraInstances);
     Advertise(camera_pose, topics::kVirtualCameraPose);
     Advertise(camera_info, topics::kVirtualCameraInfo);
-    const sim::CameraConfig camera = config.world.VirtualCamera();
-    camera_info->Publish(msgs::ToCameraInfoMsg(camera, MakeHeader(node.Now(), frames::kCamera)));
-    subscriptions.push_back(node.CreateSubscription<sensor_msgs::msg::Image>(
-        topics::kRealCameraImage, dds::QosOf(topics::kRealCameraImage),
-        [this](const sensor_msgs::msg::Image& image, const dds::MessageInfo&) {
-          renders.Request(RenderRequests::Sensor::kCamera, msgs::ToNanoseconds(image.header().stamp()));
-        }));
+    camera_info->Publish(msgs::ToCameraInfoMsg(config.world.VirtualCamera(), MakeHeader(node.Now(), frames::kCamera)));
+    Subscribe<sensor_msgs::msg::Image>(topics::kRealCameraImage, [this](const sensor_msgs::msg::Image& image) {
+      renders.Request(RenderRequests::Sensor::kCamera, msgs::ToNanoseconds(image.header().stamp()));
+    });
   }
 
   if (config.ego_pose == EgoPoseSource::kPassthrough) {
     Advertise(virtual_odom, topics::kVirtualOdom, kOdomDepth);
     if (!config.calibration_from_ground_truth) passthrough.Calibrate(config.world.passthrough);
     if (config.calibration_from_ground_truth) {
-      subscriptions.push_back(node.CreateSubscription<geometry_msgs::msg::TransformStamped>(
-          topics::kSimVirtualFromReal, dds::QosOf(topics::kSimVirtualFromReal),
-          [this](const geometry_msgs::msg::TransformStamped& offset, const dds::MessageInfo&) {
+      Subscribe<geometry_msgs::msg::TransformStamped>(
+          topics::kSimVirtualFromReal, [this](const geometry_msgs::msg::TransformStamped& offset) {
             PassthroughConfig calibrated = config.world.passthrough;
             calibrated.X_virtual_physical = msgs::ToEigen(offset.transform());
-            std::lock_guard<std::mutex> lock(pose_mutex);
-            if (passthrough.calibrated()) return;
-            spdlog::info("passthrough colocation: calibration from the sim's ground truth");
-            passthrough.Calibrate(calibrated);
-          }));
+            if (passthrough.Calibrate(calibrated)) spdlog::info("passthrough colocation: calibration from the sim's ground truth");
+          });
     }
-    subscriptions.push_back(node.CreateSubscription<nav_msgs::msg::Odometry>(
-        topics::kSimGroundTruthOdom, dds::QosOf(topics::kSimGroundTruthOdom).WithDepth(kOdomDepth),
-        [this](const nav_msgs::msg::Odometry& odom, const dds::MessageInfo&) { OnGroundTruth(odom); }));
+    Subscribe<nav_msgs::msg::Odometry>(
+        topics::kSimGroundTruthOdom, [this](const nav_msgs::msg::Odometry& odom) { OnGroundTruth(odom); }, kOdomDepth);
   } else {
-    subscriptions.push_back(node.CreateSubscription<nav_msgs::msg::Odometry>(
-        topics::kVirtualOdom, dds::QosOf(topics::kVirtualOdom).WithDepth(kOdomDepth),
-        [this](const nav_msgs::msg::Odometry& odom, const dds::MessageInfo&) { OnEgoPose(PoseSampleFromOdometry(odom)); }));
+    Subscribe<nav_msgs::msg::Odometry>(
+        topics::kVirtualOdom, [this](const nav_msgs::msg::Odometry& odom) { OnEgoPose(PoseSampleFromOdometry(odom)); },
+        kOdomDepth);
   }
 }
 
 void VirtualWorldNode::Impl::OnGroundTruth(const nav_msgs::msg::Odometry& odom) {
-  const PhysicalPoseSample sample = PhysicalPoseSampleFromOdometry(odom);
-  FeedOutcome fed;
-  {
-    std::lock_guard<std::mutex> lock(pose_mutex);
-    fed = passthrough.Push(sample);
-  }
+  const FeedOutcome fed = passthrough.Push(PhysicalPoseSampleFromOdometry(odom));
   if (fed.result == FeedResult::kRepeatedOrOld) node.GetCounter("ground_truth repeated_or_old").fetch_add(1);
   for (const PoseSample& pose : fed.released) {
     OnEgoPose(pose);
@@ -177,11 +168,7 @@ void VirtualWorldNode::Impl::OnGroundTruth(const nav_msgs::msg::Odometry& odom) 
 }
 
 void VirtualWorldNode::Impl::OnEgoPose(const PoseSample& sample) {
-  {
-    std::lock_guard<std::mutex> lock(pose_mutex);
-    const PushResult result = poses.Push(sample);
-    if (result != PushResult::kAccepted) node.GetCounter("ego_pose rejected").fetch_add(1);
-  }
+  if (poses.Push(sample) != PushResult::kAccepted) node.GetCounter("ego_pose rejected").fetch_add(1);
   // The first pose starts the scenario at once: a sim holding its clock until the driver is
   // ready gives the tick timer no later time to do it at.
   bool waiting = false;
@@ -192,23 +179,17 @@ void VirtualWorldNode::Impl::OnEgoPose(const PoseSample& sample) {
   if (waiting && sample.t_ns > 0) Tick(sample.t_ns);
 }
 
-std::optional<Eigen::Isometry3d> VirtualWorldNode::Impl::EgoPoseAt(std::int64_t t_ns) {
-  std::lock_guard<std::mutex> lock(pose_mutex);
-  const PoseLookup lookup = poses.At(t_ns);
-  if (!lookup.pose) return std::nullopt;
-  return lookup.pose->X_virtual_base();
+std::optional<Eigen::Isometry3d> VirtualWorldNode::Impl::EgoPoseForRender(std::int64_t t_ns) {
+  std::optional<Eigen::Isometry3d> X = poses.X_virtual_base_at(t_ns);
+  if (!X) stale_poses.fetch_add(1);
+  return X;
 }
 
 void VirtualWorldNode::Impl::Tick(std::int64_t t_ns) {
-  std::optional<PoseSample> ego;
-  {
-    std::lock_guard<std::mutex> lock(pose_mutex);
-    const PoseLookup lookup = poses.At(t_ns);
-    ego = lookup.pose;
-    if (!ego && lookup.status != PoseStatus::kEmpty) stale_poses.fetch_add(1);
-  }
+  const PoseLookup lookup = poses.At(t_ns);
+  if (!lookup.pose && lookup.status != PoseStatus::kEmpty) stale_poses.fetch_add(1);
   std::lock_guard<std::mutex> lock(world_mutex);
-  const std::optional<StepResult> step = session.Tick(t_ns, ego);
+  const std::optional<StepResult> step = session.Tick(t_ns, lookup.pose);
   if (step) PublishTick(t_ns, *step);
 }
 
@@ -226,24 +207,17 @@ void VirtualWorldNode::Impl::PublishTick(std::int64_t t_ns, const StepResult& st
   lights->Publish(ToTrafficLightArrayMsg(world.TrafficLights(), header));
   for (const CollisionEvent& contact : step.new_collisions) {
     collisions->Publish(ToCollisionEventMsg(contact, MakeHeader(contact.t_ns, frames::kVirtualWorld)));
-    spdlog::warn("collision of the ego with {} at t = {:.2f} s (min time-to-collision before it {:.2f} s)",
-                 contact.other, contact.time_s, contact.min_ttc_before_s);
+    spdlog::warn("{}", DescribeCollision(contact));
   }
   for (const FiredEvent& event : step.new_events) spdlog::info("t = {:.2f} s: event {}", event.time_s, event.id);
 
-  const scenario::EpisodeOutcome now = session.CurrentOutcome();
   const std::optional<scenario::EpisodeOutcome>& outcome = session.final_outcome();
-  state->Publish(ToScenarioStateMsg(world.scenario().name, world.twin().name, status, now, outcome, header));
-
-  if (session.TakeProgressLine()) {
-    spdlog::info("scenario {}: t = {:5.1f} / {:.0f} s, driven {:.2f} m, collisions {}, road exits {}, min TTC {}",
-                 world.scenario().name, status.time_s, status.duration_s, now.distance_m, now.collisions,
-                 now.road_exits, FormatSeconds(now.min_ttc_s));
-  }
+  state->Publish(ToScenarioStateMsg(world.scenario().name, world.twin().name, status, session.CurrentOutcome(),
+                                    outcome, header));
+  if (session.TakeProgressLine()) spdlog::info("{}", DescribeProgress(session));
   if (outcome && !finished) {
     finished = true;
-    spdlog::info("scenario {} finished: {}{}", world.scenario().name, outcome->passed ? "passed" : "FAILED",
-                 outcome->reason.empty() ? "" : " (" + outcome->reason + ")");
+    spdlog::info("{}", DescribeFinish(world.scenario().name, *outcome));
   }
 }
 
@@ -263,14 +237,11 @@ void VirtualWorldNode::Impl::RenderLoop() {
 }
 
 void VirtualWorldNode::Impl::RenderLidar(std::int64_t t_ns) {
-  const std::optional<Eigen::Isometry3d> X = EgoPoseAt(t_ns);
-  if (!X) {
-    stale_poses.fetch_add(1);
-    return;
-  }
+  const std::optional<Eigen::Isometry3d> X = EgoPoseForRender(t_ns);
+  if (!X) return;
   std::lock_guard<std::mutex> lock(world_mutex);
   const LidarRender render = session.world().RenderLidar(t_ns, [this, &X](std::int64_t at_ns) {
-    const std::optional<Eigen::Isometry3d> at = EgoPoseAt(at_ns);
+    const std::optional<Eigen::Isometry3d> at = poses.X_virtual_base_at(at_ns);
     return at ? *at : *X;
   });
   lidar->Publish(msgs::ToPointCloud2(render.points, MakeHeader(render.stamp_ns, frames::kLidar)));
@@ -279,11 +250,8 @@ void VirtualWorldNode::Impl::RenderLidar(std::int64_t t_ns) {
 }
 
 void VirtualWorldNode::Impl::RenderCamera(std::int64_t t_ns) {
-  const std::optional<Eigen::Isometry3d> X = EgoPoseAt(t_ns);
-  if (!X) {
-    stale_poses.fetch_add(1);
-    return;
-  }
+  const std::optional<Eigen::Isometry3d> X = EgoPoseForRender(t_ns);
+  if (!X) return;
   std::lock_guard<std::mutex> lock(world_mutex);
   const CameraRender render = session.world().RenderCamera(t_ns, *X);
   const std_msgs::msg::Header header = MakeHeader(render.stamp_ns, frames::kCamera);
@@ -308,8 +276,7 @@ VirtualWorldNode::~VirtualWorldNode() = default;
 void VirtualWorldNode::Run(const std::atomic<bool>& stop) {
   std::thread renderer([this] { impl_->RenderLoop(); });
   {
-    const auto period = std::chrono::nanoseconds(
-        static_cast<std::int64_t>(static_cast<double>(kNanosecondsPerSecond) / impl_->config.world.tick_rate_hz));
+    const auto period = std::chrono::nanoseconds(SecondsToNs(1.0 / impl_->config.world.tick_rate_hz));
     dds::PeriodicTimer ticker(impl_->node, "tick", period, [this](std::int64_t due_ns) { impl_->Tick(due_ns); });
     impl_->node.SetHealth(dds::Health::kOk, "");
     // While the sim holds its clock (waiting for the driver's first command) no tick comes:

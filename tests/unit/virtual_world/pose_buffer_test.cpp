@@ -88,6 +88,18 @@ TEST(PoseBuffer, ReportsStaleBeyondTheHorizonWithoutAPose) {
   EXPECT_STREQ(ToString(late.status), "stale");
 }
 
+TEST(PoseBuffer, TransformAtIsTheLookedUpPoseOrNone) {
+  PoseBuffer buffer;
+  EXPECT_FALSE(buffer.X_virtual_base_at(0));
+  ASSERT_EQ(buffer.Push(At(0, 1.0, 2.0, 0.0)), PushResult::kAccepted);
+  ASSERT_EQ(buffer.Push(At(100'000'000, 3.0, 2.0, 0.0)), PushResult::kAccepted);
+  const std::optional<Eigen::Isometry3d> X = buffer.X_virtual_base_at(50'000'000);
+  ASSERT_TRUE(X);
+  EXPECT_TRUE(X->isApprox(buffer.At(50'000'000).pose->X_virtual_base()));
+  EXPECT_NEAR(X->translation().x(), 2.0, 1e-12);
+  EXPECT_FALSE(buffer.X_virtual_base_at(-1));  // before the history
+}
+
 TEST(PoseBuffer, NoPoseWhenEmptyOrBeforeTheHistory) {
   PoseBuffer buffer;
   EXPECT_EQ(buffer.At(0).status, PoseStatus::kEmpty);

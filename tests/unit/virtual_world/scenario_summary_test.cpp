@@ -1,4 +1,5 @@
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -140,6 +141,35 @@ TEST(ScenarioSummaryTable, SaysTheOutcomeWhyAndTheCounts) {
 TEST(FormatSeconds, TwoDecimalsOrNone) {
   EXPECT_EQ(FormatSeconds(1.234), "1.23 s");
   EXPECT_EQ(FormatSeconds(std::numeric_limits<double>::infinity()), "none");
+}
+
+TEST(DescribeRun, CollisionAndFinishLinesSayWhatHappened) {
+  CollisionEvent contact;
+  contact.other = "cutter";
+  contact.time_s = 10.704;
+  contact.min_ttc_before_s = 0.4249;
+  EXPECT_EQ(DescribeCollision(contact),
+            "collision of the ego with cutter at t = 10.70 s (min time-to-collision before it 0.42 s)");
+  scenario::EpisodeOutcome outcome;
+  outcome.passed = true;
+  EXPECT_EQ(DescribeFinish("cut_in", outcome), "scenario cut_in finished: passed");
+  outcome.passed = false;
+  outcome.reason = "collision with cutter at 10.7 s";
+  EXPECT_EQ(DescribeFinish("cut_in", outcome), "scenario cut_in finished: FAILED (collision with cutter at 10.7 s)");
+}
+
+TEST(DescribeRun, ProgressLineHasTimeDistanceAndCounts) {
+  ScenarioSession session(CutInConfig(), 1.0, 2.0);
+  for (int k = 0; k < 100; ++k) {
+    const std::int64_t t_ns = kT0Ns + k * kTickNs;
+    session.Tick(t_ns, PoseOf(BlindEgo(session.world(), k * 0.02), t_ns));
+  }
+  const std::string line = DescribeProgress(session);
+  EXPECT_THAT(line, HasSubstr("scenario " + session.world().scenario().name + ": t = "));
+  std::ostringstream time;
+  time << std::fixed << std::setprecision(1) << std::setw(5) << session.world().status().time_s << " / ";
+  EXPECT_THAT(line, HasSubstr(time.str()));
+  EXPECT_THAT(line, HasSubstr(", collisions 0, road exits 0, min TTC "));
 }
 
 TEST(SummarizeScenario, BeforeTheEndSaysSoWithTheVerdictSoFar) {

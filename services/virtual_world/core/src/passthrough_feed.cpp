@@ -3,12 +3,19 @@
 namespace svr::virtual_world {
 
 bool PassthroughFeed::Calibrate(const PassthroughConfig& config) {
+  std::lock_guard<std::mutex> lock(mutex_);
   if (passthrough_) return false;
   passthrough_.emplace(config);
   return true;
 }
 
+bool PassthroughFeed::calibrated() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return passthrough_.has_value();
+}
+
 FeedOutcome PassthroughFeed::Push(const PhysicalPoseSample& sample) {
+  std::lock_guard<std::mutex> lock(mutex_);
   FeedOutcome outcome;
   if (!passthrough_) {
     outcome.result = FeedResult::kNotCalibrated;

@@ -86,6 +86,7 @@ PoseSample Extrapolate(const PoseSample& sample, std::int64_t t_ns) {
 PoseBuffer::PoseBuffer(PoseBufferConfig config) : config_(config) { config_.Validate(); }
 
 PushResult PoseBuffer::Push(const PoseSample& sample) {
+  std::lock_guard<std::mutex> lock(mutex_);
   const double q_norm = sample.q_virtual_base.norm();
   if (!Finite(sample.p_virtual_base) || !Finite(sample.v_virtual_base) || !Finite(sample.w_virtual_base) ||
       !sample.q_virtual_base.coeffs().allFinite() || !(std::abs(q_norm - 1.0) <= kQuaternionNormTolerance)) {
@@ -115,6 +116,7 @@ PushResult PoseBuffer::Push(const PoseSample& sample) {
 }
 
 PoseLookup PoseBuffer::At(std::int64_t t_ns) {
+  std::lock_guard<std::mutex> lock(mutex_);
   PoseLookup lookup;
   if (samples_.empty()) return lookup;
   const PoseSample& newest = samples_.back();
@@ -145,9 +147,26 @@ PoseLookup PoseBuffer::At(std::int64_t t_ns) {
   return lookup;
 }
 
+std::optional<Eigen::Isometry3d> PoseBuffer::X_virtual_base_at(std::int64_t t_ns) {
+  const PoseLookup lookup = At(t_ns);
+  if (!lookup.pose) return std::nullopt;
+  return lookup.pose->X_virtual_base();
+}
+
 std::optional<PoseSample> PoseBuffer::Newest() const {
+  std::lock_guard<std::mutex> lock(mutex_);
   if (samples_.empty()) return std::nullopt;
   return samples_.back();
+}
+
+std::size_t PoseBuffer::size() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return samples_.size();
+}
+
+PoseBufferStats PoseBuffer::stats() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return stats_;
 }
 
 }  // namespace svr::virtual_world

@@ -35,6 +35,30 @@ std::string FormatSeconds(double s) {
   return out.str();
 }
 
+std::string DescribeCollision(const CollisionEvent& contact) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(2) << "collision of the ego with " << contact.other
+      << " at t = " << contact.time_s << " s (min time-to-collision before it " << contact.min_ttc_before_s << " s)";
+  return out.str();
+}
+
+std::string DescribeProgress(const ScenarioSession& session) {
+  const ScenarioStatus& status = session.world().status();
+  const scenario::EpisodeOutcome now = session.CurrentOutcome();
+  std::ostringstream out;
+  out << std::fixed << "scenario " << session.world().scenario().name << ": t = " << std::setw(5)
+      << std::setprecision(1) << status.time_s << std::setw(0) << " / " << std::setprecision(0)
+      << status.duration_s << " s, driven " << std::setprecision(2) << now.distance_m << " m, collisions "
+      << now.collisions << ", road exits " << now.road_exits << ", min TTC " << FormatSeconds(now.min_ttc_s);
+  return out.str();
+}
+
+std::string DescribeFinish(const std::string& scenario_name, const scenario::EpisodeOutcome& outcome) {
+  std::string line = "scenario " + scenario_name + " finished: " + (outcome.passed ? "passed" : "FAILED");
+  if (!outcome.reason.empty()) line += " (" + outcome.reason + ")";
+  return line;
+}
+
 std::string ScenarioSummary::ToTable() const {
   std::ostringstream out;
   out << std::fixed << std::setprecision(2);

@@ -6,9 +6,10 @@
 // the sim holds its start it repeats the initial sample: a sample not after the last one fed
 // is dropped, so the first is kept.
 //
-// Not thread-safe: the node serialises Calibrate and Push.
+// Thread-safe: the calibration arrives on one DDS callback while samples arrive on another.
 
 #include <cstdint>
+#include <mutex>
 #include <optional>
 #include <vector>
 
@@ -39,12 +40,13 @@ class PassthroughFeed {
   /// @throws std::invalid_argument from config.Validate().
   bool Calibrate(const PassthroughConfig& config);
 
-  bool calibrated() const { return passthrough_.has_value(); }
+  bool calibrated() const;
 
   /// Feeds one ground-truth sample (see the file comment for when it is dropped).
   FeedOutcome Push(const PhysicalPoseSample& sample);
 
  private:
+  mutable std::mutex mutex_;  // guards everything below
   std::optional<PassthroughColocation> passthrough_;
   std::optional<std::int64_t> last_fed_ns_;
 };

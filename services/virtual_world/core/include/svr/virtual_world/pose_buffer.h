@@ -11,11 +11,12 @@
 // pose is given, rather than an invented one. Before the oldest sample kept there is no
 // answer either (kBeforeHistory).
 //
-// Not thread-safe: one owner pushes and queries (the node serialises its callbacks).
+// Thread-safe: the node's pose callbacks push while its tick and render threads query.
 
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <mutex>
 #include <optional>
 
 #include "svr/virtual_world/pose_sample.h"
@@ -87,15 +88,18 @@ class PoseBuffer {
   /// The pose at @p t_ns (see the file comment). Counts stale answers.
   PoseLookup At(std::int64_t t_ns);
 
+  /// X_virtual_base of At(@p t_ns), nullopt where At gives no pose.
+  std::optional<Eigen::Isometry3d> X_virtual_base_at(std::int64_t t_ns);
   /// The newest sample, nullopt if none.
   std::optional<PoseSample> Newest() const;
 
-  std::size_t size() const { return samples_.size(); }
-  const PoseBufferStats& stats() const { return stats_; }
+  std::size_t size() const;
+  PoseBufferStats stats() const;
   const PoseBufferConfig& config() const { return config_; }
 
  private:
   PoseBufferConfig config_;
+  mutable std::mutex mutex_;        // guards samples_ and stats_
   std::deque<PoseSample> samples_;  // strictly increasing t_ns
   PoseBufferStats stats_;
 };

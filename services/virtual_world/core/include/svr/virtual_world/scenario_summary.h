@@ -56,4 +56,12 @@ ScenarioSummary SummarizeScenario(const ScenarioSession& session, const RenderCo
 /// @p s as "1.23 s"; "none" if not finite (an infinite time-to-collision).
 std::string FormatSeconds(double s);
 
+/// The log lines of a run, one sentence each.
+/// "collision of the ego with <other> at t = 10.70 s (min time-to-collision before it 0.42 s)".
+std::string DescribeCollision(const CollisionEvent& contact);
+/// "scenario <name>: t =   4.0 / 30 s, driven 2.10 m, collisions 0, road exits 0, min TTC 1.53 s".
+std::string DescribeProgress(const ScenarioSession& session);
+/// "scenario <name> finished: passed" or "... finished: FAILED (<reason>)".
+std::string DescribeFinish(const std::string& scenario_name, const scenario::EpisodeOutcome& outcome);
+
 }  // namespace svr::virtual_world
