@@ -44,6 +44,7 @@ void LoopConfig::Validate() const {
   Require(std::isfinite(rest_s) && rest_s >= 0, "rest_s", "finite and >= 0", rest_s);
   Require(std::isfinite(duration_s) && duration_s >= 0, "duration_s", "finite and >= 0", duration_s);
   Require(sim.ground_truth.enabled, "sim.ground_truth.enabled", "true (the loop drives from the truth)", 0);
+  policy_delay.Validate();
 }
 
 sim::PhysicalSimConfig LoopConfig::TruthOnly() {
@@ -110,6 +111,9 @@ ClosedLoop::ClosedLoop(const LoopConfig& config, std::unique_ptr<policy::Policy>
     context.params = params_;
     context.target_speed_mps = scenario_.ego.target_speed_mps;
     policy_ = policy::MakePolicy(config_.driver, context);
+  }
+  if (config_.policy_delay.observation_delay_s > 0 || config_.policy_delay.decide_every > 1) {
+    policy_ = std::make_unique<DelayedPolicy>(std::move(policy_), config_.policy_delay);
   }
   sim_ = std::make_unique<sim::PhysicalSim>(physical_, params_, start, config_.sim);
   period_ns_ = static_cast<std::int64_t>(std::llround(1e9 / config_.control_rate_hz));

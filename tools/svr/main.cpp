@@ -85,6 +85,12 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.02, 100.0));
   world_scenario->add_option("--strip-frames", scenario.strip_frames, "frames in the strip picture")->check(CLI::Range(1, 50));
   world_scenario->add_flag("!--no-camera", scenario.camera, "skip the camera frames");
+  world_scenario->add_option("--observation-delay", scenario.observation_delay_s,
+                             "the expert sees the world this many seconds late, as on a loaded machine")
+      ->check(CLI::Range(0.0, 10.0));
+  world_scenario->add_option("--decide-every", scenario.decide_every,
+                             "the expert decides every this many control periods (holding in between)")
+      ->check(CLI::Range(1, 100));
 
   CLI::App* bag = app.add_subcommand("bag", "rosbag2 bags");
   bag->require_subcommand(1);

@@ -146,6 +146,7 @@ int WorldScenario(const ScenarioOptions& options) {
   config.sim = eval::LoopConfig::TruthOnly();
   config.start_at_rest = false;
   config.driver = "expert";
+  config.policy_delay = {options.observation_delay_s, options.decide_every};
   eval::ClosedLoop loop(config);
   const world::World& twin = loop.twin();
   const scenario::Scenario& spec = loop.scenario();
@@ -225,8 +226,10 @@ int WorldScenario(const ScenarioOptions& options) {
     std::printf("  t = %.2f s: %s with %s\n", collision.time_s, collision.first.c_str(), collision.other.c_str());
   }
   const scenario::EpisodeOutcome outcome = loop.monitor().Outcome(0.0);
-  std::printf("expert: %.2f m along the route, min time-to-collision %.2f s, min gap %.3f m, %d road exits\n",
-              outcome.progress_m, outcome.min_ttc_s, outcome.min_gap_m, outcome.road_exits);
+  std::printf(
+      "expert: %.2f m along the route, min time-to-collision %.2f s, min gap %.3f m, min time gap %.2f s, "
+      "%d road exits\n",
+      outcome.progress_m, outcome.min_ttc_s, outcome.min_gap_m, outcome.min_time_gap_s, outcome.road_exits);
   return 0;
 }
 

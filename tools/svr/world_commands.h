@@ -21,6 +21,8 @@ struct ScenarioOptions {
   double frame_period_s = 1.0;  ///< one saved frame per this much scenario time
   int strip_frames = 6;         ///< frames in the animated strip
   bool camera = true;           ///< also save the ego camera's view per frame
+  double observation_delay_s = 0;  ///< the expert sees the world this late (eval::PolicyDelay)
+  int decide_every = 1;            ///< and decides every this many control periods
 };
 
 /// Camera views (RGB, depth, instances) of the twin and, if given, the physical world from

@@ -93,6 +93,17 @@ void EpisodeMonitor::Update(double t_s, const vehicle::VehicleState& ego, const 
   Update(t_s, ego, runner.agents(), runner.collisions());
 }
 
+bool LeadsEgo(const AgentState& agent, const vehicle::VehicleState& ego, const vehicle::VehicleParams& params) {
+  const Eigen::Vector2d heading(std::cos(ego.yaw), std::sin(ego.yaw));
+  const Eigen::Vector2d offset = agent.footprint.center - Eigen::Vector2d(ego.x, ego.y);
+  const Eigen::Vector2d left(-heading.y(), heading.x());
+  const vehicle::Footprint& other = agent.footprint;
+  // The agent's half extent across the ego's heading, whatever its own orientation.
+  const double other_half_width =
+      std::abs(other.half_length * other.AxisX().dot(left)) + std::abs(other.half_width * other.AxisY().dot(left));
+  return offset.dot(heading) > 0 && std::abs(offset.dot(left)) < 0.5 * params.width_m + other_half_width;
+}
+
 void EpisodeMonitor::Update(double t_s, const vehicle::VehicleState& ego, const std::vector<AgentState>& agents,
                             const std::vector<Collision>& collisions) {
   const Eigen::Vector2d p(ego.x, ego.y);
@@ -113,6 +124,11 @@ void EpisodeMonitor::Update(double t_s, const vehicle::VehicleState& ego, const 
     record.min_ttc_s = std::min(record.min_ttc_s, agent.time_to_collision_s);
     min_gap_m_ = std::min(min_gap_m_, agent.ego_distance_m);
     min_ttc_s_ = std::min(min_ttc_s_, agent.time_to_collision_s);
+    if (ego.speed > kMinTimeGapSpeedMps && LeadsEgo(agent, ego, params_)) {
+      const double time_gap_s = agent.ego_distance_m / ego.speed;
+      record.min_time_gap_s = std::min(record.min_time_gap_s, time_gap_s);
+      min_time_gap_s_ = std::min(min_time_gap_s_, time_gap_s);
+    }
   }
   for (; collisions_seen_ < collisions.size(); ++collisions_seen_) {
     const Collision& c = collisions[collisions_seen_];
@@ -150,6 +166,7 @@ EpisodeOutcome EpisodeMonitor::Outcome(double min_progress_m) const {
   outcome.missed_turns = static_cast<int>(progress_.missed_turns().size());
   outcome.min_ttc_s = min_ttc_s_;
   outcome.min_gap_m = min_gap_m_;
+  outcome.min_time_gap_s = min_time_gap_s_;
   std::string reason;
   const auto add = [&reason](const std::string& text) { reason += (reason.empty() ? "" : "; ") + text; };
   for (const CollisionRecord& c : collisions_) add("collision with " + c.other + " at " + Number(c.time_s) + " s");

@@ -121,6 +121,9 @@ TEST_P(ExpertClosedLoop, NoCollisionNoRoadExitNoMissedTurnAndProgresses) {
   EXPECT_EQ(episode.outcome.road_exits, 0) << episode.outcome.reason;
   EXPECT_EQ(episode.outcome.missed_turns, 0) << episode.outcome.reason;
   EXPECT_GE(episode.outcome.progress_m, c.min_progress_m);
+  // Its actions are safe labels: a second of time to collision and of headway to any leader.
+  EXPECT_GE(episode.outcome.min_ttc_s, 1.0) << c.file;
+  EXPECT_GE(episode.outcome.min_time_gap_s, 1.0) << c.file;
   // It never ran a red light.
   for (const auto& [line, state] : episode.crossed) EXPECT_NE(state, world::LightState::kRed) << "ran the red at " << line;
   EXPECT_GE(episode.stood_at_red_s, c.min_red_wait_s) << c.file;
@@ -215,6 +218,26 @@ TEST(ClosedLoop, RestsBrakedBeforeTheScenarioStarts) {
   EXPECT_GT(loop.monitor().distance_m(), 0.1);      // and the expert drove
 }
 
+TEST(ClosedLoop, ADelayedDriverDrivesDifferentlyButDeterministically) {
+  const auto final_x = [](const PolicyDelay& delay) {
+    LoopConfig config;
+    config.scenario_path = Shipped("cut_in.yaml");
+    config.sim = LoopConfig::TruthOnly();
+    config.start_at_rest = false;
+    config.duration_s = 11;  // through the cut-in and the cutter's stop
+    config.policy_delay = delay;
+    ClosedLoop loop(config);
+    while (loop.Step()) {
+    }
+    return std::make_pair(loop.ego_in_twin().x, loop.monitor().min_time_gap_s());
+  };
+  const auto on_time = final_x({});
+  const auto late = final_x({0.2, 2});
+  EXPECT_NE(on_time.first, late.first);
+  EXPECT_LT(late.second, on_time.second);  // seeing late costs headway
+  EXPECT_EQ(late, final_x({0.2, 2}));
+}
+
 TEST(LoopConfig, RejectsBadValuesNamingTheField) {
   using ::testing::HasSubstr;
   using ::testing::ThrowsMessage;
@@ -234,6 +257,9 @@ TEST(LoopConfig, RejectsBadValuesNamingTheField) {
   config.sim.ground_truth.enabled = false;
   EXPECT_THAT([&] { config.Validate(); }, ThrowsMessage<std::invalid_argument>(HasSubstr("ground_truth")));
   config.sim.ground_truth.enabled = true;
+  config.policy_delay.decide_every = 0;
+  EXPECT_THAT([&] { config.Validate(); }, ThrowsMessage<std::invalid_argument>(HasSubstr("decide_every")));
+  config.policy_delay = {};
   config.driver = "nobody";
   EXPECT_THAT([&] { ClosedLoop loop(config); }, ThrowsMessage<std::invalid_argument>(HasSubstr("nobody")));
 }

@@ -156,6 +156,29 @@ TEST(ExpertDriver, YieldsToACarPredictedToCutIn) {
   EXPECT_GT(trace.min_gap_m, 0.1);
 }
 
+TEST(ExpertDriver, ReactionTimeBrakesHarderForAClosingLeadOnly) {
+  PolicyInput input;
+  const vehicle::VehicleState ego = OnAvenue(1.4, 0.5);
+  input.ego_pose = {ego.x, ego.y, ego.yaw};
+  input.ego_speed_mps = 0.5;
+  const auto brake_with = [&](double reaction_time_s, const Obstacle& lead) {
+    ExpertConfig config;
+    config.reaction_time_s = reaction_time_s;
+    ExpertDriver expert(Avenue(), vehicle::VehicleParams{}, config);
+    input.obstacles = {lead};
+    return expert.Decide(input).actuators;
+  };
+  // A stopped car 1 m ahead of the front bumper: closing at 0.5 m/s, 0.3 s eat 0.15 m of the gap.
+  const Obstacle stopped = CarAt("stopped", -5.34 + 1.0 + 0.16, -0.675);
+  EXPECT_GT(brake_with(0.3, stopped).brake, brake_with(0.0, stopped).brake + 0.01);
+  // The same car driving away faster than the ego: nothing is closing, nothing changes.
+  const Obstacle leaving = CarAt("leaving", -5.34 + 1.0 + 0.16, -0.675, 0, {0.8, 0});
+  const vehicle::ActuatorCommand slow = brake_with(0.3, leaving);
+  const vehicle::ActuatorCommand plain = brake_with(0.0, leaving);
+  EXPECT_DOUBLE_EQ(slow.brake, plain.brake);
+  EXPECT_DOUBLE_EQ(slow.throttle, plain.throttle);
+}
+
 TEST(ExpertDriver, KeepsTheLaneCentreThroughTheTurnsAndTheRing) {
   const scenario::Route route(Mocam(), {{"main_ew", 1}, {"west_ns", 1}, {"ring", 0}}, {{"main_ew", 1}, 1.4});
   ExpertDriver expert(route, vehicle::VehicleParams{});
@@ -197,6 +220,11 @@ TEST(ExpertConfig, ValidateNamesTheFieldAndValue) {
   }
   config = {};
   config.target_speed_mps = 2;
+  EXPECT_THROW(config.Validate(vehicle::VehicleParams{}), std::invalid_argument);
+  config = {};
+  config.reaction_time_s = -0.1;
+  EXPECT_THROW(config.Validate(vehicle::VehicleParams{}), std::invalid_argument);
+  config.reaction_time_s = std::nan("");
   EXPECT_THROW(config.Validate(vehicle::VehicleParams{}), std::invalid_argument);
 }
 

@@ -100,6 +100,40 @@ TEST(EpisodeMonitor, RecordsCollisionsWithTheTimeToCollisionSeenBefore) {
   EXPECT_THAT(outcome.reason, HasSubstr("collision with cutter at 0.4 s"));
 }
 
+AgentState AgentAt(const std::string& id, double x, double y, double yaw, double gap_m) {
+  AgentState agent;
+  agent.id = id;
+  agent.footprint = {Eigen::Vector2d(x, y), yaw, 0.2, 0.1};  // 0.4 m x 0.2 m
+  agent.ego_distance_m = gap_m;
+  return agent;
+}
+
+TEST(LeadsEgo, OnlyWhatIsAheadAcrossTheEgosWidth) {
+  const vehicle::VehicleParams params;
+  const vehicle::VehicleState ego = At(0, 0, 0);
+  EXPECT_TRUE(LeadsEgo(AgentAt("lead", 1.0, 0.0, 0.0, 0.5), ego, params));
+  EXPECT_TRUE(LeadsEgo(AgentAt("offset", 1.0, 0.2, 0.0, 0.5), ego, params));   // 0.11 + 0.1 > 0.2
+  EXPECT_FALSE(LeadsEgo(AgentAt("next_lane", 1.0, 0.3, 0.0, 0.5), ego, params));
+  EXPECT_FALSE(LeadsEgo(AgentAt("behind", -1.0, 0.0, 0.0, 0.5), ego, params));
+  // Crossing: its length lies across the ego's heading.
+  EXPECT_TRUE(LeadsEgo(AgentAt("crossing", 1.0, 0.25, M_PI / 2, 0.5), ego, params));
+  // The ego's frame turns with it: heading north, an agent to the east is beside it.
+  EXPECT_FALSE(LeadsEgo(AgentAt("beside", 1.0, 0.0, 0.0, 0.5), At(0, 0, M_PI / 2), params));
+}
+
+TEST(EpisodeMonitor, TimeGapIsGapOverSpeedToALeaderWhileMoving) {
+  EpisodeMonitor monitor(Mocam(), Avenue(), vehicle::VehicleParams{});
+  const std::vector<Collision> none;
+  monitor.Update(0.0, At(-5.6, -0.675, 0, 0.5), {AgentAt("lead", -4.6, -0.675, 0, 0.6)}, none);  // 1.2 s
+  monitor.Update(0.1, At(-5.55, -0.675, 0, 0.0), {AgentAt("lead", -4.6, -0.675, 0, 0.1)}, none);  // standing
+  monitor.Update(0.2, At(-5.5, -0.675, 0, 0.5), {AgentAt("side", -4.6, 0.675, 0, 0.2)}, none);   // other lane
+  EXPECT_DOUBLE_EQ(monitor.min_time_gap_s(), 1.2);
+  EXPECT_DOUBLE_EQ(monitor.agents().at("lead").min_time_gap_s, 1.2);
+  EXPECT_TRUE(std::isinf(monitor.agents().at("side").min_time_gap_s));
+  monitor.Update(0.3, At(-5.45, -0.675, 0, 0.4), {AgentAt("lead", -4.6, -0.675, 0, 0.2)}, none);
+  EXPECT_DOUBLE_EQ(monitor.Outcome(0.0).min_time_gap_s, 0.5);
+}
+
 TEST(EpisodeMonitor, PassesAClearDriveThatProgressedEnoughAndFailsOneThatDidNot) {
   EpisodeMonitor monitor(Mocam(), Avenue(), vehicle::VehicleParams{});
   double t = 0;

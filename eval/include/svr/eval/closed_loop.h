@@ -23,6 +23,7 @@
 #include <optional>
 #include <string>
 
+#include "svr/eval/delayed_policy.h"
 #include "svr/policy/policy.h"
 #include "svr/scenario/episode_monitor.h"
 #include "svr/scenario/route.h"
@@ -51,8 +52,10 @@ struct LoopConfig {
   bool start_at_rest = true;
   /// policy::MakePolicy name of the driver, used when the constructor gets no policy.
   std::string driver = "expert";
+  /// Lateness of the driver (DelayedPolicy), for testing it as on a loaded machine; none by default.
+  PolicyDelay policy_delay;
 
-  /// @throws std::invalid_argument naming the field and its value.
+  /// @throws std::invalid_argument naming the field and its value (policy_delay's too).
   void Validate() const;
 
   /// A physical world that simulates only the ground truth (no lidar, IMU, camera, odometry

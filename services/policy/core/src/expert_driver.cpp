@@ -51,7 +51,8 @@ double IdmAccel(const ExpertConfig& c, double v, double v0, const Lead* lead) {
     const double s_star = c.min_gap_m + std::max(0.0, v * c.time_headway_s + v * (v - lead->speed_mps) /
                                                                             (2 * std::sqrt(c.max_accel_m_s2 *
                                                                                            c.comfortable_decel_m_s2)));
-    const double gap = std::max(lead->gap_m, 1e-3);
+    const double closing_mps = std::max(0.0, v - lead->speed_mps);
+    const double gap = std::max(lead->gap_m - closing_mps * c.reaction_time_s, 1e-3);
     a -= c.max_accel_m_s2 * (s_star / gap) * (s_star / gap);
   }
   return a;
@@ -109,6 +110,7 @@ void ExpertConfig::Validate(const vehicle::VehicleParams& params) const {
         "in (0, VehicleParams::max_brake_decel_m_s2 = " + Number(params.max_brake_decel_m_s2) + "]");
   check(min_gap_m > 0, "min_gap_m", min_gap_m, "> 0");
   check(time_headway_s >= 0, "time_headway_s", time_headway_s, ">= 0");
+  check(reaction_time_s >= 0 && reaction_time_s <= 2, "reaction_time_s", reaction_time_s, "in [0, 2]");
   check(sensing_range_m > 0, "sensing_range_m", sensing_range_m, "> 0");
   check(corridor_margin_m >= 0, "corridor_margin_m", corridor_margin_m, ">= 0");
   check(prediction_horizon_s >= 0, "prediction_horizon_s", prediction_horizon_s, ">= 0");

@@ -68,7 +68,17 @@ struct RoadExit {
 struct AgentRecord {
   double min_gap_m = std::numeric_limits<double>::infinity();  ///< footprint to footprint
   double min_ttc_s = std::numeric_limits<double>::infinity();
+  /// Smallest gap / ego speed while the agent was ahead in the ego's path (LeadsEgo) and the
+  /// ego moved faster than kMinTimeGapSpeedMps, s: the headway a driver keeps.
+  double min_time_gap_s = std::numeric_limits<double>::infinity();
 };
+
+/// Below this ego speed a headway is not defined (standing behind a car is no risk), m/s.
+inline constexpr double kMinTimeGapSpeedMps = 0.05;
+
+/// Whether @p agent is ahead of @p ego in its path: its centre in front of the ego's rear axle
+/// and its footprint overlapping the ego's width across the ego's heading.
+bool LeadsEgo(const AgentState& agent, const vehicle::VehicleState& ego, const vehicle::VehicleParams& params);
 
 /// The verdict of an episode.
 struct EpisodeOutcome {
@@ -81,6 +91,7 @@ struct EpisodeOutcome {
   int missed_turns = 0;
   double min_ttc_s = std::numeric_limits<double>::infinity();
   double min_gap_m = std::numeric_limits<double>::infinity();
+  double min_time_gap_s = std::numeric_limits<double>::infinity();  ///< AgentRecord::min_time_gap_s
   /// Why it failed ("collision with cutter at 10.7 s; ..."), "" if passed.
   std::string reason;
 };
@@ -105,6 +116,7 @@ class EpisodeMonitor {
   const std::map<std::string, AgentRecord>& agents() const { return agents_; }
   double min_ttc_s() const { return min_ttc_s_; }
   double min_gap_m() const { return min_gap_m_; }
+  double min_time_gap_s() const { return min_time_gap_s_; }
   /// How far the footprint is off the paving now, m (0 on it).
   double outside_m() const { return outside_m_; }
 
@@ -130,6 +142,7 @@ class EpisodeMonitor {
   std::map<std::string, AgentRecord> agents_;
   double min_ttc_s_ = std::numeric_limits<double>::infinity();
   double min_gap_m_ = std::numeric_limits<double>::infinity();
+  double min_time_gap_s_ = std::numeric_limits<double>::infinity();
 };
 
 }  // namespace svr::scenario

@@ -44,6 +44,10 @@ struct ExpertConfig {
   double comfortable_decel_m_s2 = 1.0;  ///< b
   double min_gap_m = 0.2;               ///< s0, bumper to bumper at standstill, m
   double time_headway_s = 0.8;          ///< T
+  /// The driver's own lateness, s: the gap to a closing lead is taken as what is left after
+  /// this long at the current closing speed, since the command acts on an older picture of the
+  /// world and later than it was decided (over DDS on a loaded machine, 0.1 to 0.3 s).
+  double reaction_time_s = 0.0;
 
   // --- what counts as ahead ----------------------------------------------------------------
   /// Obstacles and stop lines are looked for this far ahead of the front bumper, m.
