@@ -1,13 +1,19 @@
 #include "world_commands.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "svr/eval/closed_loop.h"
+#include "svr/scenario/episode_monitor.h"
+#include "svr/scenario/route.h"
 #include "svr/scenario/scenario_runner.h"
 #include "svr/sim/camera.h"
 #include "svr/sim/lidar.h"
@@ -137,6 +143,34 @@ int WorldRender(const RenderOptions& options) {
   return 0;
 }
 
+namespace {
+
+// The run, one row per control period: the ego, the driver's decision and each agent with its
+// gap, time to collision and whether it leads the ego (scenario::LeadsEgo).
+void WriteTraceHeader(std::ostream& out, const scenario::ScenarioRunner& runner) {
+  out << "t_s,ego_x_m,ego_y_m,ego_yaw_rad,ego_speed_mps,steer,throttle,brake,command,reason";
+  for (const auto& agent : runner.agents()) {
+    for (const char* field : {"x_m", "y_m", "speed_mps", "gap_m", "ttc_s", "leads"}) out << ',' << agent.id << '_' << field;
+  }
+  out << '\n';
+}
+
+void WriteTraceRow(std::ostream& out, double t_s, const vehicle::VehicleState& ego, const policy::DriveDecision& decision,
+                   const scenario::ScenarioRunner& runner, const vehicle::VehicleParams& params) {
+  std::string reason = decision.reason;
+  std::replace(reason.begin(), reason.end(), ',', ';');
+  out << t_s << ',' << ego.x << ',' << ego.y << ',' << ego.yaw << ',' << ego.speed << ',' << decision.actuators.steer
+      << ',' << decision.actuators.throttle << ',' << decision.actuators.brake << ','
+      << scenario::ToString(decision.command) << ',' << reason;
+  for (const auto& agent : runner.agents()) {
+    out << ',' << agent.pose.x << ',' << agent.pose.y << ',' << agent.speed_mps << ',' << agent.ego_distance_m << ','
+        << agent.time_to_collision_s << ',' << (scenario::LeadsEgo(agent, ego, params) ? 1 : 0);
+  }
+  out << '\n';
+}
+
+}  // namespace
+
 int WorldScenario(const ScenarioOptions& options) {
   std::filesystem::create_directories(options.out_dir);
   // The harness with the expert (what the closed-loop tests and benchmarks drive with); only
@@ -167,10 +201,15 @@ int WorldScenario(const ScenarioOptions& options) {
   double next_frame_t = 0;
   std::printf("scenario %s on %s: %.0f s, %zu agents, driven by the expert\n", spec.name.c_str(), twin.name.c_str(),
               spec.duration_s, spec.agents.size());
+  const std::string trace_path = options.out_dir + "/" + spec.name + "_trace.csv";
+  std::ofstream trace(trace_path);
+  if (!trace) throw std::runtime_error("cannot write " + trace_path);
+  WriteTraceHeader(trace, loop.runner());
   while (loop.Step()) {
     const vehicle::VehicleState ego = loop.ego_in_twin();
     trajectory.emplace_back(ego.x, ego.y);
     const scenario::ScenarioRunner& runner = loop.runner();
+    WriteTraceRow(trace, loop.time_s(), ego, loop.decision(), runner, params);
     if (runner.time_s() + 1e-9 < next_frame_t) continue;
     MapOverlay overlay;
     overlay.time_s = runner.time_s();
@@ -225,6 +264,7 @@ int WorldScenario(const ScenarioOptions& options) {
   for (const auto& collision : runner.collisions()) {
     std::printf("  t = %.2f s: %s with %s\n", collision.time_s, collision.first.c_str(), collision.other.c_str());
   }
+  std::printf("trace: %s\n", trace_path.c_str());
   const scenario::EpisodeOutcome outcome = loop.monitor().Outcome(0.0);
   std::printf(
       "expert: %.2f m along the route, min time-to-collision %.2f s, min gap %.3f m, min time gap %.2f s, "

@@ -38,12 +38,14 @@ struct Episode {
 
 // Runs `file` in the harness with the policy `policy_name` to the scenario's end, the robot
 // starting at the scenario's ego speed.
-Episode RunEpisode(const std::string& file, const std::string& policy_name, double min_progress_m) {
+Episode RunEpisode(const std::string& file, const std::string& policy_name, double min_progress_m,
+                   const PolicyDelay& delay = {}) {
   LoopConfig config;
   config.scenario_path = file;
   config.sim = LoopConfig::TruthOnly();
   config.start_at_rest = false;
   config.driver = policy_name;
+  config.policy_delay = delay;
   ClosedLoop loop(config);
   const scenario::Route& route = loop.route();
   const vehicle::VehicleParams& params = loop.params();
@@ -135,6 +137,18 @@ TEST_P(ExpertClosedLoop, NoCollisionNoRoadExitNoMissedTurnAndProgresses) {
   std::size_t events = 0;
   for (const scenario::AgentSpec& agent : spec.agents) events += agent.events.size();
   EXPECT_EQ(episode.fired.size(), events) << c.file;
+}
+
+// As on a loaded machine over DDS: the expert sees the world 0.2 s late and decides at 10 Hz.
+// Its labels must stay safe anyway.
+TEST_P(ExpertClosedLoop, SeeingLateAndDecidingLessOftenKeepsTheMargins) {
+  const Case& c = GetParam();
+  const Episode episode = RunEpisode(Shipped(c.file), "expert", c.min_progress_m, PolicyDelay{0.2, 2});
+  EXPECT_EQ(episode.outcome.collisions, 0) << episode.outcome.reason;
+  EXPECT_EQ(episode.outcome.road_exits, 0) << episode.outcome.reason;
+  EXPECT_GE(episode.outcome.progress_m, c.min_progress_m);
+  EXPECT_GE(episode.outcome.min_ttc_s, 1.0) << c.file;
+  EXPECT_GE(episode.outcome.min_time_gap_s, 1.0) << c.file;
 }
 
 INSTANTIATE_TEST_SUITE_P(Shipped, ExpertClosedLoop, ::testing::ValuesIn(kCases),

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <functional>
 #include <map>
 #include <string>
@@ -177,6 +178,70 @@ TEST(ExpertDriver, ReactionTimeBrakesHarderForAClosingLeadOnly) {
   const vehicle::ActuatorCommand plain = brake_with(0.0, leaving);
   EXPECT_DOUBLE_EQ(slow.brake, plain.brake);
   EXPECT_DOUBLE_EQ(slow.throttle, plain.throttle);
+}
+
+TEST(ExpertDriver, YieldsToACarMovingOffAcrossItsPathBeforeItIsFast) {
+  // Standing at a line, the ego's light green; a car 0.5 m to its right front starts to cross
+  // northwards at 2 m/s^2. At 0.1 m/s constant velocity says it will not reach the lane within
+  // the horizon; its acceleration says it will.
+  const auto decide = [](double max_predicted_accel) {
+    ExpertConfig config;
+    config.max_predicted_accel_m_s2 = max_predicted_accel;
+    ExpertDriver expert(Avenue(), vehicle::VehicleParams{}, config);
+    PolicyInput input;
+    const vehicle::VehicleState ego = OnAvenue(1.4, 0.0);
+    input.ego_pose = {ego.x, ego.y, ego.yaw};
+    input.obstacles = {CarAt("crosser", -4.9, -1.3, M_PI / 2, {0, 0})};
+    expert.Decide(input);
+    input.time_s = 0.05;
+    input.obstacles = {CarAt("crosser", -4.9, -1.3, M_PI / 2, {0, 0.1})};
+    return expert.Decide(input);
+  };
+  const DriveDecision constant_velocity = decide(0.0);
+  const DriveDecision constant_acceleration = decide(2.0);
+  EXPECT_GT(constant_velocity.actuators.throttle, 0.5) << constant_velocity.reason;
+  EXPECT_THAT(constant_acceleration.reason, StartsWith("yield to crosser"));
+  EXPECT_LT(constant_acceleration.actuators.throttle, constant_velocity.actuators.throttle);
+}
+
+// The smallest gap / speed while driving up from standstill to a stopped car @p gap_m ahead
+// of the front bumper, over 6 s.
+double MinTimeToCollisionDrivingUp(const ExpertConfig& config, double gap_m, double reaction_delay_s) {
+  ExpertDriver expert(Avenue(), vehicle::VehicleParams{}, config);
+  const vehicle::VehicleParams params;
+  const vehicle::BicycleModel model(params);
+  vehicle::VehicleState state = OnAvenue(1.4, 0.0);
+  const double stopped_rear_x = state.x + 0.1 + 0.161 + gap_m;
+  const Obstacle stopped = CarAt("stopped", stopped_rear_x + 0.16, -0.675);
+  std::vector<PolicyInput> sensed;  // the expert decides from what it sensed reaction_delay_s ago
+  double min_ttc_s = std::numeric_limits<double>::infinity();
+  DriveDecision decision;
+  for (int step = 0; step < 600; ++step) {
+    if (step % 5 == 0) {
+      PolicyInput input;
+      input.time_s = step * 0.01;
+      input.ego_pose = {state.x, state.y, state.yaw};
+      input.ego_speed_mps = state.speed;
+      input.obstacles = {stopped};
+      sensed.push_back(input);
+      const std::size_t late = static_cast<std::size_t>(std::llround(reaction_delay_s / 0.05));
+      decision = expert.Decide(sensed[sensed.size() > late ? sensed.size() - 1 - late : 0]);
+    }
+    state = model.Step(state, decision.actuators, 0.01);
+    const double gap = stopped_rear_x - (state.x + 0.1 + 0.161);
+    if (state.speed > 1e-3) min_ttc_s = std::min(min_ttc_s, gap / state.speed);
+  }
+  return min_ttc_s;
+}
+
+TEST(ExpertDriver, ItsReactionTimeKeepsASecondToCollisionWhenItSensesLate) {
+  for (const double gap_m : {0.4, 1.0, 2.0}) {
+    ExpertConfig prompt;
+    prompt.reaction_time_s = 0;
+    const double with_reaction = MinTimeToCollisionDrivingUp(ExpertConfig{}, gap_m, 0.3);
+    EXPECT_GE(with_reaction, 1.1) << "gap " << gap_m;
+    EXPECT_LT(MinTimeToCollisionDrivingUp(prompt, gap_m, 0.3), with_reaction - 0.05) << "gap " << gap_m;
+  }
 }
 
 TEST(ExpertDriver, KeepsTheLaneCentreThroughTheTurnsAndTheRing) {

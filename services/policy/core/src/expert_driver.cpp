@@ -33,6 +33,9 @@ constexpr double kPassedStopLineM = 0.1;
 // and m/s: 2 cm is below what anyone could see of a LIMO's stopping point.
 constexpr double kSettleGapM = 0.02;
 constexpr double kSettleSpeedMps = 0.05;
+// An obstacle's acceleration is its velocity change since the previous decision if that was at
+// most this long ago, s; after a longer gap the old velocity says nothing about now.
+constexpr double kMaxAccelerationBaseS = 0.5;
 // Windows of the route tracker behind / ahead of the last s, m (see RouteProgressConfig).
 constexpr double kTrackBehindM = 0.5;
 constexpr double kTrackAheadM = 1.5;
@@ -43,6 +46,7 @@ struct Lead {
   double gap_m = 0;
   double speed_mps = 0;
   std::string reason;
+  bool road_user = false;  ///< an obstacle (whose time to collision counts), not a line
 };
 
 double IdmAccel(const ExpertConfig& c, double v, double v0, const Lead* lead) {
@@ -51,7 +55,8 @@ double IdmAccel(const ExpertConfig& c, double v, double v0, const Lead* lead) {
     const double s_star = c.min_gap_m + std::max(0.0, v * c.time_headway_s + v * (v - lead->speed_mps) /
                                                                             (2 * std::sqrt(c.max_accel_m_s2 *
                                                                                            c.comfortable_decel_m_s2)));
-    const double closing_mps = std::max(0.0, v - lead->speed_mps);
+    // A road user may have moved since the input was sensed; a stop line has not.
+    const double closing_mps = lead->road_user ? std::max(0.0, v - lead->speed_mps) : 0.0;
     const double gap = std::max(lead->gap_m - closing_mps * c.reaction_time_s, 1e-3);
     a -= c.max_accel_m_s2 * (s_star / gap) * (s_star / gap);
   }
@@ -63,6 +68,14 @@ double Track(const scenario::Route& route, const PolicyInput& input, double s, b
   const Eigen::Vector2d p(input.ego_pose.x, input.ego_pose.y);
   const double extra = started ? 0.0 : 1.0;
   return route.ProjectNear(p, started ? s : route.start_s(), kTrackBehindM + extra, kTrackAheadM + extra).s_m;
+}
+
+// Where constant acceleration takes a body in @p tau_s, m: v tau + a tau^2 / 2, except that a
+// braking body stops rather than reverses (the time it takes to stop bounds tau).
+Eigen::Vector2d PredictedDisplacement(const Eigen::Vector2d& velocity, const Eigen::Vector2d& accel, double tau_s) {
+  const double along = accel.dot(velocity);
+  if (along < 0) tau_s = std::min(tau_s, velocity.squaredNorm() / -along);
+  return tau_s * velocity + 0.5 * tau_s * tau_s * accel;
 }
 
 double Lookahead(const ExpertConfig& c, double v) {
@@ -115,6 +128,8 @@ void ExpertConfig::Validate(const vehicle::VehicleParams& params) const {
   check(corridor_margin_m >= 0, "corridor_margin_m", corridor_margin_m, ">= 0");
   check(prediction_horizon_s >= 0, "prediction_horizon_s", prediction_horizon_s, ">= 0");
   check(prediction_step_s > 0, "prediction_step_s", prediction_step_s, "> 0");
+  check(max_predicted_accel_m_s2 >= 0 && max_predicted_accel_m_s2 <= 20, "max_predicted_accel_m_s2",
+        max_predicted_accel_m_s2, "in [0, 20]");
   check(conflict_buffer_m >= 0, "conflict_buffer_m", conflict_buffer_m, ">= 0");
   check(stop_line_margin_m >= 0, "stop_line_margin_m", stop_line_margin_m, ">= 0");
   check(announce_distance_m >= 0, "announce_distance_m", announce_distance_m, ">= 0");
@@ -165,6 +180,26 @@ ExpertDriver::ExpertDriver(scenario::Route route, const vehicle::VehicleParams& 
   s_ = route_.start_s();
 }
 
+std::map<std::string, Eigen::Vector2d> ExpertDriver::TrackAccelerations(const PolicyInput& input) {
+  std::map<std::string, Eigen::Vector2d> accelerations;
+  std::map<std::string, SeenObstacle> seen;
+  for (const Obstacle& obstacle : input.obstacles) {
+    Eigen::Vector2d accel = Eigen::Vector2d::Zero();
+    const auto before = seen_.find(obstacle.id);
+    if (before != seen_.end()) {
+      const double dt = input.time_s - before->second.time_s;
+      if (dt > 0 && dt <= kMaxAccelerationBaseS) accel = (obstacle.velocity_W - before->second.velocity_W) / dt;
+    }
+    const double norm = accel.norm();
+    if (!std::isfinite(norm)) accel.setZero();
+    if (norm > config_.max_predicted_accel_m_s2) accel *= config_.max_predicted_accel_m_s2 / norm;
+    accelerations[obstacle.id] = accel;
+    seen[obstacle.id] = {input.time_s, obstacle.velocity_W};
+  }
+  seen_ = std::move(seen);
+  return accelerations;
+}
+
 DriveDecision ExpertDriver::Decide(const PolicyInput& input) {
   s_ = Track(route_, input, s_, started_);
   started_ = true;
@@ -181,7 +216,9 @@ DriveDecision ExpertDriver::Decide(const PolicyInput& input) {
   std::vector<Lead> leads;
 
   // Obstacles: now, and predicted with constant velocity over the horizon.
+  const std::map<std::string, Eigen::Vector2d> accelerations = TrackAccelerations(input);
   for (const Obstacle& obstacle : input.obstacles) {
+    const Eigen::Vector2d accel_W = accelerations.at(obstacle.id);
     const Eigen::Vector2d u(std::cos(obstacle.pose.yaw), std::sin(obstacle.pose.yaw));
     const Eigen::Vector2d w(-u.y(), u.x());
     const Eigen::Vector2d center(obstacle.pose.x, obstacle.pose.y);
@@ -190,7 +227,7 @@ DriveDecision ExpertDriver::Decide(const PolicyInput& input) {
     const int steps = static_cast<int>(std::floor(c.prediction_horizon_s / c.prediction_step_s + 1e-9));
     for (int step = 0; step <= steps; ++step) {
       const double tau = step * c.prediction_step_s;
-      const Eigen::Vector2d at = center + tau * obstacle.velocity_W;
+      const Eigen::Vector2d at = center + PredictedDisplacement(obstacle.velocity_W, accel_W, tau);
       double ds_min = std::numeric_limits<double>::infinity();
       double ds_max = -ds_min;
       double lat_min = ds_min;
@@ -209,13 +246,19 @@ DriveDecision ExpertDriver::Decide(const PolicyInput& input) {
       const bool in_corridor = lat_min <= half_corridor && lat_max >= -half_corridor;
       if (!in_corridor || ds_max <= front_m || ds_min > front_m + c.sensing_range_m) continue;
       // Now in the corridor, or (predicted) entering it where the ego will be by then.
-      if (step > 0 && front_m + v * tau + c.conflict_buffer_m < ds_min) continue;
+      // Entering farther ahead of the ego than the gap it wants to keep (IDM's s0 + v T) is no
+      // conflict; closer, even a faster car cutting in takes headway the ego must give up now.
+      // Where the ego may be by then: moving off from a stop line it is faster than now.
+      const double wanted_gap_m = std::max(c.conflict_buffer_m, c.min_gap_m + v * c.time_headway_s);
+      const double ego_reach_m = std::min(v * tau + 0.5 * c.max_accel_m_s2 * tau * tau, std::max(v, v0) * tau);
+      if (step > 0 && front_m + ego_reach_m + wanted_gap_m < ds_min) continue;
       const double heading = route_.path().HeadingAt(s_ + std::max(ds_min, 0.0));
       const double along = obstacle.velocity_W.dot(Eigen::Vector2d(std::cos(heading), std::sin(heading)));
       Lead lead;
       lead.gap_m = ds_min - front_m;
       lead.speed_mps = step == 0 ? std::max(0.0, along) : std::max(0.0, std::min(along, v));
       lead.reason = (step == 0 ? "follow " : "yield to ") + obstacle.id + " gap " + Metres(lead.gap_m);
+      lead.road_user = true;
       leads.push_back(lead);
       break;
     }

@@ -18,7 +18,10 @@
 //  - the desired acceleration becomes throttle or brake by inverting the vehicle's
 //    longitudinal model (VehicleParams: max_accel, max_brake_decel, rolling resistance, drag).
 
+#include <map>
 #include <string>
+
+#include <Eigen/Core>
 
 #include "svr/policy/policy.h"
 #include "svr/scenario/route.h"
@@ -43,20 +46,24 @@ struct ExpertConfig {
   double max_accel_m_s2 = 0.8;          ///< a_max, <= VehicleParams::max_accel_m_s2 - resistance
   double comfortable_decel_m_s2 = 1.0;  ///< b
   double min_gap_m = 0.2;               ///< s0, bumper to bumper at standstill, m
-  double time_headway_s = 0.8;          ///< T
+  double time_headway_s = 1.0;          ///< T
   /// The driver's own lateness, s: the gap to a closing lead is taken as what is left after
   /// this long at the current closing speed, since the command acts on an older picture of the
   /// world and later than it was decided (over DDS on a loaded machine, 0.1 to 0.3 s).
-  double reaction_time_s = 0.0;
+  double reaction_time_s = 0.3;
 
   // --- what counts as ahead ----------------------------------------------------------------
   /// Obstacles and stop lines are looked for this far ahead of the front bumper, m.
   double sensing_range_m = 4.0;
   /// Half width of the corridor along the path: half the ego's width plus this margin, m.
   double corridor_margin_m = 0.08;
-  /// Obstacles are predicted with constant velocity this far, in steps of prediction_step_s, s.
+  /// Obstacles are predicted this far, in steps of prediction_step_s, s, with constant
+  /// acceleration: their velocity change since the previous decision, at most
+  /// max_predicted_accel_m_s2 (0: constant velocity). A car moving off at a red is seen
+  /// coming before it is fast.
   double prediction_horizon_s = 1.5;
   double prediction_step_s = 0.1;
+  double max_predicted_accel_m_s2 = 2.0;
   /// A predicted corridor entry counts when the ego, at its current speed, would be within this
   /// of the obstacle's near edge by then (or past it), m.
   double conflict_buffer_m = 0.3;
@@ -105,11 +112,19 @@ class ExpertDriver : public Policy {
   const ExpertConfig& config() const { return config_; }
 
  private:
+  struct SeenObstacle {
+    double time_s = 0;
+    Eigen::Vector2d velocity_W = Eigen::Vector2d::Zero();
+  };
+  /// Each obstacle's acceleration from its velocity at the previous decision (zero when new).
+  std::map<std::string, Eigen::Vector2d> TrackAccelerations(const PolicyInput& input);
+
   scenario::Route route_;
   vehicle::VehicleParams params_;
   ExpertConfig config_;
   double s_ = 0;
   bool started_ = false;
+  std::map<std::string, SeenObstacle> seen_;  ///< obstacles of the previous decision, by id
 };
 
 /// A blind cruise: pure pursuit on the route at a constant target speed, ignoring obstacles
