@@ -3,10 +3,11 @@
 #   svr_eval             closed_loop.h: the physical world (svr::sim::PhysicalSim), the
 #                        scenario's agents, a policy and the episode monitor, stepped at a
 #                        fixed rate without DDS; delayed_policy.h: a driver that sees late and
-#                        decides less often, as on a loaded machine
+#                        decides less often, as on a loaded machine; steering_noise.h: CIL's
+#                        steering perturbations for recovery data, the driver's command kept
 #   svr_eval_colocation  colocation_evaluation.h: every colocation method on one drive of the
 #                        harness, scored against the simulator's truth (experiment 1)
-add_library(svr_eval STATIC src/closed_loop.cpp src/delayed_policy.cpp)
+add_library(svr_eval STATIC src/closed_loop.cpp src/delayed_policy.cpp src/steering_noise.cpp)
 target_include_directories(svr_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(svr_eval PUBLIC svr_policy_core svr_scenario svr_sim svr_world svr_vehicle)
 target_compile_options(svr_eval PRIVATE ${SVR_WARNING_FLAGS})

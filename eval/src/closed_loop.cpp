@@ -45,6 +45,7 @@ void LoopConfig::Validate() const {
   Require(std::isfinite(duration_s) && duration_s >= 0, "duration_s", "finite and >= 0", duration_s);
   Require(sim.ground_truth.enabled, "sim.ground_truth.enabled", "true (the loop drives from the truth)", 0);
   policy_delay.Validate();
+  if (steering_noise) steering_noise->Validate();
 }
 
 sim::PhysicalSimConfig LoopConfig::TruthOnly() {
@@ -115,6 +116,11 @@ ClosedLoop::ClosedLoop(const LoopConfig& config, std::unique_ptr<policy::Policy>
   if (config_.policy_delay.observation_delay_s > 0 || config_.policy_delay.decide_every > 1) {
     policy_ = std::make_unique<DelayedPolicy>(std::move(policy_), config_.policy_delay);
   }
+  if (config_.steering_noise) {
+    auto noisy = std::make_unique<NoisySteeringPolicy>(std::move(policy_), *config_.steering_noise);
+    noisy_ = noisy.get();
+    policy_ = std::move(noisy);
+  }
   sim_ = std::make_unique<sim::PhysicalSim>(physical_, params_, start, config_.sim);
   period_ns_ = static_cast<std::int64_t>(std::llround(1e9 / config_.control_rate_hz));
   end_s_ = config_.rest_s + (config_.duration_s > 0 ? config_.duration_s : scenario_.duration_s);
@@ -152,6 +158,7 @@ bool ClosedLoop::Step(sim::SimSink* sink) {
   runner_->Step(static_cast<double>(period_ns_) * 1e-9, ego);  // (3)
   monitor_->Update(runner_->time_s(), ego, *runner_);            // (4)
   decision_ = policy_->Decide(policy::PrivilegedInput(*runner_, twin_, ego));  // (5)
+  label_ = noisy_ != nullptr ? noisy_->label() : decision_;
   sim_->SetCommand(decision_.actuators);
   return true;
 }

@@ -12,6 +12,7 @@
 #include <limits>
 #include <memory>
 #include <ostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -250,6 +251,48 @@ TEST(ClosedLoop, ADelayedDriverDrivesDifferentlyButDeterministically) {
   EXPECT_NE(on_time.first, late.first);
   EXPECT_LT(late.second, on_time.second);  // seeing late costs headway
   EXPECT_EQ(late, final_x({0.2, 2}));
+}
+
+// Recovery data: perturbed, the robot leaves the lane centre and the expert steers it back,
+// without leaving the road; the label is the expert's correction, not the steer applied.
+TEST(ClosedLoop, SteeringNoisePushesTheRobotOffCentreAndTheLabelIsTheCorrection) {
+  struct Drive {
+    double max_off_centre_m = 0;
+    double max_label_difference = 0;
+    int road_exits = 0;
+  };
+  const auto drive = [](std::optional<SteeringNoiseConfig> noise) {
+    LoopConfig config;
+    config.scenario_path = Shipped("turns.yaml");
+    config.sim = LoopConfig::TruthOnly();
+    config.start_at_rest = false;
+    config.steering_noise = noise;
+    ClosedLoop loop(config);
+    Drive result;
+    double s = loop.route().start_s();
+    while (loop.Step()) {
+      const vehicle::VehicleState ego = loop.ego_in_twin();
+      const world::PathProjection on = loop.route().ProjectNear({ego.x, ego.y}, s, 0.5, 1.5);
+      s = on.s_m;
+      result.max_off_centre_m = std::max(result.max_off_centre_m, std::abs(on.lateral_m));
+      result.max_label_difference = std::max(result.max_label_difference,
+                                             std::abs(loop.decision().actuators.steer - loop.label().actuators.steer));
+    }
+    result.road_exits = loop.monitor().Outcome(0.0).road_exits;
+    return result;
+  };
+  const Drive clean = drive(std::nullopt);
+  EXPECT_EQ(clean.max_label_difference, 0);
+  EXPECT_EQ(clean.road_exits, 0);
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    SteeringNoiseConfig noise;
+    noise.seed = seed;
+    const Drive noisy = drive(noise);
+    EXPECT_GT(noisy.max_label_difference, 0.1) << "seed " << seed;
+    EXPECT_GT(noisy.max_off_centre_m, clean.max_off_centre_m + 0.02)
+        << "seed " << seed << ": clean " << clean.max_off_centre_m << " m, noisy " << noisy.max_off_centre_m << " m";
+    EXPECT_EQ(noisy.road_exits, 0) << "seed " << seed;
+  }
 }
 
 TEST(LoopConfig, RejectsBadValuesNamingTheField) {

@@ -24,6 +24,7 @@
 #include <string>
 
 #include "svr/eval/delayed_policy.h"
+#include "svr/eval/steering_noise.h"
 #include "svr/policy/policy.h"
 #include "svr/scenario/episode_monitor.h"
 #include "svr/scenario/route.h"
@@ -54,8 +55,12 @@ struct LoopConfig {
   std::string driver = "expert";
   /// Lateness of the driver (DelayedPolicy), for testing it as on a loaded machine; none by default.
   PolicyDelay policy_delay;
+  /// Steering perturbations for recovery data (NoisySteeringPolicy, applied after the delay);
+  /// the driver's own decision stays available as ClosedLoop::label().
+  std::optional<SteeringNoiseConfig> steering_noise;
 
-  /// @throws std::invalid_argument naming the field and its value (policy_delay's too).
+  /// @throws std::invalid_argument naming the field and its value (policy_delay's and
+  ///   steering_noise's too).
   void Validate() const;
 
   /// A physical world that simulates only the ground truth (no lidar, IMU, camera, odometry
@@ -107,6 +112,9 @@ class ClosedLoop {
   vehicle::VehicleState ego_in_twin() const;
   /// The last decision of the driver (default before the first).
   const policy::DriveDecision& decision() const { return decision_; }
+  /// The driver's own last decision: decision() without the steering perturbation (the label
+  /// a dataset records); equal to decision() without LoopConfig::steering_noise.
+  const policy::DriveDecision& label() const { return label_; }
 
  private:
   class TruthTap;
@@ -124,6 +132,8 @@ class ClosedLoop {
   std::unique_ptr<sim::PhysicalSim> sim_;
   std::optional<sim::GroundTruthEvent> truth_;
   policy::DriveDecision decision_;
+  policy::DriveDecision label_;
+  NoisySteeringPolicy* noisy_ = nullptr;  // inside policy_ when steering_noise is set
   std::int64_t period_ns_ = 0;
   double end_s_ = 0;
 };
