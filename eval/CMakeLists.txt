@@ -5,6 +5,8 @@
 #                        fixed rate without DDS
 #   svr_eval_colocation  colocation_evaluation.h: every colocation method on one drive of the
 #                        harness, scored against the simulator's truth (experiment 1)
+#   svr_eval_camera      camera_pipeline.h: per real camera frame, the twin rendered with the
+#                        agents from the ego's pose, the AR image of the synthesis core, labels
 add_library(svr_eval STATIC src/closed_loop.cpp)
 target_include_directories(svr_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(svr_eval PUBLIC svr_policy_core svr_scenario svr_sim svr_world svr_vehicle)
@@ -14,4 +16,10 @@ if(TARGET svr_colocation_core AND TARGET svr_virtual_world_core)
   add_library(svr_eval_colocation STATIC src/colocation_evaluation.cpp)
   target_link_libraries(svr_eval_colocation PUBLIC svr_eval svr_colocation_core PRIVATE svr_virtual_world_core)
   target_compile_options(svr_eval_colocation PRIVATE ${SVR_WARNING_FLAGS})
+endif()
+
+if(TARGET svr_synthesis_core AND TARGET svr_virtual_world_core)
+  add_library(svr_eval_camera STATIC src/camera_pipeline.cpp)
+  target_link_libraries(svr_eval_camera PUBLIC svr_eval svr_synthesis_core opencv_core PRIVATE svr_virtual_world_core)
+  target_compile_options(svr_eval_camera PRIVATE ${SVR_WARNING_FLAGS})
 endif()

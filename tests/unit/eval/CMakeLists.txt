@@ -3,3 +3,7 @@ if(TARGET svr_eval_colocation)
   svr_add_test(eval_colocation_evaluation_test SOURCES colocation_evaluation_test.cpp LIBS svr_eval_colocation)
 endif()
 svr_add_test(eval_closed_loop_test SOURCES closed_loop_test.cpp LIBS svr_eval GTest::gmock)
+if(TARGET svr_eval_camera)
+  svr_add_test(eval_camera_pipeline_test SOURCES camera_pipeline_test.cpp
+               LIBS svr_eval_camera svr_virtual_world_core opencv_imgproc)
+endif()
