@@ -78,5 +78,11 @@ TEST(RequireVirtualImageSize, AcceptsAnOverscanMarginAndSaysWhyNotOtherwise) {
                                                          HasSubstr("(the camera's)"))));
 }
 
+TEST(DescribePinhole, GivesSizeFocalLengthsAndPrincipalPointToATenthOfAPixel) {
+  MountedCamera k = Vga();
+  k.fx = 457.04;
+  EXPECT_EQ(DescribePinhole(k), "640x480, fx 457.0 fy 457.0 cx 319.5 cy 239.5");
+}
+
 }  // namespace
 }  // namespace svr::synthesis

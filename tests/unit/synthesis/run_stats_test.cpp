@@ -65,5 +65,20 @@ TEST(IsFallback, IsTrueOnlyForThePreviousTransformAndIdentity) {
   EXPECT_FALSE(IsFallback(TransformSource::kNotRequested));
 }
 
+TEST(ProgressLine, SaysEveryCounterAndTheMeanTimeToATenthOfAMillisecond) {
+  SynthesisRunStats stats;
+  stats.composited = 12;
+  stats.fallbacks = 1;
+  stats.pairing.paired = 13;
+  stats.pairing.unpaired_virtual = 1;
+  stats.skipped_busy = 1;
+  stats.rejected_input = 2;
+  stats.failed = 3;
+  stats.mean_total_ms = 21.449;
+  EXPECT_EQ(ProgressLine(stats),
+            "synthesis: AR frames 12 (1 with a fallback transform) | paired 13 | unpaired real 0 virtual 1 | "
+            "skipped busy 1 | rejected 2 | failed 3 | mean 21.4 ms");
+}
+
 }  // namespace
 }  // namespace svr::synthesis

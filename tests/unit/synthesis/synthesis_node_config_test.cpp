@@ -6,7 +6,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
 
 #include "svr/base/config.h"
 #include "svr/synthesis/synthesis_node_config.h"
@@ -234,6 +238,34 @@ TEST(ForwardLookingCameraMount, TiltsTheOpticalAxisDownByThePitch) {
   EXPECT_LT(R.col(1).z(), -0.9);
   EXPECT_TRUE(X_base_camera.translation().isApprox(Eigen::Vector3d(0.12, 0.0, 0.16)));
   EXPECT_TRUE(DefaultCameraMount().isApprox(X_base_camera));
+}
+
+TEST(DescribeConfig, NamesTheMatcherItsOptionsThePairingWindowAndTheObjects) {
+  SynthesisNodeConfig config;
+  config.synthesis.matcher.kind = MatcherKind::kNc;
+  config.pairing.max_offset_s = 0.033;
+  EXPECT_EQ(DescribeConfig(config),
+            "synthesis: matcher nc + MAAF, pairing within 33 ms, objects from /svr/virtual/obstacles");
+  config.synthesis.use_motion_filter = false;
+  config.synthesis.depth_warp = true;
+  config.objects = ObjectSource::kMinInstance;
+  config.min_instance = 7;
+  EXPECT_EQ(DescribeConfig(config),
+            "synthesis: matcher nc + depth warp (waits for /svr/virtual/camera/depth), pairing within 33 ms, "
+            "objects from instances >= 7");
+}
+
+TEST(ObjectIdsFor, TakesTheObstacleListOrEveryInstanceFromMinInstanceUp) {
+  cv::Mat instances = cv::Mat::zeros(4, 4, CV_16UC1);
+  instances.at<std::uint16_t>(0, 0) = 3;
+  instances.at<std::uint16_t>(1, 1) = 9;
+  instances.at<std::uint16_t>(2, 2) = 12;
+  SynthesisNodeConfig config;
+  config.objects = ObjectSource::kObstacles;
+  EXPECT_EQ(ObjectIdsFor(config, instances, {12, 40}), (std::vector<std::uint16_t>{12, 40}));
+  config.objects = ObjectSource::kMinInstance;
+  config.min_instance = 9;
+  EXPECT_EQ(ObjectIdsFor(config, instances, {12, 40}), (std::vector<std::uint16_t>{9, 12}));
 }
 
 }  // namespace

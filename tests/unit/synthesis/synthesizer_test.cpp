@@ -215,6 +215,31 @@ TEST(Synthesizer, FallsBackToThePreviousTransformThenToIdentityAndSaysSo) {
   EXPECT_EQ(second.H_real_virtual, cv::Matx33d::eye());
 }
 
+TEST(Synthesizer, SetCameraTakesNewIntrinsicsAndForgetsThePreviousTransform) {
+  const Scene& s = GetScene();
+  SynthesisConfig config = Config(MatcherKind::kNc);
+  Synthesizer synthesizer(config);
+  ASSERT_EQ(synthesizer.Synthesize(Input(s)).report.transform_source, TransformSource::kEstimated);
+  MountedCamera invalid = config.camera;
+  invalid.fx = 0;
+  EXPECT_THROW(synthesizer.SetCamera(invalid), std::invalid_argument);
+  EXPECT_EQ(synthesizer.config().camera.fx, config.camera.fx) << "a refused camera changes nothing";
+  MountedCamera other = config.camera;
+  other.fx = other.fy = config.camera.fx * 1.1;
+  synthesizer.SetCamera(other);
+  EXPECT_EQ(synthesizer.config().camera.fx, other.fx);
+  // A covered camera: with the previous transform forgotten the fallback is the identity.
+  SynthesisInput blank = Input(s);
+  blank.real_rgb = cv::Mat(240, 320, CV_8UC3, cv::Scalar(30, 30, 30));
+  EXPECT_EQ(synthesizer.Synthesize(blank).report.transform_source, TransformSource::kIdentity);
+  MountedCamera smaller = config.camera;
+  smaller.width = 160;
+  smaller.height = 120;
+  synthesizer.SetCamera(smaller);
+  EXPECT_THAT([&] { synthesizer.Synthesize(Input(s)); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("images are 320x240 but the camera is 160x120")));
+}
+
 TEST(Synthesizer, RejectsBadInputWithClearMessages) {
   const Scene& s = GetScene();
   Synthesizer synthesizer(Config(MatcherKind::kNc));

@@ -1,11 +1,20 @@
 #include "svr/synthesis/real_camera.h"
 
+#include <iomanip>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
 #include "svr/synthesis/synthesizer.h"
 
 namespace svr::synthesis {
+
+std::string DescribePinhole(const MountedCamera& k) {
+  std::ostringstream text;
+  text << k.width << "x" << k.height << std::fixed << std::setprecision(1) << ", fx " << k.fx << " fy " << k.fy
+       << " cx " << k.cx << " cy " << k.cy;
+  return text.str();
+}
 
 bool SamePinhole(const MountedCamera& a, const MountedCamera& b) {
   return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy && a.cx == b.cx && a.cy == b.cy;

@@ -1,5 +1,8 @@
 #include "svr/synthesis/run_stats.h"
 
+#include <iomanip>
+#include <sstream>
+
 namespace svr::synthesis {
 
 bool RunStatsRecorder::AddRejected() {
@@ -18,6 +21,15 @@ SynthesisRunStats RunStatsRecorder::Snapshot(const PairingCounts& pairing) const
   stats.pairing = pairing;
   stats.mean_total_ms = stats.composited > 0 ? total_ms_sum_ / static_cast<double>(stats.composited) : 0.0;
   return stats;
+}
+
+std::string ProgressLine(const SynthesisRunStats& s) {
+  std::ostringstream line;
+  line << "synthesis: AR frames " << s.composited << " (" << s.fallbacks << " with a fallback transform) | paired "
+       << s.pairing.paired << " | unpaired real " << s.pairing.unpaired_real << " virtual "
+       << s.pairing.unpaired_virtual << " | skipped busy " << s.skipped_busy << " | rejected " << s.rejected_input
+       << " | failed " << s.failed << " | mean " << std::fixed << std::setprecision(1) << s.mean_total_ms << " ms";
+  return line.str();
 }
 
 }  // namespace svr::synthesis

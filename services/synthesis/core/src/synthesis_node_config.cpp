@@ -1,9 +1,13 @@
 #include "svr/synthesis/synthesis_node_config.h"
 
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
+
+#include "svr/synthesis/segmenter.h"
 
 namespace svr::synthesis {
 namespace {
@@ -170,6 +174,25 @@ SynthesisNodeConfig SynthesisNodeConfig::FromConfig(const ConfigNode& root) {
 
 SynthesisNodeConfig SynthesisNodeConfig::LoadFile(const std::string& path) {
   return FromConfig(ConfigNode::LoadFile(path));
+}
+
+std::string DescribeConfig(const SynthesisNodeConfig& config) {
+  constexpr double kMsPerS = 1e3;
+  std::ostringstream text;
+  text << "synthesis: matcher " << ToString(config.synthesis.matcher.kind)
+       << (config.synthesis.use_motion_filter ? " + MAAF" : "")
+       << (config.synthesis.depth_warp ? " + depth warp (waits for /svr/virtual/camera/depth)" : "")
+       << ", pairing within " << std::fixed << std::setprecision(0) << config.pairing.max_offset_s * kMsPerS
+       << " ms, objects from "
+       << (config.objects == ObjectSource::kObstacles ? "/svr/virtual/obstacles"
+                                                      : "instances >= " + std::to_string(config.min_instance));
+  return text.str();
+}
+
+std::vector<std::uint16_t> ObjectIdsFor(const SynthesisNodeConfig& config, const cv::Mat& virtual_instances,
+                                        const std::vector<std::uint16_t>& obstacle_instances) {
+  if (config.objects == ObjectSource::kObstacles) return obstacle_instances;
+  return InstanceIdsAtLeast(virtual_instances, config.min_instance);
 }
 
 }  // namespace svr::synthesis

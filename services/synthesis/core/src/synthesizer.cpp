@@ -77,6 +77,16 @@ void Synthesizer::Reset() {
   motion_tracker_.Reset();
 }
 
+void Synthesizer::SetCamera(const MountedCamera& camera) {
+  SynthesisConfig updated = config_;
+  updated.camera = camera;
+  updated.Validate();
+  std::unique_ptr<Matcher> matcher = MakeMatcher(updated.matcher);
+  config_ = std::move(updated);
+  matcher_ = std::move(matcher);
+  Reset();
+}
+
 SynthesisReport Synthesizer::Register(const cv::Mat& virtual_rgb, const cv::Mat& real_rgb,
                                       const std::vector<DriveAction>& actions,
                                       const cv::Mat& virtual_object_mask, const cv::Mat& virtual_depth) {

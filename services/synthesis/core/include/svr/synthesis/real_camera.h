@@ -14,6 +14,9 @@
 
 namespace svr::synthesis {
 
+/// "320x240, fx 228.5 fy 228.5 cx 159.5 cy 119.5": what a CameraInfo can change.
+std::string DescribePinhole(const MountedCamera& camera);
+
 /// True if @p a and @p b have the same size, focal lengths and principal point (distortion and
 /// mount are not compared: a CameraInfo update keeps them).
 bool SamePinhole(const MountedCamera& a, const MountedCamera& b);

@@ -4,6 +4,7 @@
 // start, as the node's progress log, its SynthesisReport and its final summary show them.
 
 #include <cstdint>
+#include <string>
 
 #include "svr/synthesis/frame_pairer.h"
 #include "svr/synthesis/synthesizer.h"
@@ -50,5 +51,9 @@ class RunStatsRecorder {
   SynthesisRunStats stats_;
   double total_ms_sum_ = 0;
 };
+
+/// The node's progress line: "synthesis: AR frames 12 (1 with a fallback transform) | paired 13
+/// | unpaired real 0 virtual 1 | skipped busy 1 | rejected 0 | failed 0 | mean 21.4 ms".
+std::string ProgressLine(const SynthesisRunStats& stats);
 
 }  // namespace svr::synthesis

@@ -30,9 +30,12 @@
 //                     max_rotation_rad, max_fallback_age_frames}
 //     compositor: {feather_px, match_exposure}
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include <Eigen/Geometry>
+#include <opencv2/core/mat.hpp>
 
 #include "svr/base/config.h"
 #include "svr/synthesis/frame_pairer.h"
@@ -74,6 +77,16 @@ struct SynthesisNodeConfig {
   /// FromConfig(ConfigNode::LoadFile(path)). @throws svr::ConfigError as those.
   static SynthesisNodeConfig LoadFile(const std::string& path);
 };
+
+/// What @p config runs, for the node's first log line: "synthesis: matcher nc + MAAF, pairing
+/// within 33 ms, objects from /svr/virtual/obstacles" (+ depth warp, or "instances >= n").
+std::string DescribeConfig(const SynthesisNodeConfig& config);
+
+/// The instance ids to paste on one frame: @p obstacle_instances (the latest obstacle list)
+/// with ObjectSource::kObstacles, else every id >= config.min_instance in @p virtual_instances
+/// (InstanceIdsAtLeast). @throws as InstanceIdsAtLeast for an instance image it refuses.
+std::vector<std::uint16_t> ObjectIdsFor(const SynthesisNodeConfig& config, const cv::Mat& virtual_instances,
+                                        const std::vector<std::uint16_t>& obstacle_instances);
 
 /// s: pairing.max_offset_s when the file does not set it, half the 15 Hz camera's period.
 inline constexpr double kDefaultMaxPairingOffsetS = 0.033;

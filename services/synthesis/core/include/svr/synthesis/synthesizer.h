@@ -150,6 +150,12 @@ class Synthesizer {
   /// Forgets the previous good transform (start of a new sequence).
   void Reset();
 
+  /// Synthesizes with @p camera from the next frame on, as a Synthesizer built anew with it
+  /// would: a new matcher, and no previous transform (it was of the other intrinsics).
+  /// @throws std::invalid_argument if the config with @p camera fails Validate(); nothing
+  ///   changes then.
+  void SetCamera(const MountedCamera& camera);
+
   const SynthesisConfig& config() const { return config_; }
 
  private:
