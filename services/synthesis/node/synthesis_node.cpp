@@ -17,8 +17,8 @@
 #include "svr/msgs/time.h"
 #include "svr/synthesis/ar_frame_saver.h"
 #include "svr/synthesis/drive_action_latch.h"
+#include "svr/synthesis/newest_slot.h"
 #include "svr/synthesis/real_camera.h"
-#include "svr/synthesis/segmenter.h"
 #include "svr/synthesis/virtual_frame_joiner.h"
 #include "svr_msgs/msg/DriveStatus.h"
 
@@ -29,7 +29,6 @@ namespace topics = dds::topics;
 namespace {
 
 constexpr double kSecondsPerNs = 1e-9;
-constexpr double kMsPerS = 1e3;
 constexpr int kReportQueueDepth = 20;  // a reader that falls behind still gets the last 20 reports
 constexpr auto kRunPollPeriod = std::chrono::milliseconds(100);
 
@@ -51,7 +50,7 @@ struct SynthesisNode::Impl {
   mutable std::mutex mutex;  // guards everything down to `worker`
   Pairer pairer;
   VirtualFrameJoiner joiner;
-  std::optional<Pairer::Pair> newest;  // the worker's next pair
+  NewestSlot<Pairer::Pair> newest;  // the worker's next pair
   bool stopping = false;
   std::condition_variable wake;
   RealCamera camera;
@@ -178,15 +177,12 @@ void SynthesisNode::Impl::OnCameraInfo(const sensor_msgs::msg::CameraInfo& info)
     Reject("camera_info", e);
     return;
   }
-  const MountedCamera& k = camera.intrinsics();
-  spdlog::info("real camera: {}x{}, fx {:.1f} fy {:.1f} cx {:.1f} cy {:.1f}", k.width, k.height, k.fx, k.fy, k.cx, k.cy);
+  spdlog::info("real camera: {}", DescribePinhole(camera.intrinsics()));
 }
 
 void SynthesisNode::Impl::Offer(std::vector<Pairer::Pair> pairs) {
   if (pairs.empty()) return;
-  // Only the newest pair is worth compositing; the ones it supersedes are counted.
-  stats.AddSkippedBusy(pairs.size() - 1 + (newest ? 1 : 0));
-  newest = std::move(pairs.back());
+  stats.AddSkippedBusy(newest.Offer(std::move(pairs)));  // only the newest is worth compositing
   wake.notify_one();
 }
 
@@ -197,8 +193,7 @@ void SynthesisNode::Impl::Work() {
       std::unique_lock<std::mutex> lock(mutex);
       wake.wait(lock, [&] { return stopping || newest.has_value(); });
       if (stopping) return;
-      pair = std::move(*newest);
-      newest.reset();
+      pair = std::move(*newest.Take());
     }
     Process(pair);
   }
@@ -207,10 +202,8 @@ void SynthesisNode::Impl::Work() {
 void SynthesisNode::Impl::ApplyCameraUpdate() {
   const std::optional<MountedCamera> update = camera.TakeUpdate();
   if (!update) return;
-  SynthesisConfig updated = synthesizer.config();
-  updated.camera = *update;
   try {
-    synthesizer = Synthesizer(updated);
+    synthesizer.SetCamera(*update);
   } catch (const std::invalid_argument& e) {
     spdlog::error("camera_info not applied: {}", e.what());
   }
@@ -223,17 +216,16 @@ void SynthesisNode::Impl::Process(Pairer::Pair& pair) {
   input.virtual_rgb = pair.virtual_frame.rgb;
   input.virtual_instances = pair.virtual_frame.instances;
   input.virtual_depth = pair.virtual_frame.depth;
+  std::vector<std::uint16_t> obstacles;
   {
     std::lock_guard<std::mutex> lock(mutex);
     ApplyCameraUpdate();
     input.actions = {actions.At(t_real_ns)};
-    if (config.objects == ObjectSource::kObstacles) input.virtual_object_ids = obstacle_instances;
+    if (config.objects == ObjectSource::kObstacles) obstacles = obstacle_instances;
   }
   SynthesisResult result;
   try {
-    if (config.objects == ObjectSource::kMinInstance) {
-      input.virtual_object_ids = InstanceIdsAtLeast(input.virtual_instances, config.min_instance);
-    }
+    input.virtual_object_ids = ObjectIdsFor(config, input.virtual_instances, obstacles);
     result = synthesizer.Synthesize(input);
   } catch (const std::exception& e) {
     std::lock_guard<std::mutex> lock(mutex);
@@ -270,13 +262,8 @@ SynthesisNode::SynthesisNode(dds::Node& node, const SynthesisNodeConfig& config)
   if (!config.save_dir.empty()) impl_->saver.emplace(config.save_dir, config.save_every);
   impl_->CreateEndpoints();
   impl_->worker = std::thread([this] { impl_->Work(); });
-  spdlog::info("synthesis: matcher {}{}{}, pairing within {:.0f} ms, objects from {}",
-               ToString(config.synthesis.matcher.kind), config.synthesis.use_motion_filter ? " + MAAF" : "",
-               config.synthesis.depth_warp ? " + depth warp (waits for /svr/virtual/camera/depth)" : "",
-               config.pairing.max_offset_s * kMsPerS,
-               config.objects == ObjectSource::kObstacles ? "/svr/virtual/obstacles"
-                                                          : "instances >= " + std::to_string(config.min_instance));
-  if (!config.save_dir.empty()) {
+  spdlog::info("{}", DescribeConfig(config));
+  if (impl_->saver) {
     spdlog::info("saving every {}th AR frame and its real frame to {}", config.save_every, config.save_dir);
   }
 }
@@ -300,11 +287,7 @@ void SynthesisNode::Run(const std::atomic<bool>& stop) {
     std::this_thread::sleep_for(kRunPollPeriod);
     if (std::chrono::steady_clock::now() < next_log) continue;
     next_log += period;
-    const SynthesisRunStats s = Stats();
-    spdlog::info("synthesis: AR frames {} ({} with a fallback transform) | paired {} | unpaired real {} virtual {} | "
-                 "skipped busy {} | rejected {} | failed {} | mean {:.1f} ms",
-                 s.composited, s.fallbacks, s.pairing.paired, s.pairing.unpaired_real, s.pairing.unpaired_virtual,
-                 s.skipped_busy, s.rejected_input, s.failed, s.mean_total_ms);
+    spdlog::info("{}", ProgressLine(Stats()));
   }
 }
 
