@@ -143,6 +143,15 @@ TEST(BagWriterRoundTrip, ReadsBackEveryMessageByteForByteInTimeOrderPerTopic) {
   EXPECT_EQ(info.duration_ns, 999'000'000);  // last /svr/virtual/imu: 1 ms + 499 * 2 ms
 }
 
+// Waits for the writer thread to commit @p messages (a few flush intervals, much longer on a
+// loaded machine), at most 10 s.
+void WaitUntilWritten(const BagWriter& writer, std::uint64_t messages) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (writer.stats().messages_written < messages && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
 TEST(BagWriterTopics, TopicAddedAfterMessagesWereCommittedIsStoredAndRead) {
   ScratchDir scratch("late");
   const std::string dir = scratch.Path("late_bag");
@@ -150,7 +159,7 @@ TEST(BagWriterTopics, TopicAddedAfterMessagesWereCommittedIsStoredAndRead) {
     BagWriter writer(Config(dir));
     writer.AddTopic(Imu("/a"));
     for (int i = 0; i < 10; ++i) ASSERT_TRUE(writer.Write("/a", kT0 + i, MakePayload(static_cast<std::uint64_t>(i), 32)));
-    std::this_thread::sleep_for(std::chrono::milliseconds(60));  // several flush intervals
+    WaitUntilWritten(writer, 10);
     ASSERT_GE(writer.stats().messages_written, 10U);
     writer.AddTopic(Imu("/b"));
     writer.AddTopic(Imu("/b"));  // identical again: no-op
@@ -190,7 +199,7 @@ TEST(BagWriterFormat, WritesRosbag2SqliteSchema3AndMetadataVersion5) {
     ASSERT_TRUE(writer.Write("/svr/real/imu", kT0, MakePayload(0, 64)));
     ASSERT_TRUE(writer.Write("/svr/real/imu", kT0 + 5'000'000, MakePayload(1, 64)));
     ASSERT_TRUE(writer.Write("/svr/virtual/imu", kT0 + 2'000'000, MakePayload(2, 64)));
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    WaitUntilWritten(writer, 3);
     {  // while the writer is open: WAL journal
       Sqlite live(dir + "/fmt_0.db3");
       EXPECT_EQ(live.Rows("PRAGMA journal_mode"), (Rows{{"wal"}}));
