@@ -31,6 +31,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(Threads REQUIRED)
+# libtorch (Debian libtorch-dev) for the CIL network, common/cil.
+find_package(Torch REQUIRED)
 
 # Project code is warnings-clean; generated code is compiled without our warning flags.
 set(SVR_WARNING_FLAGS -Wall -Wextra -Wpedantic)
