@@ -13,7 +13,7 @@ function(svr_add_test name)
 endfunction()
 
 # Service tests only for the services this build has (SVR_SERVICES).
-set(svr_test_dirs unit/base unit/msgs unit/dds unit/world unit/sim unit/vehicle unit/scenario unit/bag unit/dataset)
+set(svr_test_dirs unit/base unit/msgs unit/dds unit/world unit/sim unit/vehicle unit/scenario unit/bag unit/dataset unit/cil)
 foreach(service sensor_gateway virtual_world policy colocation synthesis)
   if(service IN_LIST SVR_SERVICES)
     list(APPEND svr_test_dirs unit/${service})

@@ -1,0 +1,15 @@
+# svr_cil: the conditional-imitation-learning network shared by the trainer and the policy
+# service: input crop, commands, configuration and CIL's inference post-processing.
+add_library(svr_cil STATIC
+  src/command.cpp
+  src/input.cpp
+  src/network_config.cpp
+  src/post_processing.cpp
+)
+add_library(svr::cil ALIAS svr_cil)
+target_include_directories(svr_cil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_options(svr_cil PRIVATE ${SVR_WARNING_FLAGS})
+target_link_libraries(svr_cil
+  PUBLIC svr_base svr_scenario opencv_core
+  PRIVATE opencv_imgproc
+)
