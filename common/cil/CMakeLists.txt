@@ -1,8 +1,11 @@
 # svr_cil: the conditional-imitation-learning network shared by the trainer and the policy
-# service: input crop, commands, configuration and CIL's inference post-processing.
+# service: input crop, commands, configuration, the libtorch network and loss, CIL's
+# inference post-processing. Only network.h and loss.h include torch.
 add_library(svr_cil STATIC
   src/command.cpp
   src/input.cpp
+  src/loss.cpp
+  src/network.cpp
   src/network_config.cpp
   src/post_processing.cpp
 )
@@ -10,6 +13,6 @@ add_library(svr::cil ALIAS svr_cil)
 target_include_directories(svr_cil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_options(svr_cil PRIVATE ${SVR_WARNING_FLAGS})
 target_link_libraries(svr_cil
-  PUBLIC svr_base svr_scenario opencv_core
+  PUBLIC svr_base svr_scenario opencv_core ${TORCH_LIBRARIES}
   PRIVATE opencv_imgproc
 )

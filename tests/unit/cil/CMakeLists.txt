@@ -1,5 +1,8 @@
-# svr_cil: the CIL network library.
+# svr_cil: the CIL network library. The first four need no torch; the rest build and train
+# the reduced network on one thread (each test a few seconds).
 svr_add_test(cil_input_test SOURCES input_test.cpp LIBS svr_cil GTest::gmock)
 svr_add_test(cil_command_test SOURCES command_test.cpp LIBS svr_cil GTest::gmock)
 svr_add_test(cil_network_config_test SOURCES network_config_test.cpp LIBS svr_cil GTest::gmock)
 svr_add_test(cil_post_processing_test SOURCES post_processing_test.cpp LIBS svr_cil GTest::gmock)
+svr_add_test(cil_network_test SOURCES network_test.cpp LIBS svr_cil GTest::gmock)
+svr_add_test(cil_loss_test SOURCES loss_test.cpp LIBS svr_cil GTest::gmock)
