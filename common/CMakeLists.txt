@@ -13,7 +13,7 @@ add_subdirectory(dds)
 #   bag/      svr_bag      rosbag2 (SQLite3) writer, reader, player schedule, filter, reindex
 #   dataset/  svr_dataset  bag -> PNG + CSV training dataset (`svr bag export`)
 #   metrics/  svr_metrics  evaluation metrics shared by benchmarks and tools (object deviation)
-#   cil/      svr_cil      the CIL network (libtorch): input, network, loss
+#   cil/      svr_cil      the CIL network (libtorch): input, loss, save/load, inference
 foreach(module world vehicle sim scenario bag dataset metrics cil)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})

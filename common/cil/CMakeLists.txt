@@ -1,13 +1,19 @@
 # svr_cil: the conditional-imitation-learning network shared by the trainer and the policy
-# service: input crop, commands, configuration, the libtorch network and loss, CIL's
-# inference post-processing. Only network.h and loss.h include torch.
+# service: input crop, commands, configuration, the libtorch network and loss, save/load and
+# .npy export, single-thread inference. Only network.h, loss.h and model_io.h include torch;
+# a user of inference.h compiles without torch's headers but links libtorch.
 add_library(svr_cil STATIC
   src/command.cpp
+  src/inference.cpp
   src/input.cpp
+  src/json_writer.cpp
   src/loss.cpp
+  src/model_io.cpp
   src/network.cpp
   src/network_config.cpp
+  src/npy_export.cpp
   src/post_processing.cpp
+  src/side_file.cpp
 )
 add_library(svr::cil ALIAS svr_cil)
 target_include_directories(svr_cil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -6,3 +6,4 @@ svr_add_test(cil_network_config_test SOURCES network_config_test.cpp LIBS svr_ci
 svr_add_test(cil_post_processing_test SOURCES post_processing_test.cpp LIBS svr_cil GTest::gmock)
 svr_add_test(cil_network_test SOURCES network_test.cpp LIBS svr_cil GTest::gmock)
 svr_add_test(cil_loss_test SOURCES loss_test.cpp LIBS svr_cil GTest::gmock)
+svr_add_test(cil_model_io_test SOURCES model_io_test.cpp LIBS svr_cil svr_base GTest::gmock)
