@@ -26,6 +26,8 @@ add_subdirectory(closed_loop)
 add_subdirectory(recorder)
 # Two hosts (issue 8): robot and workstation in two network namespaces.
 add_subdirectory(two_hosts)
+# CIL inference (learned policy): the network's per-frame time on one thread.
+add_subdirectory(policy)
 
 # Colocation (issue 6) and synthesis (issue 7): the paper's experiments 1 and 2.
 foreach(bench colocation synthesis)

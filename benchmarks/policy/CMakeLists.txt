@@ -1,0 +1,5 @@
+# CIL inference (the learned-policy issue): per-frame time of the full and the reduced network
+# on one thread. Rewrites the "## CIL inference" section of docs/benchmarks.md with --write-docs.
+add_executable(svr_bench_cil_inference bench_cil_inference.cpp)
+target_link_libraries(svr_bench_cil_inference PRIVATE svr_cil svr_bench_support CLI11::CLI11)
+target_compile_options(svr_bench_cil_inference PRIVATE ${SVR_WARNING_FLAGS})
