@@ -1,0 +1,24 @@
+# svr_cil: the conditional-imitation-learning network shared by the trainer and the policy
+# service: input crop, commands, configuration, the libtorch network and loss, save/load and
+# .npy export, single-thread inference. Only network.h, loss.h and model_io.h include torch;
+# a user of inference.h compiles without torch's headers but links libtorch.
+add_library(svr_cil STATIC
+  src/command.cpp
+  src/inference.cpp
+  src/input.cpp
+  src/json_writer.cpp
+  src/loss.cpp
+  src/model_io.cpp
+  src/network.cpp
+  src/network_config.cpp
+  src/npy_export.cpp
+  src/post_processing.cpp
+  src/side_file.cpp
+)
+add_library(svr::cil ALIAS svr_cil)
+target_include_directories(svr_cil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_options(svr_cil PRIVATE ${SVR_WARNING_FLAGS})
+target_link_libraries(svr_cil
+  PUBLIC svr_base svr_scenario opencv_core ${TORCH_LIBRARIES}
+  PRIVATE opencv_imgproc
+)
