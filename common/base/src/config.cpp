@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -20,11 +21,21 @@ namespace svr {
 
 namespace config_detail {
 
+// What ConfigNode::RecordReads() keeps; paths are normalised ("cameras[].rate_hz").
+struct ReadRecord {
+  std::vector<ParameterRead> reads;
+  std::map<std::string, std::size_t> read_index;  // path -> position in reads
+  std::set<std::string> found_by_lookup;  // a required Get after Has() found the key is optional
+  std::vector<std::string> absent_lookups;
+  std::set<std::string> absent_seen;
+};
+
 struct SharedState {
   std::string origin;
   // Keys read, by path of the mapping they belong to. A path is present from the moment
   // its mapping was opened (root, Child, OptionalChild, ChildList), even with no key read.
   std::map<std::string, std::set<std::string>> read_keys;
+  std::unique_ptr<ReadRecord> record;  // null unless RecordReads(): one pointer test per read
 };
 
 }  // namespace config_detail
@@ -178,6 +189,65 @@ std::string FormatNumber(T value) {
 template <class T>
 std::string RangeText(T lo, T hi) {
   return "[" + FormatNumber(lo) + ", " + FormatNumber(hi) + "]";
+}
+
+// The type names of ParameterRead::type.
+template <class T>
+constexpr const char* kTypeName = "";
+template <>
+constexpr const char* kTypeName<bool> = "bool";
+template <>
+constexpr const char* kTypeName<int> = "int";
+template <>
+constexpr const char* kTypeName<std::int64_t> = "int64";
+template <>
+constexpr const char* kTypeName<std::uint32_t> = "uint32";
+template <>
+constexpr const char* kTypeName<std::uint64_t> = "uint64";
+template <>
+constexpr const char* kTypeName<double> = "double";
+template <>
+constexpr const char* kTypeName<float> = "float";
+template <>
+constexpr const char* kTypeName<std::string> = "string";
+template <>
+constexpr const char* kTypeName<std::vector<double>> = "list of double";
+template <>
+constexpr const char* kTypeName<std::vector<int>> = "list of int";
+template <>
+constexpr const char* kTypeName<std::vector<std::string>> = "list of string";
+
+// A value as ParameterRead shows it.
+template <class T>
+std::string FormatValue(const T& value) {
+  if constexpr (std::is_same_v<T, bool>) {
+    return value ? "true" : "false";
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    return value.empty() ? "\"\"" : value;
+  } else if constexpr (IsVector<T>::value) {
+    std::string out = "[";
+    for (std::size_t i = 0; i < value.size(); ++i) {
+      out += (i == 0 ? "" : ", ") + FormatValue(value[i]);
+    }
+    return out + "]";
+  } else {
+    return FormatNumber(value);
+  }
+}
+
+// "cameras[0].rate_hz" -> "cameras[].rate_hz": one parameter for every element of a list.
+std::string NormalisedPath(const std::string& path) {
+  std::string out;
+  out.reserve(path.size());
+  bool in_index = false;
+  for (const char c : path) {
+    if (in_index && std::isdigit(static_cast<unsigned char>(c))) {
+      continue;
+    }
+    in_index = c == '[';
+    out += c;
+  }
+  return out;
 }
 
 template <class T>
@@ -447,18 +517,80 @@ std::string ConfigNode::KeyPath(const std::string& key) const { return JoinPath(
 
 void ConfigNode::MarkRead(const std::string& key) const { state_->read_keys[path_].insert(key); }
 
+void ConfigNode::RecordReads() {
+  if (!state_->record) {
+    state_->record = std::make_unique<config_detail::ReadRecord>();
+  }
+}
+
+std::vector<ParameterRead> ConfigNode::Reads() const {
+  return state_->record ? state_->record->reads : std::vector<ParameterRead>{};
+}
+
+std::vector<std::string> ConfigNode::AbsentLookups() const {
+  return state_->record ? state_->record->absent_lookups : std::vector<std::string>{};
+}
+
+namespace {
+
+// Adds one read to `record`; a key read again (another list element, a second lookup) keeps
+// its first type, default and range and gains its value if that is new.
+void RecordParameter(config_detail::ReadRecord& record, const std::string& path, const char* type,
+                     bool has_default, std::optional<std::string> default_value,
+                     std::optional<std::string> value) {
+  const std::string key = NormalisedPath(path);
+  auto [position, inserted] = record.read_index.try_emplace(key, record.reads.size());
+  if (inserted) {
+    ParameterRead read;
+    read.key = key;
+    read.type = type;
+    read.required = !has_default && record.found_by_lookup.count(key) == 0;
+    read.default_value = std::move(default_value);
+    record.reads.push_back(std::move(read));
+  }
+  std::vector<std::string>& values = record.reads[position->second].values;
+  if (value && std::find(values.begin(), values.end(), *value) == values.end()) {
+    values.push_back(*std::move(value));
+  }
+}
+
+void RecordLookup(config_detail::ReadRecord& record, const std::string& path, bool found) {
+  const std::string key = NormalisedPath(path);
+  if (found) {
+    record.found_by_lookup.insert(key);
+  } else if (record.absent_seen.insert(key).second) {
+    record.absent_lookups.push_back(key);
+  }
+}
+
+}  // namespace
+
 template <class T>
 T ConfigNode::GetImpl(const std::string& key, const T* default_value) const {
   MarkRead(key);
   const std::optional<Entry> entry = FindEntry(*node_, key);
+  config_detail::ReadRecord* const record = state_->record.get();
+  std::optional<std::string> default_text;
+  if (record != nullptr && default_value != nullptr) {
+    default_text = FormatValue(*default_value);
+  }
   if (!entry) {
     if (default_value != nullptr) {
+      if (record != nullptr) {
+        RecordParameter(*record, KeyPath(key), kTypeName<T>, true, std::move(default_text),
+                        std::nullopt);
+      }
       return *default_value;
     }
     throw ConfigError(Origin() + ": missing required key '" + KeyPath(key) + "' (" +
                       kTypeText<T>.noun + ")");
   }
-  return Convert<T>(entry->value, Where{Origin(), KeyPath(key), LineOf(entry->key)});
+  T value = Convert<T>(entry->value, Where{Origin(), KeyPath(key), LineOf(entry->key)});
+  if (record != nullptr) {
+    RecordParameter(*record, KeyPath(key), kTypeName<T>, default_value != nullptr,
+                    std::move(default_text), FormatValue(value));
+  }
+  return value;
 }
 
 template <class T>
@@ -473,6 +605,12 @@ T ConfigNode::GetInRangeImpl(const std::string& key, T lo, T hi, const T* defaul
                                 " for key '" + KeyPath(key) + "' is outside " + RangeText(lo, hi));
   }
   const T value = GetImpl<T>(key, default_value);
+  if (config_detail::ReadRecord* const record = state_->record.get()) {
+    ParameterRead& read = record->reads[record->read_index.at(NormalisedPath(KeyPath(key)))];
+    if (!read.range) {
+      read.range = RangeText(lo, hi);
+    }
+  }
   if (!in_range(value)) {
     const std::optional<Entry> entry = FindEntry(*node_, key);
     const int line = entry ? LineOf(entry->key) : 0;
@@ -489,7 +627,11 @@ std::string ConfigNode::Get(const std::string& key, const char* default_value) c
 
 bool ConfigNode::Has(const std::string& key) const {
   MarkRead(key);
-  return FindEntry(*node_, key).has_value();
+  const bool found = FindEntry(*node_, key).has_value();
+  if (state_->record) {
+    RecordLookup(*state_->record, KeyPath(key), found);
+  }
+  return found;
 }
 
 ConfigNode ConfigNode::Child(const std::string& key) const {
@@ -503,6 +645,9 @@ ConfigNode ConfigNode::Child(const std::string& key) const {
 std::optional<ConfigNode> ConfigNode::OptionalChild(const std::string& key) const {
   MarkRead(key);
   const std::optional<Entry> entry = FindEntry(*node_, key);
+  if (state_->record) {
+    RecordLookup(*state_->record, KeyPath(key), entry.has_value());
+  }
   if (!entry) {
     return std::nullopt;
   }

@@ -16,6 +16,9 @@
 //   auto root = svr::ConfigNode::LoadFile(options.config_path);
 //   auto imu = ImuConfig::FromConfig(root.Child("imu"));
 //   root.RejectUnknownKeys();  // after everything was read: catches typos anywhere
+//
+// For generated documentation, root.RecordReads() before the reader and root.Reads() after
+// it list every parameter the reader read (svr/base/parameter_docs.h renders them).
 
 #include <cstdint>
 #include <memory>
@@ -63,6 +66,25 @@ struct NonDeduced {
 struct SharedState;
 
 }  // namespace config_detail
+
+/// One parameter a configuration reader read, as recorded after ConfigNode::RecordReads().
+struct ParameterRead {
+  /// Dotted key path with list indices as "[]": "cameras[].rate_hz" for "cameras[0].rate_hz".
+  std::string key;
+  /// The type the code asked for: bool, int, int64, uint32, uint64, double, float, string,
+  /// list of double, list of int, list of string.
+  std::string type;
+  /// Read without a default, and not after Has() had found the key: the file must have it.
+  bool required = false;
+  /// The default the code passes, formatted like `values`; none for a read without default.
+  std::optional<std::string> default_value;
+  /// "[lo, hi]" of GetInRange; none for Get.
+  std::optional<std::string> range;
+  /// The distinct values the file gives, in read order (several for a key under a list of
+  /// mappings); empty if the file lacks the key. Numbers as the shortest text that reads back
+  /// the same, strings as they are ("" for an empty one), lists as [a, b].
+  std::vector<std::string> values;
+};
 
 /// A mapping in a YAML configuration, with the file it came from and its dotted key path
 /// ("" for the root, "imu", "cameras[1]"). Copies and children share one record of the
@@ -169,6 +191,21 @@ class ConfigNode {
 
   /// The file name (or origin name) given to LoadFile/FromString.
   const std::string& Origin() const;
+
+  /// Starts recording the parameters read through this node, its copies and its children
+  /// (they share one record), for generated documentation. Reads made before the call are not
+  /// recorded. Recording changes nothing that is read, returned or thrown.
+  void RecordReads();
+
+  /// The parameters read since RecordReads() (empty without it), one per normalised key, in
+  /// first-read order. Child/OptionalChild/ChildList are not parameters themselves (the keys
+  /// read under them are), and neither is a key only tested with Has().
+  std::vector<ParameterRead> Reads() const;
+
+  /// The keys (normalised, in first-lookup order) that Has() or OptionalChild() looked for
+  /// since RecordReads() and did not find: optional keys and sections this file leaves out,
+  /// whose parameters the reader therefore did not reach.
+  std::vector<std::string> AbsentLookups() const;
 
  private:
   ConfigNode(const YAML::Node& node, std::string path, int line,
