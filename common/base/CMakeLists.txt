@@ -1,9 +1,11 @@
-# svr_base: configuration, logging, time, shutdown signals and common CLI options.
+# svr_base: configuration (and its generated parameter tables), logging, time, shutdown signals
+# and common CLI options.
 # No DDS and no message types: every service and tool can link it.
 add_library(svr_base STATIC
   src/cli.cpp
   src/config.cpp
   src/logging.cpp
+  src/parameter_docs.cpp
   src/shutdown.cpp
   src/systemd_notify.cpp
   src/time.cpp
