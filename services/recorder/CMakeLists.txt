@@ -1,3 +1,4 @@
-# Recorder service: only its node (discovery-driven subscriptions, config); the bag storage
-# it writes with is common/bag.
+# Recorder service: core (its configuration; no DDS) and node (discovery-driven subscriptions);
+# the bag storage it writes with is common/bag.
+add_subdirectory(core)
 add_subdirectory(node)

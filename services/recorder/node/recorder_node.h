@@ -6,7 +6,7 @@
 #include <set>
 #include <string>
 
-#include "recorder_config.h"
+#include "svr/recorder/recorder_config.h"
 #include "svr/dds/node.h"
 #include "svr/bag/bag_writer.h"
 

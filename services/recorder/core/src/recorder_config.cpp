@@ -1,4 +1,4 @@
-#include "recorder_config.h"
+#include "svr/recorder/recorder_config.h"
 
 #include <algorithm>
 #include <stdexcept>
