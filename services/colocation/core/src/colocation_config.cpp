@@ -27,8 +27,7 @@ Eigen::Isometry3d ReadPose(const ConfigNode& node) {
 }
 
 Eigen::Vector3d ReadVector(const ConfigNode& node, const std::string& key, const Eigen::Vector3d& fallback) {
-  if (!node.Has(key)) return fallback;
-  const std::vector<double> v = node.Get<std::vector<double>>(key);
+  const std::vector<double> v = node.Get<std::vector<double>>(key, {fallback.x(), fallback.y(), fallback.z()});
   if (v.size() != 3) throw node.Error(key, "must list 3 numbers, got " + std::to_string(v.size()));
   return Eigen::Vector3d(v[0], v[1], v[2]);
 }
