@@ -26,12 +26,30 @@ colocation:
     coarse_virtual_voxel_m: 0.25
     coarse_virtual_points_per_voxel: 20
     use_virtual_scans: false  # the twin's static map is the virtual map (virtual scans carry virtual agents)
+  real_matching:              # point-to-plane association against the filter's own map
+    neighbours: 5
+    max_neighbour_m: 0.5
+    max_thickness_m: 0.05
+    max_residual_m: 0.3
+    sigma_m: 0.02
+    huber_m: 0.05
+    neighbour_search: block8  # block8 | cube27
+  virtual_matching:           # ... and against the virtual map (the drift term)
+    neighbours: 5
+    max_neighbour_m: 0.5
+    max_thickness_m: 0.05
+    max_residual_m: 0.3
+    sigma_m: 0.02
+    huber_m: 0.05
+    neighbour_search: block8
   solver:
     max_iterations: 6
     alignment_iterations: 20  # while aligning from the calibration on the coarse map
     rho: 1.0
     rho_growth: 2.0
     drift_point_stride: 3
+    transform_walk_translation: [0.01, 0.01, 0.002]  # m per sqrt(s): the virtual<-real transform's random walk
+    transform_walk_rotation: [0.0001, 0.0001, 0.003]  # rad per sqrt(s)
   initialisation:
     duration_s: 0.5           # a static interval: gravity direction and gyro bias
     transform_sigma_translation: [0.5, 0.5, 0.05]   # m: how far off the calibration may be
@@ -39,4 +57,8 @@ colocation:
   robustness:
     max_imu_gap_s: 0.5        # a longer gap re-initialises (shorter ones are bridged by propagation)
     lost_after_scans: 10
+  wheel_speed:                # wheel speed forward, no sideways or vertical motion, in each update
+    enabled: true
+    sigma: [0.03, 0.02, 0.02] # m/s along base x, y, z
+    max_age_s: 0.1
   scan_rate_limit_hz: 0       # > 0 processes at most this many scans per second
