@@ -7,6 +7,7 @@ add_library(svr_colocation_core STATIC
   src/colocation.cpp
   src/colocation_config.cpp
   src/colocation_node_config.cpp
+  src/colocation_parameters.cpp
   src/lis_filter.cpp
   src/map_alignment.cpp
   src/nav_state.cpp

@@ -8,6 +8,7 @@ svr_add_test(colocation_pipeline_test SOURCES colocation_test.cpp LIBS svr_coloc
 svr_add_test(colocation_vr_matching_test SOURCES vr_matching_test.cpp LIBS svr_colocation_core GTest::gmock)
 svr_add_test(colocation_map_alignment_test SOURCES map_alignment_test.cpp LIBS svr_colocation_core GTest::gmock)
 svr_add_test(colocation_config_test SOURCES colocation_node_config_test.cpp LIBS svr_colocation_core GTest::gmock)
+svr_add_test(colocation_parameters_test SOURCES colocation_parameters_test.cpp LIBS svr_colocation_core)
 svr_add_test(colocation_node_state_test SOURCES virtual_scan_pairer_test.cpp run_stats_test.cpp
              LIBS svr_colocation_core)
 # The node's message conversions (svr_colocation_node, without DDS entities).
