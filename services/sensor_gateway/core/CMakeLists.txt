@@ -6,6 +6,7 @@
 add_library(svr_gateway_core STATIC
   src/command_arbiter.cpp
   src/gateway_config.cpp
+  src/gateway_parameters.cpp
   src/real_time_pacer.cpp
   src/replay_routes.cpp
   src/ros2_topic_map.cpp
