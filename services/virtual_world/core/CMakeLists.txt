@@ -13,6 +13,7 @@ add_library(svr_virtual_world_core STATIC
   src/virtual_world.cpp
   src/virtual_world_config.cpp
   src/virtual_world_node_config.cpp
+  src/virtual_world_parameters.cpp
 )
 add_library(svr::virtual_world_core ALIAS svr_virtual_world_core)
 
