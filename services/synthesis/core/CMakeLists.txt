@@ -23,6 +23,7 @@ add_library(svr_synthesis_core STATIC
   src/run_stats.cpp
   src/segmenter.cpp
   src/synthesis_node_config.cpp
+  src/synthesis_parameters.cpp
   src/synthesizer.cpp
   src/virtual_frame_joiner.cpp
 )

@@ -14,6 +14,7 @@ svr_add_test(synthesis_compositor_test SOURCES compositor_test.cpp segmenter_tes
 svr_add_test(synthesis_synthesizer_test SOURCES synthesizer_test.cpp test_images.cpp
              LIBS svr_synthesis_core svr_sim svr_world GTest::gmock)
 svr_add_test(synthesis_config_test SOURCES synthesis_node_config_test.cpp LIBS svr_synthesis_core GTest::gmock)
+svr_add_test(synthesis_parameters_test SOURCES synthesis_parameters_test.cpp LIBS svr_synthesis_core)
 svr_add_test(synthesis_node_state_test SOURCES virtual_frame_joiner_test.cpp drive_action_latch_test.cpp
              real_camera_test.cpp run_stats_test.cpp ar_frame_saver_test.cpp
              LIBS svr_synthesis_core opencv_imgcodecs GTest::gmock)
