@@ -8,6 +8,7 @@ add_library(svr_policy_core STATIC
   src/expert_driver.cpp
   src/policy.cpp
   src/policy_node_config.cpp
+  src/policy_parameters.cpp
   src/teleop.cpp
 )
 add_library(svr::policy_core ALIAS svr_policy_core)
