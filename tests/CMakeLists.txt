@@ -14,7 +14,7 @@ endfunction()
 
 # Service tests only for the services this build has (SVR_SERVICES).
 set(svr_test_dirs unit/base unit/msgs unit/dds unit/world unit/sim unit/vehicle unit/scenario unit/bag unit/dataset)
-foreach(service sensor_gateway virtual_world policy colocation synthesis)
+foreach(service sensor_gateway virtual_world policy colocation synthesis recorder)
   if(service IN_LIST SVR_SERVICES)
     list(APPEND svr_test_dirs unit/${service})
   endif()
