@@ -14,6 +14,7 @@
 #include <string>
 #include <thread>
 
+#include "generated_block.h"
 #include "test_domain.h"
 #include "test_process.h"
 
@@ -142,6 +143,22 @@ TEST_F(CliTest, BadConfigExitsNonZeroNamingFileKeyAndExpectedType) {
   const Result unknown = RunCommand(kDemo + " --config " + path + " --duration 1");
   EXPECT_EQ(unknown.exit_code, 2) << unknown.output;
   EXPECT_THAT(unknown.output, HasSubstr("unknown key 'imu.rat_hz' (line 3)"));
+}
+
+TEST_F(CliTest, DocsParametersPrintsEachReadmesTable) {
+  const std::string source = SVR_SOURCE_DIR;
+  for (const std::string service : {"sensor_gateway", "colocation", "virtual_world", "synthesis", "policy", "recorder"}) {
+    const Result docs = RunCommand(kSvr + " docs parameters " + service + " --source-dir " + source);
+    EXPECT_EQ(docs.exit_code, 0) << docs.output;
+    EXPECT_EQ(docs.output, svr::testing::GeneratedBlock(source + "/services/" + service + "/README.md",
+                                                        "svr docs parameters " + service));
+  }
+}
+
+TEST_F(CliTest, DocsParametersOutsideTheSourceTreeSaysWhatToDo) {
+  const Result docs = RunCommand(kSvr + " docs parameters policy --source-dir " + ::testing::TempDir());
+  EXPECT_NE(docs.exit_code, 0);
+  EXPECT_THAT(docs.output, HasSubstr("has no deploy/config: run in the source tree or give --source-dir"));
 }
 
 TEST_F(CliTest, SigtermStopsCleanlyWithoutLeakingSharedMemory) {

@@ -7,6 +7,7 @@
 #include "svr/base/shutdown.h"
 #include "svr/dds/topics.h"
 #include "bag_commands.h"
+#include "parameter_commands.h"
 #include "plot_commands.h"
 #include "synthesis_commands.h"
 #include "topic_commands.h"
@@ -155,6 +156,16 @@ int main(int argc, char** argv) {
   CLI::App* docs = app.add_subcommand("docs", "print generated documentation");
   docs->require_subcommand(1);
   CLI::App* docs_topics = docs->add_subcommand("topics", "the topic table of docs/topics.md");
+  std::string parameters_service;
+  std::string source_dir = ".";
+  CLI::App* docs_parameters =
+      docs->add_subcommand("parameters", "the parameter table of services/<service>/README.md");
+  docs_parameters->add_option("service", parameters_service, "the service")
+      ->required()
+      ->check(CLI::IsMember(svr::cli::ParameterServices()));
+  docs_parameters->add_option("--source-dir", source_dir,
+                              "the source tree whose deploy/config files are read (default: the current folder)")
+      ->check(CLI::ExistingDirectory);
 
   try {
     app.parse(argc, argv);
@@ -173,6 +184,10 @@ int main(int argc, char** argv) {
     if (stream.transient_local) stream.reliable = true;
     if (*docs_topics) {
       std::cout << svr::dds::RenderTopicTable();
+      return 0;
+    }
+    if (*docs_parameters) {
+      std::cout << svr::cli::RenderServiceParameters(parameters_service, source_dir);
       return 0;
     }
     if (*bag_info) return svr::cli::BagInfo(bag_path);
