@@ -3,7 +3,8 @@
 
 # Shared by all benchmarks: each rewrites its own section of docs/benchmarks.md; children
 # processes; the latency benchmarks' stamps, percentiles and sim clock.
-add_library(svr_bench_support STATIC support/docs_section.cpp support/child_process.cpp support/latency.cpp)
+add_library(svr_bench_support STATIC support/docs_section.cpp support/child_process.cpp support/latency.cpp
+            support/machine.cpp)
 target_include_directories(svr_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_options(svr_bench_support PRIVATE ${SVR_WARNING_FLAGS})
 

@@ -28,6 +28,7 @@
 #include <opencv2/core.hpp>
 
 #include "docs_section.h"
+#include "machine.h"
 #include "svr/cil/inference.h"
 #include "svr/cil/input.h"
 #include "svr/cil/model_io.h"
@@ -71,28 +72,6 @@ std::string WithThousands(std::int64_t value) {
   std::string digits = std::to_string(value);
   for (int i = static_cast<int>(digits.size()) - 3; i > 0; i -= 3) digits.insert(static_cast<std::size_t>(i), " ");
   return digits;
-}
-
-std::string Now() {
-  const std::time_t t = std::time(nullptr);
-  char buf[64];
-  std::strftime(buf, sizeof(buf), "%Y-%m-%d %H:%M UTC", std::gmtime(&t));
-  return buf;
-}
-
-std::string CpuModel() {
-  std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  }
-  return "unknown";
-}
-
-std::string LoadAverage() {
-  std::ifstream in("/proc/loadavg");
-  std::string one_minute;
-  in >> one_minute;
-  return one_minute.empty() ? "unknown" : one_minute;
 }
 
 std::vector<cv::Mat> CameraImages() {
@@ -175,7 +154,7 @@ int main(int argc, char** argv) {
   if (!docs.empty()) svr::bench::CheckDocsWritable(docs);
 
   const std::string command = svr::bench::CommandLine(argc, argv);
-  const std::string load_average = LoadAverage();
+  const std::string load_average = svr::bench::LoadAverage1Min();
   const std::filesystem::path scratch =
       std::filesystem::temp_directory_path() / ("svr_bench_cil_" + std::to_string(::getpid()));
   std::filesystem::create_directories(scratch);
@@ -196,8 +175,8 @@ int main(int argc, char** argv) {
       << frames << " frames after " << warmup
       << " warm-up frames, cycling through 8 random images and the four commands; weights are "
          "torch's seeded initialisation, saved and loaded as a trained model would be.\n\n"
-      << "Command: `" << command << "` (from the repository root) on " << Now() << ", `nproc` = "
-      << std::thread::hardware_concurrency() << " (" << CpuModel() << "), shared machine.\n\n"
+      << "Command: `" << command << "` (from the repository root) on " << svr::bench::UtcMinuteNow() << ", `nproc` = "
+      << std::thread::hardware_concurrency() << " (" << svr::bench::CpuModel() << "), shared machine.\n\n"
       << "| network | width multiplier | parameters | median ms | p90 ms | p99 ms | CPU median ms | CPU p99 ms | "
          "target (median) |\n"
       << "|---|---|---|---|---|---|---|---|---|\n";

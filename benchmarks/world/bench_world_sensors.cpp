@@ -7,6 +7,7 @@
 // Worlds are built in code (no world file), seeded, so every run traces the same rays.
 
 #include "docs_section.h"
+#include "machine.h"
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -285,21 +286,6 @@ Stats TimeBuilds(const world::World& w, int count) {
   return Summarise(ms);
 }
 
-std::string Now() {
-  const std::time_t t = std::time(nullptr);
-  char buf[64];
-  std::strftime(buf, sizeof(buf), "%Y-%m-%d %H:%M UTC", std::gmtime(&t));
-  return buf;
-}
-
-std::string CpuModel() {
-  std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  }
-  return "unknown";
-}
-
 void SaveImages(const Scene& scene, const Eigen::Isometry3d& X_world_base,
                 const std::string& prefix) {
   CameraModel camera(BenchCamera(0));
@@ -455,8 +441,8 @@ int main(int argc, char** argv) {
          "identical for any thread count. Times are wall-clock per call, median and 90th "
          "percentile of "
       << scans << " scans / " << frames << " frames after 3 warm-up calls.\n\n"
-      << "Command: `" << command << "` (from the repository root) on " << Now()
-      << ", `nproc` = " << nproc << " (" << CpuModel() << "), shared machine.\n\n"
+      << "Command: `" << command << "` (from the repository root) on " << svr::bench::UtcMinuteNow()
+      << ", `nproc` = " << nproc << " (" << svr::bench::CpuModel() << "), shared machine.\n\n"
       << "Track world: 50 m ground, a 2-lane loop road with markings, an intersection, a stop "
          "line, "
          "a traffic light, arena walls, 200 boxes, 30 poles — "

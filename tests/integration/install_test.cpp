@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "scratch_dir.h"
 #include "test_domain.h"
 #include "test_process.h"
 
@@ -52,24 +53,6 @@ std::string ReadFile(const fs::path& path) {
   text << in.rdbuf();
   return text.str();
 }
-
-/// A fresh scratch folder for this test, removed at the end.
-class ScratchDir {
- public:
-  explicit ScratchDir(const std::string& name)
-      : path_(fs::path(::testing::TempDir()) / (name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~ScratchDir() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 /// Installs the build tree with prefix /usr into @p root, as a package would.
 void InstallInto(const fs::path& root) {
@@ -111,8 +94,8 @@ CommandResult Verify(const fs::path& root, const std::vector<fs::path>& units) {
 }
 
 TEST(InstallIntoScratchRoot, PutsEveryPartInItsFhsPlace) {
-  ScratchDir root("svr_install_fhs");
-  InstallInto(root.path());
+  const svr::testing::ScratchDir root("svr_install_", "fhs");
+  InstallInto(root.root());
   std::vector<std::string> expected = {
       "usr/bin/svr",
       "usr/lib/systemd/system/svr-robot.target",
@@ -139,21 +122,21 @@ TEST(InstallIntoScratchRoot, PutsEveryPartInItsFhsPlace) {
     expected.push_back("etc/svr/" + service + ".yaml");
   }
   for (const std::string& file : expected) {
-    EXPECT_TRUE(fs::is_regular_file(root.path() / file)) << file << " is not installed";
+    EXPECT_TRUE(fs::is_regular_file(root.root() / file)) << file << " is not installed";
   }
   for (const std::string& service : kServices) {
-    const fs::path binary = root.path() / ("usr/bin/svr_" + service);
+    const fs::path binary = root.root() / ("usr/bin/svr_" + service);
     EXPECT_EQ(::access(binary.c_str(), X_OK), 0) << binary << " is not executable";
   }
   // Nothing of the build machine leaks into the units: every path is an installed one.
-  for (const fs::path& unit : UnitFiles(root.path())) {
+  for (const fs::path& unit : UnitFiles(root.root())) {
     const std::string text = ReadFile(unit);
     EXPECT_EQ(text.find(kSrc), std::string::npos) << unit << " names the source tree";
     EXPECT_FALSE(std::regex_search(text, std::regex("@[A-Z_]+@"))) << unit << " has an unconfigured @PLACEHOLDER@";
   }
   // The targets pull in exactly the services of their host.
-  const std::string robot = ReadFile(root.path() / "usr/lib/systemd/system/svr-robot.target");
-  const std::string workstation = ReadFile(root.path() / "usr/lib/systemd/system/svr-workstation.target");
+  const std::string robot = ReadFile(root.root() / "usr/lib/systemd/system/svr-robot.target");
+  const std::string workstation = ReadFile(root.root() / "usr/lib/systemd/system/svr-workstation.target");
   for (const std::string& service : kServices) {
     const bool on_robot = service == "sensor_gateway" || service == "policy";
     EXPECT_EQ(robot.find(UnitOf(service)) != std::string::npos, on_robot) << UnitOf(service) << " in svr-robot.target";
@@ -163,46 +146,46 @@ TEST(InstallIntoScratchRoot, PutsEveryPartInItsFhsPlace) {
 }
 
 TEST(InstallIntoScratchRoot, InstalledConfigsNameOnlyInstalledFiles) {
-  ScratchDir root("svr_install_paths");
-  InstallInto(root.path());
+  const svr::testing::ScratchDir root("", "svr_install_paths");
+  InstallInto(root.root());
   // Every absolute path in a config or env file that belongs to the package must exist in it.
   const std::regex package_path(R"((/(usr|etc)/[A-Za-z0-9_./-]*svr[A-Za-z0-9_./-]*\.(yaml|xml)))");
   int checked = 0;
-  for (const auto& entry : fs::directory_iterator(root.path() / "etc/svr")) {
+  for (const auto& entry : fs::directory_iterator(root.root() / "etc/svr")) {
     if (!entry.is_regular_file()) continue;
     const std::string text = ReadFile(entry.path());
     EXPECT_EQ(text.find("../scenarios/"), std::string::npos) << entry.path() << " still names the source layout";
     for (std::sregex_iterator match(text.begin(), text.end(), package_path), end; match != end; ++match) {
       const std::string path = (*match)[1];
-      EXPECT_TRUE(fs::exists(root.path() / path.substr(1))) << entry.path() << " names " << path
+      EXPECT_TRUE(fs::exists(root.root() / path.substr(1))) << entry.path() << " names " << path
                                                            << ", which the package does not install";
       ++checked;
     }
   }
   EXPECT_GE(checked, 3) << "the configs name their scenario and the env files their profile";
   // And the scenario's relative world paths resolve next to it.
-  const std::string scenario = ReadFile(root.path() / "usr/share/svr/scenarios/cut_in.yaml");
+  const std::string scenario = ReadFile(root.root() / "usr/share/svr/scenarios/cut_in.yaml");
   EXPECT_THAT(scenario, HasSubstr("world: ../worlds/mocam_city.yaml"));
 }
 
 TEST(InstallIntoScratchRoot, UnitsPassSystemdAnalyzeVerifyAndSecurity) {
-  ScratchDir root("svr_install_verify");
-  InstallInto(root.path());
-  const std::vector<fs::path> units = UnitFiles(root.path());
+  const svr::testing::ScratchDir root("", "svr_install_verify");
+  InstallInto(root.root());
+  const std::vector<fs::path> units = UnitFiles(root.root());
   ASSERT_EQ(units.size(), kServices.size() + 3) << "one unit per service, two targets, the discovery server";
-  AddSystemBaseTo(root.path());
+  AddSystemBaseTo(root.root());
 
-  const CommandResult verify = Verify(root.path(), units);
+  const CommandResult verify = Verify(root.root(), units);
   EXPECT_EQ(verify.exit_code, 0) << verify.output;
   EXPECT_EQ(verify.output, "") << "systemd-analyze verify found problems";
 
   // The check can fail: a misspelt key and a bad value in a copy of a unit are reported.
-  const fs::path broken = root.path() / "usr/lib/systemd/system/svr-broken-copy.service";
-  std::string text = ReadFile(root.path() / "usr/lib/systemd/system" / UnitOf(kServices.front()));
+  const fs::path broken = root.root() / "usr/lib/systemd/system/svr-broken-copy.service";
+  std::string text = ReadFile(root.root() / "usr/lib/systemd/system" / UnitOf(kServices.front()));
   text = std::regex_replace(text, std::regex("\nUser=svr"), "\nUsre=svr");
   text = std::regex_replace(text, std::regex("\nProtectSystem=strict"), "\nProtectSystem=very");
   std::ofstream(broken) << text;
-  const CommandResult broken_verify = Verify(root.path(), {broken});
+  const CommandResult broken_verify = Verify(root.root(), {broken});
   EXPECT_THAT(broken_verify.output, HasSubstr("Usre"));
   EXPECT_THAT(broken_verify.output, HasSubstr("very"));
   fs::remove(broken);
@@ -212,17 +195,17 @@ TEST(InstallIntoScratchRoot, UnitsPassSystemdAnalyzeVerifyAndSecurity) {
   for (const fs::path& unit : units) {
     if (unit.extension() != ".service") continue;
     const CommandResult security = RunCommand("systemd-analyze security --offline=true --threshold=30 --root=" +
-                                              root.path().string() + " " + unit.string());
+                                              root.root().string() + " " + unit.string());
     EXPECT_EQ(security.exit_code, 0) << unit.filename() << " exposure above 3.0:\n" << security.output;
   }
 }
 
 TEST(DebianPackage, HoldsTheInstallWithConffilesAndVerifies) {
-  ScratchDir out("svr_package");
-  const CommandResult pack = RunCommand("cpack --config " + kBin + "/CPackConfig.cmake -B " + out.path().string());
+  const svr::testing::ScratchDir out("", "svr_package");
+  const CommandResult pack = RunCommand("cpack --config " + kBin + "/CPackConfig.cmake -B " + out.root().string());
   ASSERT_EQ(pack.exit_code, 0) << pack.output;
   fs::path deb;
-  for (const auto& entry : fs::directory_iterator(out.path())) {
+  for (const auto& entry : fs::directory_iterator(out.root())) {
     if (entry.path().extension() == ".deb") deb = entry.path();
   }
   ASSERT_FALSE(deb.empty()) << "cpack made no .deb:\n" << pack.output;
@@ -237,7 +220,7 @@ TEST(DebianPackage, HoldsTheInstallWithConffilesAndVerifies) {
   EXPECT_THAT(conffiles.output, HasSubstr("/etc/svr/svr.env"));
   EXPECT_THAT(conffiles.output, HasSubstr("/etc/svr/fastdds/two_hosts.xml"));
 
-  const fs::path root = out.path() / "root";
+  const fs::path root = out.root() / "root";
   const CommandResult extract = RunCommand("dpkg-deb -x " + deb.string() + " " + root.string());
   ASSERT_EQ(extract.exit_code, 0) << extract.output;
   // Every conffile is in the package.
@@ -296,16 +279,16 @@ class NotifySocket {
 
 TEST(InstalledService, GatewayIsReadyPingsTheWatchdogAndSaysStopping) {
   UsePrivateDomain();
-  ScratchDir root("svr_install_notify");
-  InstallInto(root.path());
+  const svr::testing::ScratchDir root("", "svr_install_notify");
+  InstallInto(root.root());
   if (std::find(kServices.begin(), kServices.end(), "sensor_gateway") == kServices.end()) {
     GTEST_SKIP() << "this build has no sensor gateway (SVR_SERVICES)";
   }
-  NotifySocket socket(root.path() / "notify.sock");
+  NotifySocket socket(root.root() / "notify.sock");
   ASSERT_TRUE(socket.bound());
-  ::setenv("NOTIFY_SOCKET", (root.path() / "notify.sock").c_str(), 1);
+  ::setenv("NOTIFY_SOCKET", (root.root() / "notify.sock").c_str(), 1);
   ::setenv("WATCHDOG_USEC", "1000000", 1);  // 1 s: a ping at least every 0.5 s
-  ChildProcess gateway({(root.path() / "usr/bin/svr_sensor_gateway").string(), "-c",
+  ChildProcess gateway({(root.root() / "usr/bin/svr_sensor_gateway").string(), "-c",
                         kSrc + "/deploy/config/sensor_gateway.yaml", "--log-level", "warn"});
   ::unsetenv("NOTIFY_SOCKET");
   ::unsetenv("WATCHDOG_USEC");

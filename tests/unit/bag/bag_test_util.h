@@ -12,29 +12,14 @@
 #include <string>
 #include <vector>
 
+#include "scratch_dir.h"
+
 namespace svr::bag::test {
 
-/// A fresh, not yet existing path under the temp folder; removed (with its contents) on scope exit.
-class ScratchDir {
+/// A scratch folder for one test (tests/support/scratch_dir.h) named after this suite.
+class ScratchDir : public svr::testing::ScratchDir {
  public:
-  explicit ScratchDir(const std::string& tag) {
-    static std::atomic<int> counter{0};
-    root_ = std::filesystem::temp_directory_path() /
-            ("svr_bag_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    std::filesystem::remove_all(root_);
-    std::filesystem::create_directories(root_);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(root_, ec);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  /// root/name: does not exist yet (the writer creates the bag folder itself).
-  std::string Path(const std::string& name) const { return (root_ / name).string(); }
-
- private:
-  std::filesystem::path root_;
+  explicit ScratchDir(const std::string& tag) : svr::testing::ScratchDir("svr_bag_", tag) {}
 };
 
 inline std::uint32_t Fnv1a(const std::uint8_t* p, std::size_t n) {

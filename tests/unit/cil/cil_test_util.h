@@ -17,6 +17,8 @@
 #include "svr/cil/network.h"
 #include "svr/cil/network_config.h"
 
+#include "scratch_dir.h"
+
 namespace svr::cil::test {
 
 /// The reduced network (quarter width), what the tests train and save: fast on one thread.
@@ -53,26 +55,10 @@ inline Batch RandomBatch(int size, std::uint64_t seed) {
   return batch;
 }
 
-/// A fresh folder under the system's temporary folder, removed with its contents at the end.
-class ScratchDir {
+/// A scratch folder for one test (tests/support/scratch_dir.h) named after this suite.
+class ScratchDir : public svr::testing::ScratchDir {
  public:
-  explicit ScratchDir(const std::string& tag) {
-    static std::atomic<int> counter{0};
-    root_ = std::filesystem::temp_directory_path() /
-            ("svr_cil_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    std::filesystem::remove_all(root_);
-    std::filesystem::create_directories(root_);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(root_, ec);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  std::string Path(const std::string& name) const { return (root_ / name).string(); }
-
- private:
-  std::filesystem::path root_;
+  explicit ScratchDir(const std::string& tag) : svr::testing::ScratchDir("svr_cil_", tag) {}
 };
 
 }  // namespace svr::cil::test

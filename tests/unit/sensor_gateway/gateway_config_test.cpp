@@ -66,8 +66,17 @@ TEST(GatewayConfig, ReadsTheRos2Section) {
   EXPECT_EQ(c.ros2.topics.imu, "/limo/imu");
 }
 
-TEST(GatewayConfig, ReadsWaitForCommandFromTheSimSectionWhateverTheSource) {
-  EXPECT_EQ(Parse("source: ros2\nsim: {wait_for_command_s: 0}\n").wait_for_command_s, 0);
+TEST(GatewayConfig, AnotherSourceLeavesTheShippedSimSectionAlone) {
+  // Switching the shipped file to the robot's source by changing `source` alone.
+  const GatewayConfig ros2 = Parse("source: ros2\nsim: {scenario: s.yaml, wait_for_command_s: 0}\n");
+  EXPECT_EQ(ros2.source, SourceKind::kRos2);
+  EXPECT_FALSE(ros2.sim.has_value());
+  const GatewayConfig replay = Parse("source: replay\nreplay: {bag: b}\nsim: {scenario: s.yaml}\n");
+  EXPECT_EQ(replay.source, SourceKind::kReplay);
+  EXPECT_FALSE(replay.sim.has_value());
+}
+
+TEST(GatewayConfig, ReadsWaitForCommandFromTheSimSection) {
   const GatewayConfig c = Parse("sim: {world: w.yaml, wait_for_command_s: 5}\n");
   ASSERT_TRUE(c.sim.has_value());
   EXPECT_EQ(c.sim->world_path, "/cfg/w.yaml");
@@ -92,7 +101,7 @@ TEST(GatewayConfig, ErrorsNameKeyLineAndValue) {
 TEST(GatewayConfig, RangesAreChecked) {
   EXPECT_THAT([] { Parse("source: ros2\nstatus_rate_hz: 0.5\n"); },
               ThrowsMessage<ConfigError>(HasSubstr("key 'status_rate_hz' (line 2)")));
-  EXPECT_THAT([] { Parse("source: ros2\nsim: {wait_for_command_s: 3601}\n"); },
+  EXPECT_THAT([] { Parse("source: sim\nsim: {world: w.yaml, wait_for_command_s: 3601}\n"); },
               ThrowsMessage<ConfigError>(HasSubstr("key 'sim.wait_for_command_s' (line 2)")));
   EXPECT_THAT([] { Parse("source: replay\nreplay: {bag: b, rate: 0}\n"); },
               ThrowsMessage<ConfigError>(HasSubstr("key 'replay.rate' (line 2)")));

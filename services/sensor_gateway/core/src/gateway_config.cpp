@@ -67,12 +67,16 @@ GatewayConfig GatewayConfig::FromConfig(const ConfigNode& root) {
   if (auto arbitration = root.OptionalChild("arbitration")) {
     config.arbitration = CommandArbiterConfig::FromConfig(*arbitration);
   }
-  if (auto sim = root.OptionalChild("sim")) {
+  if (config.source == SourceKind::kSim) {
+    const auto sim = root.OptionalChild("sim");
+    if (!sim) throw root.Error("sim", "source is sim but there is no sim section (at least `scenario` or `world`)");
     // Read before SimSourceConfig::FromConfig, whose RejectUnknownKeys would not know it.
     config.wait_for_command_s = sim->GetInRange<double>("wait_for_command_s", 0.0, 3600.0, config.wait_for_command_s);
-    if (config.source == SourceKind::kSim) config.sim = SimSourceConfig::FromConfig(*sim);
-  } else if (config.source == SourceKind::kSim) {
-    throw root.Error("sim", "source is sim but there is no sim section (at least `scenario` or `world`)");
+    config.sim = SimSourceConfig::FromConfig(*sim);
+  } else {
+    // Another source leaves a sim section unread (Has() accepts it without entering it): the
+    // shipped file keeps it for switching back by changing `source` alone.
+    (void)root.Has("sim");
   }
   if (auto replay = root.OptionalChild("replay")) config.replay = ReplaySourceConfig::FromConfig(*replay);
   if (config.source == SourceKind::kReplay && config.replay.bag.empty()) {

@@ -7,6 +7,7 @@
 //   arbitration: {command_timeout_s: 0.2, max_future_stamp_s: 0.05, mode: auto_expert}
 //   sim:                         # SimSourceConfig (svr/gateway/sim_source_config.h), plus
 //     wait_for_command_s: 30     # hold the start until a first valid command (0 = do not wait)
+//                                # (another source leaves this section unread, unchecked)
 //   replay:                      # a bag recorded from a robot (svr_recorder or ros2 bag record)
 //     bag: /path/to/bag          # relative to this file
 //     rate: 1.0
