@@ -1,6 +1,7 @@
 # svr_world: the world description as data (issue 3). Plain structs, the YAML loader, lane
 # geometry and the physical-world perturbation. Eigen only: no DDS, no Embree, no OpenCV.
 add_library(svr_world STATIC
+  src/agent_appearance.cpp
   src/perturbation.cpp
   src/road_geometry.cpp
   src/world.cpp
