@@ -1,5 +1,7 @@
 #include <filesystem>
+#include <optional>
 #include <set>
+#include <stdexcept>
 
 #include "svr/base/config.h"
 #include "svr/scenario/scenario.h"
@@ -106,6 +108,25 @@ Action ReadAction(const ConfigNode& node, const AgentSpec& agent, const world::W
   return action;
 }
 
+// `livery` is an index into world::Liveries(kind) or a livery's name.
+int ReadLivery(const ConfigNode& node, const AgentSpec& agent) {
+  const std::string text = node.Get<std::string>("livery");
+  const std::string kind = world::ToString(agent.kind);
+  const std::string known = kind + " liveries: " + world::LiveryNames(agent.kind);
+  const auto count = static_cast<int>(world::Liveries(agent.kind).size());
+  if (!text.empty() && text.find_first_not_of("0123456789") == std::string::npos) {
+    const int index = text.size() <= 4 ? std::stoi(text) : count;
+    if (index >= count) {
+      throw node.Error("livery", "agent '" + agent.id + "': livery " + text + " is out of range [0, " +
+                                     std::to_string(count - 1) + "]; " + known);
+    }
+    return index;
+  }
+  const std::optional<int> index = world::FindLivery(agent.kind, text);
+  if (!index) throw node.Error("livery", "agent '" + agent.id + "': no " + kind + " livery '" + text + "'; " + known);
+  return *index;
+}
+
 AgentSpec ReadAgent(const ConfigNode& node, const world::World& world) {
   AgentSpec agent;
   agent.id = node.Get<std::string>("id");
@@ -126,10 +147,12 @@ AgentSpec ReadAgent(const ConfigNode& node, const world::World& world) {
     }
     agent.size = {size[0], size[1], size[2]};
   }
+  agent.livery_paints_body = !node.Has("material");
   agent.material = node.Get<std::string>("material", agent.material);
   if (world.materials.count(agent.material) == 0) {
     throw node.Error("material", "no material '" + agent.material + "' in world '" + world.name + "'");
   }
+  agent.livery = node.Has("livery") ? ReadLivery(node, agent) : world::DefaultLivery(agent.kind, agent.id);
   if (auto start = node.OptionalChild("start")) agent.start = ReadLanePosition(*start, world);
   if (node.Has("waypoints")) {
     for (const ConfigNode& point : node.ChildList("waypoints")) {
@@ -201,6 +224,26 @@ Scenario LoadScenario(const std::string& path, const world::World& world) {
 
 Scenario LoadScenarioFromString(const std::string& yaml, const std::string& origin, const world::World& world) {
   return ReadScenario(ConfigNode::FromString(yaml, origin), origin, world);
+}
+
+world::AgentAppearance AppearanceOf(const AgentSpec& agent, const world::World& world) {
+  const std::vector<world::Livery>& liveries = world::Liveries(agent.kind);
+  if (agent.livery < 0 || agent.livery >= static_cast<int>(liveries.size())) {
+    throw std::invalid_argument("AppearanceOf: agent '" + agent.id + "': livery " + std::to_string(agent.livery) +
+                                " is out of range [0, " + std::to_string(liveries.size() - 1) + "]");
+  }
+  const auto material = world.materials.find(agent.material);
+  if (material == world.materials.end()) {
+    throw std::invalid_argument("AppearanceOf: agent '" + agent.id + "': no material '" + agent.material +
+                                "' in world '" + world.name + "'");
+  }
+  world::AgentAppearance appearance;
+  appearance.kind = agent.kind;
+  appearance.size = agent.size;
+  appearance.body = material->second;
+  appearance.livery = agent.livery;
+  if (agent.livery_paints_body) appearance.body.base_color = liveries[static_cast<std::size_t>(agent.livery)].body;
+  return appearance;
 }
 
 std::pair<std::string, std::string> ScenarioWorldPaths(const std::string& path) {

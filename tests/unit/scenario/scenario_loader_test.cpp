@@ -106,5 +106,58 @@ TEST(LoadScenario, RejectsUnknownKeysMissingFieldsAndBadReferences) {
               HasSubstr("no traffic light 'light_nb'"));
 }
 
+TEST(LoadScenario, LiveryIsReadByNameOrIndexElseChosenFromTheAgentId) {
+  const Scenario defaults = LoadScenarioFromString(kValid, "s.yaml", World());
+  EXPECT_EQ(defaults.agents[0].livery, world::DefaultLivery(world::AgentKind::kVehicle, "cutter"));
+  EXPECT_EQ(defaults.agents[1].livery, world::DefaultLivery(world::AgentKind::kPedestrian, "walker"));
+  EXPECT_TRUE(defaults.agents[0].livery_paints_body);  // no material named
+
+  const std::string named = Replace(kValid, "  - id: cutter\n", "  - id: cutter\n    livery: taxi\n");
+  const Scenario by_name = LoadScenarioFromString(Replace(named, "kind: pedestrian", "kind: pedestrian\n    livery: 2"),
+                                                  "s.yaml", World());
+  EXPECT_EQ(by_name.agents[0].livery, *world::FindLivery(world::AgentKind::kVehicle, "taxi"));
+  EXPECT_EQ(by_name.agents[1].livery, 2);
+}
+
+TEST(LoadScenario, ANamedMaterialKeepsItsColourTheLiveryPaintsTheBodyOtherwise) {
+  const world::Livery& taxi = world::Liveries(world::AgentKind::kVehicle)[*world::FindLivery(world::AgentKind::kVehicle, "taxi")];
+  const std::string taxi_yaml = Replace(kValid, "  - id: cutter\n", "  - id: cutter\n    livery: taxi\n");
+  const Scenario painted = LoadScenarioFromString(taxi_yaml, "s.yaml", World());
+  const world::AgentAppearance livery_body = AppearanceOf(painted.agents[0], World());
+  EXPECT_EQ(livery_body.body.name, "agent_vehicle");
+  EXPECT_EQ(livery_body.body.base_color, taxi.body);
+  EXPECT_EQ(livery_body.livery, *world::FindLivery(world::AgentKind::kVehicle, "taxi"));
+  EXPECT_EQ(livery_body.size, painted.agents[0].size);
+
+  const Scenario named = LoadScenarioFromString(Replace(taxi_yaml, "livery: taxi\n", "livery: taxi\n    material: agent_vehicle\n"),
+                                                "s.yaml", World());
+  EXPECT_FALSE(named.agents[0].livery_paints_body);
+  EXPECT_EQ(AppearanceOf(named.agents[0], World()).body.base_color, World().MaterialNamed("agent_vehicle").base_color);
+}
+
+TEST(LoadScenario, RejectsAnUnknownLiveryNamingTheAgentAndTheLiveriesOfItsKind) {
+  EXPECT_THAT(ErrorOf(Replace(kValid, "  - id: cutter\n", "  - id: cutter\n    livery: pink\n")),
+              AllOf(HasSubstr("agents[0].livery"), HasSubstr("agent 'cutter': no vehicle livery 'pink'; vehicle liveries: red, white,")));
+  // A pedestrian has no car paint.
+  EXPECT_THAT(ErrorOf(Replace(kValid, "kind: pedestrian", "kind: pedestrian\n    livery: taxi")),
+              AllOf(HasSubstr("agents[1].livery"), HasSubstr("agent 'walker': no pedestrian livery 'taxi'; pedestrian liveries: hi_vis,")));
+  EXPECT_THAT(ErrorOf(Replace(kValid, "  - id: cutter\n", "  - id: cutter\n    livery: 7\n")),
+              HasSubstr("agent 'cutter': livery 7 is out of range [0, 6]; vehicle liveries: red,"));
+  EXPECT_THAT(ErrorOf(Replace(kValid, "  - id: cutter\n", "  - id: cutter\n    livery: 123456789012\n")),
+              HasSubstr("agent 'cutter': livery 123456789012 is out of range [0, 6]"));
+}
+
+TEST(AppearanceOf, RejectsALiveryOutOfRangeNamingTheAgent) {
+  AgentSpec agent;
+  agent.id = "lead";
+  agent.livery = 99;
+  try {
+    (void)AppearanceOf(agent, World());
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("AppearanceOf: agent 'lead': livery 99 is out of range [0, 6]"));
+  }
+}
+
 }  // namespace
 }  // namespace svr::scenario

@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include "svr/world/agent_appearance.h"
 #include "svr/world/world.h"
 
 namespace svr::scenario {
@@ -58,11 +59,16 @@ struct Event {
 };
 
 struct AgentSpec {
-  enum class Kind { kVehicle, kPedestrian };
+  using Kind = world::AgentKind;
   std::string id;
   Kind kind = Kind::kVehicle;
   Eigen::Vector3d size{0.32, 0.22, 0.25};  ///< m; a LIMO-sized vehicle by default
-  std::string material = "agent_vehicle";
+  std::string material = "agent_vehicle";  ///< the body's material (AgentAppearance::body)
+  /// Index into world::Liveries(kind): the colours of the other parts, and of the body when
+  /// livery_paints_body. The loader sets it from `livery` or world::DefaultLivery(kind, id).
+  int livery = 0;
+  /// The livery's body colour replaces the material's: true unless the file names a material.
+  bool livery_paints_body = true;
   /// Exactly one of: follow a lane from a start position, or walk/drive waypoints.
   std::optional<LanePosition> start;
   std::vector<Eigen::Vector2d> waypoints;  ///< >= 2 when used
@@ -96,6 +102,12 @@ struct Scenario {
 /// @throws svr::ConfigError naming the file, the key path and the reason.
 Scenario LoadScenario(const std::string& path, const world::World& world);
 Scenario LoadScenarioFromString(const std::string& yaml, const std::string& origin, const world::World& world);
+
+/// How @p agent looks in @p world: its kind, size and livery, and as body its material in
+/// @p world, painted with the livery's body colour if agent.livery_paints_body.
+/// @throws std::invalid_argument if the material is not in @p world or the livery index is
+///   out of range (LoadScenario has checked both for the world it loaded against).
+world::AgentAppearance AppearanceOf(const AgentSpec& agent, const world::World& world);
 
 /// Only the world and perturbation paths, to know which world to load first.
 /// @throws svr::ConfigError as LoadScenario.
