@@ -3,14 +3,17 @@
 #include <embree3/rtcore.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <deque>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
 
+#include "svr/sim/agent_mesh.h"
 #include "triangulate.h"
 
 namespace svr::sim {
@@ -48,6 +51,14 @@ void CheckDirection(const Eigen::Vector3d& direction, double max_range, const ch
   }
 }
 
+void CheckPatternScale(const world::Material& material) {
+  if (!(material.pattern_scale_m > 0) || !std::isfinite(material.pattern_scale_m)) {
+    throw std::invalid_argument("Scene::AddAgent: material '" + material.name +
+                                "': pattern_scale_m must be finite and > 0, got " +
+                                std::to_string(material.pattern_scale_m));
+  }
+}
+
 }  // namespace
 
 void SceneOptions::Validate() const {
@@ -58,17 +69,20 @@ void SceneOptions::Validate() const {
 }
 
 struct Scene::Impl {
-  // A box shape shared by every agent of that size: its own committed Embree scene.
+  // A shape shared by every agent of that kind and size (liveries only change materials):
+  // its own committed Embree scene.
   struct Shape {
+    std::optional<world::AgentKind> kind;  // nullopt: a plain box
     Eigen::Vector3d size;
     RTCScene scene = nullptr;
     std::vector<Eigen::Vector3f> normals;    // per triangle, agent frame
     std::vector<std::uint8_t> texture_axis;  // per triangle
+    std::vector<AgentPart> part;             // per triangle; all kBody for a box
   };
   struct Agent {
     unsigned geom_id = kInvalidId;
     std::size_t shape = 0;
-    const world::Material* material = nullptr;
+    std::array<const world::Material*, kAgentPartCount> part_material{};
     world::InstanceId instance = world::kNoInstance;
     Eigen::Isometry3d X_world_agent = Eigen::Isometry3d::Identity();
     Eigen::Matrix3f R_world_agent = Eigen::Matrix3f::Identity();
@@ -150,6 +164,56 @@ struct Scene::Impl {
     return scene;
   }
 
+  // The index of the shape of (kind, size), made from make_mesh() -> (soup, part per
+  // triangle) the first time.
+  template <class MakeMesh>
+  std::size_t FindOrMakeShape(std::optional<world::AgentKind> kind, const Eigen::Vector3d& size,
+                              MakeMesh&& make_mesh) {
+    for (std::size_t i = 0; i < shapes.size(); ++i) {
+      if (shapes[i].kind == kind && shapes[i].size == size) return i;
+    }
+    auto [soup, part] = make_mesh();
+    Shape shape;
+    shape.kind = kind;
+    shape.size = size;
+    shape.normals = detail::FaceNormals(soup);
+    shape.texture_axis = detail::TextureAxes(soup, shape.normals);
+    shape.part = std::move(part);
+    // A few hundred triangles at most: the best hierarchy costs next to nothing to build.
+    shape.scene = MakeMeshScene(soup, RTC_BUILD_QUALITY_HIGH);
+    shapes.push_back(std::move(shape));
+    return shapes.size() - 1;
+  }
+
+  // Adds an instance of shapes[shape] to the top level, hidden until posed.
+  AgentHandle AttachAgent(std::size_t shape,
+                          const std::array<const world::Material*, kAgentPartCount>& part_material,
+                          world::InstanceId instance) {
+    Agent agent;
+    agent.shape = shape;
+    agent.part_material = part_material;
+    agent.instance = instance;
+
+    RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
+    rtcSetGeometryInstancedScene(geometry, shapes[shape].scene);
+    float identity[12];
+    ToColumnMajor3x4(Eigen::Isometry3d::Identity(), identity);
+    rtcSetGeometryTransform(geometry, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, identity);
+    rtcDisableGeometry(geometry);  // invisible until posed
+    rtcCommitGeometry(geometry);
+    agent.geom_id = rtcAttachGeometry(top, geometry);
+    rtcReleaseGeometry(geometry);
+    Check("adding an agent");
+
+    const auto handle = static_cast<AgentHandle>(agents.size());
+    if (agent_of_geom.size() <= agent.geom_id) agent_of_geom.resize(agent.geom_id + 1, -1);
+    agent_of_geom[agent.geom_id] = static_cast<int>(handle);
+    agents.push_back(agent);
+    rtcCommitScene(top);
+    Check("committing the top level");
+    return handle;
+  }
+
   static void ToColumnMajor3x4(const Eigen::Isometry3d& X, float* m) {
     for (int c = 0; c < 4; ++c) {
       for (int r = 0; r < 3; ++r) m[3 * c + r] = static_cast<float>(X.matrix()(r, c));
@@ -207,7 +271,7 @@ struct Scene::Impl {
       normal = agent.R_world_agent * shape.normals[prim_id];
       out.texture_uv = DropAxis(agent.X_agent_world * point, shape.texture_axis[prim_id]);
       out.instance = agent.instance;
-      out.material = agent.material;
+      out.material = agent.part_material[static_cast<std::size_t>(shape.part[prim_id])];
     }
     if (normal.dot(direction) > 0) normal = -normal;
     out.normal = normal;
@@ -278,51 +342,51 @@ AgentHandle Scene::AddAgent(const Eigen::Vector3d& box_size, const world::Materi
             << box_size.transpose() << ")";
     throw std::invalid_argument(message.str());
   }
-  if (!(material.pattern_scale_m > 0) || !std::isfinite(material.pattern_scale_m)) {
-    throw std::invalid_argument("Scene::AddAgent: material '" + material.name +
-                                "': pattern_scale_m must be finite and > 0, got " +
-                                std::to_string(material.pattern_scale_m));
-  }
+  CheckPatternScale(material);
   Impl& s = *impl_;
-  std::size_t shape_index = s.shapes.size();
-  for (std::size_t i = 0; i < s.shapes.size(); ++i) {
-    if (s.shapes[i].size == box_size) shape_index = i;
-  }
-  if (shape_index == s.shapes.size()) {
+  const std::size_t shape = s.FindOrMakeShape(std::nullopt, box_size, [&] {
     detail::TriangleSoup soup;
     detail::AddBox(soup, Eigen::Isometry3d::Identity(), box_size, nullptr, world::kNoInstance);
-    Impl::Shape shape;
-    shape.size = box_size;
-    shape.normals = detail::FaceNormals(soup);
-    shape.texture_axis = detail::TextureAxes(soup, shape.normals);
-    shape.scene = s.MakeMeshScene(soup, RTC_BUILD_QUALITY_HIGH);  // 12 triangles
-    s.shapes.push_back(std::move(shape));
-  }
-
+    std::vector<AgentPart> part(soup.triangles.size(), AgentPart::kBody);
+    return std::make_pair(std::move(soup), std::move(part));
+  });
   s.materials.push_back(material);
-  Impl::Agent agent;
-  agent.shape = shape_index;
-  agent.material = &s.materials.back();
-  agent.instance = instance;
+  std::array<const world::Material*, kAgentPartCount> part_material;
+  part_material.fill(&s.materials.back());
+  return s.AttachAgent(shape, part_material, instance);
+}
 
-  RTCGeometry geometry = rtcNewGeometry(s.device, RTC_GEOMETRY_TYPE_INSTANCE);
-  rtcSetGeometryInstancedScene(geometry, s.shapes[shape_index].scene);
-  float identity[12];
-  Impl::ToColumnMajor3x4(Eigen::Isometry3d::Identity(), identity);
-  rtcSetGeometryTransform(geometry, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, identity);
-  rtcDisableGeometry(geometry);  // invisible until posed
-  rtcCommitGeometry(geometry);
-  agent.geom_id = rtcAttachGeometry(s.top, geometry);
-  rtcReleaseGeometry(geometry);
-  s.Check("adding an agent");
-
-  const AgentHandle handle = static_cast<AgentHandle>(s.agents.size());
-  if (s.agent_of_geom.size() <= agent.geom_id) s.agent_of_geom.resize(agent.geom_id + 1, -1);
-  s.agent_of_geom[agent.geom_id] = static_cast<int>(handle);
-  s.agents.push_back(agent);
-  rtcCommitScene(s.top);
-  s.Check("committing the top level");
-  return handle;
+AgentHandle Scene::AddAgent(const world::AgentAppearance& appearance, world::InstanceId instance) {
+  if (!appearance.size.allFinite() || (appearance.size.array() <= 0).any()) {
+    std::ostringstream message;
+    message << "Scene::AddAgent: size must be finite and > 0 in every axis, got ("
+            << appearance.size.transpose() << ")";
+    throw std::invalid_argument(message.str());
+  }
+  CheckPatternScale(appearance.body);
+  std::array<world::Material, kAgentPartCount> materials;
+  try {
+    materials = AgentPartMaterials(appearance);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("Scene::AddAgent: ") + e.what());
+  }
+  Impl& s = *impl_;
+  const std::size_t shape = s.FindOrMakeShape(appearance.kind, appearance.size, [&] {
+    const AgentMesh mesh = BuildAgentMesh(appearance.kind, appearance.size);
+    detail::TriangleSoup soup;
+    soup.vertices = mesh.vertices;
+    soup.triangles = mesh.triangles;
+    soup.material.assign(mesh.triangles.size(), nullptr);
+    soup.instance.assign(mesh.triangles.size(), world::kNoInstance);
+    soup.frame.assign(mesh.triangles.size(), 0);
+    return std::make_pair(std::move(soup), mesh.part);
+  });
+  std::array<const world::Material*, kAgentPartCount> part_material;
+  for (std::size_t i = 0; i < kAgentPartCount; ++i) {
+    s.materials.push_back(materials[i]);
+    part_material[i] = &s.materials.back();
+  }
+  return s.AttachAgent(shape, part_material, instance);
 }
 
 void Scene::SetAgentPose(AgentHandle agent, const Eigen::Isometry3d& X_world_agent) {

@@ -3,7 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <map>
 #include <stdexcept>
 #include <string>
 
@@ -247,6 +249,51 @@ TEST(CameraModel, AgentIsRenderedAtThePoseSetLast) {
   frame = camera.Render(scene, X_world_base);
   EXPECT_EQ(frame.instances.at<std::uint16_t>(left), kGroundId);
   EXPECT_EQ(frame.instances.at<std::uint16_t>(right), 33);
+}
+
+// Seen from behind and to the side, a car shows its paint, glass, lamps, bumper and wheels:
+// several colours inside its instance mask where the box of its size shows one, while its
+// mask stays close to the box's (the mesh fills the box less the cabin's taper and the space
+// round the wheels). Full ambient light makes each pixel its part's albedo exactly.
+TEST(CameraModel, VehicleMeshShowsSeveralPartsOverAboutTheBoxesArea) {
+  world::World w = GroundWorld();
+  w.lighting.ambient = 1;
+  const world::Material paint = testing::MakeMaterial("car", 0.9F, 1);
+  world::AgentAppearance car;
+  car.size = {0.32, 0.22, 0.25};
+  car.body = paint;
+  Scene mesh_scene(w);
+  Scene box_scene(w);
+  const Eigen::Isometry3d X_world_car = BaseAt(1.0, 0.25, 0, 0.4);
+  mesh_scene.SetAgentPose(mesh_scene.AddAgent(car, 33), X_world_car);
+  box_scene.SetAgentPose(box_scene.AddAgent(car.size, paint, 33), X_world_car);
+  const CameraModel camera(Camera(0.2));
+  const Eigen::Isometry3d X_world_base = BaseAt(0, 0, 0.35);
+
+  // Distinct colours in the agent's mask, counting those of at least 5 pixels (antialiasing
+  // does not exist here, but a part seen edge-on may give a stray pixel).
+  const auto mask_colours = [&](const Scene& scene, int* area) {
+    const CameraFrame frame = camera.Render(scene, X_world_base);
+    std::map<std::array<int, 3>, int> counts;
+    *area = 0;
+    for (int v = 0; v < frame.rgb.rows; ++v) {
+      for (int u = 0; u < frame.rgb.cols; ++u) {
+        if (frame.instances.at<std::uint16_t>(v, u) != 33) continue;
+        const cv::Vec3b c = frame.rgb.at<cv::Vec3b>(v, u);
+        ++counts[{c[0], c[1], c[2]}];
+        ++*area;
+      }
+    }
+    int colours = 0;
+    for (const auto& [colour, count] : counts) colours += count >= 5 ? 1 : 0;
+    return colours;
+  };
+  int box_area = 0;
+  int mesh_area = 0;
+  EXPECT_EQ(mask_colours(box_scene, &box_area), 1);
+  EXPECT_GE(mask_colours(mesh_scene, &mesh_area), 5);  // paint, glass, lamps, bumper, tyres
+  ASSERT_GT(box_area, 2000);  // about 0.3 m wide at 1 m: ~90 px across
+  EXPECT_NEAR(static_cast<double>(mesh_area) / box_area, 1.0, 0.4) << mesh_area << " vs " << box_area;
 }
 
 TEST(CameraModel, CameraEffectsApplyExposureThenGamma) {

@@ -152,6 +152,116 @@ TEST(Scene, AgentIsInvisibleUntilPosedAndSeenAtEachNewPose) {
   EXPECT_EQ(scene.Intersect({-3, 0, 1}, {0, 0, -1}, 10)->instance, 42);
 }
 
+// A LIMO-sized car (0.32 x 0.22 x 0.25 m) in livery @p livery with body material @p body.
+world::AgentAppearance Car(const world::Material& body, int livery = 1) {
+  world::AgentAppearance car;
+  car.kind = world::AgentKind::kVehicle;
+  car.size = {0.32, 0.22, 0.25};
+  car.body = body;
+  car.livery = livery;
+  return car;
+}
+
+// The car of Car() at the origin, heading +x. Its parts (agent_mesh.h proportions): wheel
+// radius r = min(0.17 l, 0.24 h, 0.3 w) = min(0.0544, 0.06, 0.066) = 0.0544, wheels at
+// x = ±0.3 l = ±0.096 with outer faces at y = ±0.11 and hubs of 0.6 r; the body from 0.45 r =
+// 0.0245 to the belt at 0.58 h = 0.145; the cabin above it to 0.25, its glass at mid-height
+// z = 0.1975 (side windows between x = -0.120 and 0.010 there); head lamps at y = ±[0.2, 0.4] w
+// = ±[0.044, 0.088] between z = 0.145 - 0.4 x 0.1205 = 0.0968 and 0.145 - 0.12 x 0.1205 =
+// 0.1305, tail lamps at y = ±[0.24, 0.42] w.
+TEST(Scene, RaysHitEachPartOfAVehicleWithItsMaterialAndTheAgentsInstance) {
+  Scene scene(GroundWorld());
+  const AgentHandle car = scene.AddAgent(Car(testing::MakeMaterial("car", 0.8F, 0.9)), 42);
+  scene.SetAgentPose(car, Pose(0, 0, 0));
+  const auto part_at = [&](const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) {
+    const auto hit = scene.Intersect(origin, direction, 10);
+    EXPECT_TRUE(hit.has_value()) << origin.transpose();
+    if (!hit) return std::string("(nothing)");
+    EXPECT_EQ(hit->instance, 42) << origin.transpose();
+    return hit->material->name;
+  };
+  const Eigen::Vector3d kFromLeft(0, -1, 0);   // travelling -y, from the car's left
+  const Eigen::Vector3d kFromFront(-1, 0, 0);  // travelling -x
+  EXPECT_EQ(part_at({-0.05, 2, 0.1975}, kFromLeft), "car/window");     // left side window
+  EXPECT_EQ(part_at({-0.05, -2, 0.1975}, -kFromLeft), "car/window");   // right side window
+  EXPECT_EQ(part_at({2, 0, 0.1975}, kFromFront), "car/window");        // windscreen, over the bonnet
+  EXPECT_EQ(part_at({-2, 0, 0.1975}, -kFromFront), "car/window");      // rear window
+  EXPECT_EQ(part_at({0.096, 2, 0.25 * 0.0544}, kFromLeft), "car/tyre"); // below the hub, below the body
+  EXPECT_EQ(part_at({-0.096, 2, 0.0544}, kFromLeft), "car/rim");       // the hub's centre
+  EXPECT_EQ(part_at({2, 0.066, 0.1137}, kFromFront), "car/head_light");
+  EXPECT_EQ(part_at({-2, -0.073, 0.1137}, -kFromFront), "car/tail_light");
+  EXPECT_EQ(part_at({2, 0, 0.04}, kFromFront), "car/trim");            // front bumper
+  EXPECT_EQ(part_at({0, 2, 0.1}, kFromLeft), "car");                   // a door
+  EXPECT_EQ(part_at({-0.06, 0, 1}, {0, 0, -1}), "car");                // the roof
+  const auto roof = scene.Intersect({-0.06, 0, 1}, {0, 0, -1}, 10);
+  EXPECT_NEAR(roof->distance, 1 - 0.25, kFloatDistanceTolerance);
+  EXPECT_TRUE(roof->normal.isApprox(Eigen::Vector3d::UnitZ(), 1e-6));
+  // Under the body between the wheels (z < 0.0245 at the car's side, y = 0.11): the ground
+  // shows through, reached at y = -0.05.
+  EXPECT_EQ(scene.Intersect({0, 1, 0.02}, {0, -1.05, -0.02}, 10)->instance, kGroundId);
+}
+
+// Pedestrian of 0.08 x 0.08 x 0.22 m (agent_mesh.h proportions): head centre at h - 0.065 h =
+// 0.2057 (rays 0.2 of its radius higher, 0.2085, meet face or hair, not the seam between
+// them), chest at 0.14 (0.47 h .. 0.82 h), legs 0.045 h .. 0.49 h at y = ±0.0082 with radius
+// 0.0086, shoes below 0.0099 reaching 0.0163 forward; arms only from 0.39 h up.
+TEST(Scene, RaysHitEachPartOfAPedestrianWithItsMaterialAndTheAgentsInstance) {
+  Scene scene(GroundWorld());
+  world::AgentAppearance walker;
+  walker.kind = world::AgentKind::kPedestrian;
+  walker.size = {0.08, 0.08, 0.22};
+  walker.body = testing::MakeMaterial("shirt", 0.6F, 0.5);
+  const AgentHandle agent = scene.AddAgent(walker, 43);
+  scene.SetAgentPose(agent, Pose(1, 1, 0, M_PI / 2));  // facing +y now
+  const auto part_at = [&](const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) {
+    const auto hit = scene.Intersect(origin, direction, 10);
+    EXPECT_TRUE(hit.has_value()) << origin.transpose();
+    if (!hit) return std::string("(nothing)");
+    EXPECT_EQ(hit->instance, 43) << origin.transpose();
+    return hit->material->name;
+  };
+  EXPECT_EQ(part_at({1, 2, 0.2085}, {0, -1, 0}), "shirt/skin");  // the face
+  EXPECT_EQ(part_at({1, 0, 0.2085}, {0, 1, 0}), "shirt/hair");   // the back of the head
+  EXPECT_EQ(part_at({1, 2, 0.14}, {0, -1, 0}), "shirt");         // the chest
+  EXPECT_EQ(part_at({2, 1, 0.05}, {-1, 0, 0}), "shirt/trim");    // a leg, from the side
+  EXPECT_EQ(part_at({1.007, 2, 0.004}, {0, -1, 0}), "shirt/shoe");  // agent y = -0.007: right foot
+}
+
+TEST(Scene, AgentsSharingAShapeKeepTheirOwnLiveriesAndBoxesStayBoxes) {
+  Scene scene(GroundWorld());
+  const int red = *world::FindLivery(world::AgentKind::kVehicle, "red");
+  const int blue = *world::FindLivery(world::AgentKind::kVehicle, "blue");
+  const AgentHandle a = scene.AddAgent(Car(testing::MakeMaterial("car_a", 0.8F, 0.9), red), 50);
+  const AgentHandle b = scene.AddAgent(Car(testing::MakeMaterial("car_b", 0.3F, 0.9), blue), 51);
+  const AgentHandle box = scene.AddAgent(Eigen::Vector3d(0.32, 0.22, 0.25), testing::MakeMaterial("crate", 0.5F, 0.5), 52);
+  scene.SetAgentPoses({{a, Pose(0, 0, 0)}, {b, Pose(0, 3, 0)}, {box, Pose(0, -3, 0)}});
+  const auto bumper = [&](double y) { return scene.Intersect({2, y, 0.04}, {-1, 0, 0}, 10); };
+  EXPECT_EQ(bumper(0)->material->base_color, world::Liveries(world::AgentKind::kVehicle)[red].trim);
+  EXPECT_EQ(bumper(3)->material->base_color, world::Liveries(world::AgentKind::kVehicle)[blue].trim);
+  EXPECT_EQ(bumper(3)->instance, 51);
+  EXPECT_EQ(scene.Intersect({0, 5, 0.1}, {0, -1, 0}, 10)->material->name, "car_b");
+  // Where a car has a windscreen the box of the same size is a flat crate face at x = 0.16.
+  const auto crate = scene.Intersect({2, -3, 0.1975}, {-1, 0, 0}, 10);
+  EXPECT_EQ(crate->material->name, "crate");
+  EXPECT_NEAR(crate->distance, 2 - 0.16, kFloatDistanceTolerance);
+}
+
+TEST(Scene, AddAgentRejectsAnAppearanceItCannotBuild) {
+  Scene scene(GroundWorld());
+  world::AgentAppearance car = Car(testing::MakeMaterial("car", 0.8F, 0.9), 99);
+  EXPECT_THAT(InvalidArgumentOf([&] { scene.AddAgent(car, 1); }),
+              HasSubstr("Scene::AddAgent: AgentPartMaterials: livery 99 of a vehicle is out of range [0, 6]"));
+  car.livery = 0;
+  car.size.z() = -1;
+  EXPECT_THAT(InvalidArgumentOf([&] { scene.AddAgent(car, 1); }),
+              HasSubstr("Scene::AddAgent: size must be finite and > 0 in every axis, got (0.32 0.22   -1)"));
+  car.size.z() = 0.25;
+  car.body.pattern_scale_m = 0;
+  EXPECT_THAT(InvalidArgumentOf([&] { scene.AddAgent(car, 1); }),
+              HasSubstr("Scene::AddAgent: material 'car': pattern_scale_m must be finite and > 0"));
+  EXPECT_EQ(scene.AgentCount(), 0U);
+}
+
 TEST(Scene, AgentsOfOneSizeMoveIndependently) {
   Scene scene(GroundWorld());
   const world::Material car = testing::MakeMaterial("car", 0.8F, 0.9);

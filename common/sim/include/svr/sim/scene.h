@@ -1,14 +1,14 @@
 #pragma once
 
 // The ray-casting scene of the world engine: a World triangulated once into a bounding volume
-// hierarchy (Embree, kept out of this header), plus dynamic agents — boxes moved by rigid
-// transforms. Moving an agent changes only its instance transform and the small top-level
-// hierarchy over the instances; the static geometry's hierarchy is built once, in the
-// constructor, and never again.
+// hierarchy (Embree, kept out of this header), plus dynamic agents — plain boxes, or the
+// vehicle and pedestrian meshes of agent_mesh.h — moved by rigid transforms. Moving an agent
+// changes only its instance transform and the small top-level hierarchy over the instances;
+// the static geometry's hierarchy is built once, in the constructor, and never again.
 //
 // Frames: everything is in the world frame W of the World (x east, y north, z up, metres).
 // An agent's frame A sits at the centre of its box's bottom face (the box spans
-// [-l/2, l/2] x [-w/2, w/2] x [0, h] in A), X_world_agent places it.
+// [-l/2, l/2] x [-w/2, w/2] x [0, h] in A; a mesh lies inside it), X_world_agent places it.
 //
 // Triangulation (what the sensors see):
 //   ground         a square of side ground_size_m centred at the origin, at z = 0
@@ -37,6 +37,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "svr/world/agent_appearance.h"
 #include "svr/world/world.h"
 
 namespace svr::sim {
@@ -114,6 +115,14 @@ class Scene {
   /// non-positive or non-finite size or a material whose pattern_scale_m is not > 0.
   AgentHandle AddAgent(const Eigen::Vector3d& box_size, const world::Material& material,
                        world::InstanceId instance);
+
+  /// Adds a dynamic agent drawn as the mesh of @p appearance's kind and size (agent_mesh.h),
+  /// each part painted with its material (AgentPartMaterials: the body with appearance.body,
+  /// the rest from the livery), every part reported as @p instance. Agents of equal kind and
+  /// size share one hierarchy, whatever their livery. Invisible until its first SetAgentPose.
+  /// Throws std::invalid_argument for a non-positive or non-finite size, a livery out of
+  /// range or a body material whose pattern_scale_m is not > 0.
+  AgentHandle AddAgent(const world::AgentAppearance& appearance, world::InstanceId instance);
 
   /// Moves an agent (and makes it visible): updates its instance transform and recommits
   /// the top level only. Throws std::out_of_range for an unknown handle.
