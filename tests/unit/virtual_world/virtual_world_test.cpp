@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <set>
 
 #include <gmock/gmock.h>
@@ -199,21 +200,26 @@ TEST_F(CutInStanding, TheCameraSeesTheCutterAtItsDistance) {
   EXPECT_EQ(frame.rgb.type(), CV_8UC3);
 }
 
-TEST_F(CutInStanding, LidarPointsOfTheCutterLieOnItsBox) {
+// The cutter is drawn as a car mesh filling its box (svr/sim/agent_mesh.h): every return lies
+// in the box, and the nearest ones, from its back (body, lamps, bumper), lie within the body's
+// end inset of 3 % of the length from the box's rear face.
+TEST_F(CutInStanding, LidarPointsOfTheCutterLieInItsBoxUpToItsRearFace) {
+  constexpr double kBodyEndInset = 0.03;  // of the length, agent_mesh.h
   const Obstacle& cutter = world_->obstacles().at(0);
   const LidarRender scan = world_->RenderLidar(kT0Ns, vehicle::Pose3(Ego(), 0));
   const Eigen::Isometry3d X_obstacle_lidar = cutter.X_virtual_obstacle.inverse() * scan.X_virtual_lidar;
   const Eigen::Vector3d half = cutter.size / 2;
   int on_cutter = 0;
+  double rearmost_x = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < scan.points.size(); ++i) {
     if (scan.instances[i] != cutter.instance) continue;
     ++on_cutter;
     const Eigen::Vector3d p = X_obstacle_lidar * scan.points[i].position.cast<double>();
-    // Inside the box grown by the tolerance, and on one of its faces.
     ASSERT_TRUE((p.cwiseAbs() - half).maxCoeff() < kOnSurfaceM) << p.transpose();
-    EXPECT_LT(((p.cwiseAbs() - half).cwiseAbs()).minCoeff(), kOnSurfaceM) << p.transpose();
+    rearmost_x = std::min(rearmost_x, p.x());
   }
   EXPECT_GT(on_cutter, 20);
+  EXPECT_LT(rearmost_x + half.x(), kBodyEndInset * cutter.size.x() + kOnSurfaceM) << rearmost_x;
 }
 
 TEST_F(CutInStanding, TheEgoNeverAppearsInItsOwnLidar) {

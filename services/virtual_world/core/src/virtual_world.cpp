@@ -98,7 +98,7 @@ struct VirtualWorld::Impl {
     if (config.camera_enabled) camera.emplace(config.VirtualCamera());
     for (std::size_t i = 0; i < runner.agents().size(); ++i) {
       const auto& agent = runner.agents()[i];
-      handles.push_back(scene.AddAgent(agent.size, twin.MaterialNamed(scenario.agents[i].material), agent.instance));
+      handles.push_back(scene.AddAgent(scenario::AppearanceOf(scenario.agents[i], twin), agent.instance));
     }
     for (const world::TrafficLight& light : twin.traffic_lights) {
       TrafficLightStatus status;
