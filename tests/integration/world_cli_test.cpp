@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <set>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -41,6 +42,43 @@ TEST(WorldRenderCommand, WritesBothWorldsViewsAndAMap) {
   const cv::Mat physical = cv::imread(out + "/mocam_city_physical_rgb.png");
   EXPECT_GT(cv::norm(twin, physical, cv::NORM_L1) / twin.total(), 5.0) << "the physical world looks like the twin";
   EXPECT_FALSE(cv::imread(out + "/mocam_city_top_down.png").empty());
+}
+
+// The agents are drawn where the base looks: the picture differs from the plain twin view,
+// and both agents' instance colours (two ids) appear in the instance image beyond the twin's.
+TEST(WorldRenderCommand, AgentsOptionDrawsAVehicleAndAPedestrianAheadOfTheBase) {
+  const std::string out = ::testing::TempDir() + "/svr_world_render_agents";
+  std::filesystem::remove_all(out);
+  const auto [code, output] = RunCommand(kSvr + " world render " + kWorlds + "mocam_city.yaml --x -5.0 --y -0.675 " +
+                                         "--width 160 --height 120 --agents --vehicle-livery taxi --out " + out);
+  ASSERT_EQ(code, 0) << output;
+  EXPECT_THAT(output, HasSubstr("twin with agents camera frame 160x120: "));
+  const cv::Mat twin = cv::imread(out + "/mocam_city_virtual_rgb.png");
+  const cv::Mat agents = cv::imread(out + "/mocam_city_agents_rgb.png");
+  ASSERT_FALSE(agents.empty());
+  EXPECT_EQ(agents.size(), twin.size());
+  EXPECT_GT(cv::norm(twin, agents, cv::NORM_L1) / twin.total(), 5.0) << "no agent in view";
+  const auto colours = [](const cv::Mat& image) {
+    std::set<std::array<int, 3>> set;
+    for (int v = 0; v < image.rows; ++v) {
+      for (int u = 0; u < image.cols; ++u) {
+        const cv::Vec3b c = image.at<cv::Vec3b>(v, u);
+        set.insert({c[0], c[1], c[2]});
+      }
+    }
+    return set;
+  };
+  const auto twin_ids = colours(cv::imread(out + "/mocam_city_virtual_instances.png"));
+  int new_ids = 0;
+  for (const auto& c : colours(cv::imread(out + "/mocam_city_agents_instances.png"))) new_ids += twin_ids.count(c) == 0 ? 1 : 0;
+  EXPECT_EQ(new_ids, 2);
+}
+
+TEST(WorldRenderCommand, RejectsAnUnknownLiveryListingItsKindsLiveries) {
+  const auto [code, output] = RunCommand(kSvr + " world render " + kWorlds + "mocam_city.yaml --width 32 --height 24 " +
+                                         "--agents --pedestrian-livery taxi --out " + ::testing::TempDir());
+  EXPECT_NE(code, 0);
+  EXPECT_THAT(output, HasSubstr("no pedestrian livery 'taxi'; pedestrian liveries: hi_vis, red_coat,"));
 }
 
 TEST(WorldRenderCommand, RejectsABrokenWorldFileNamingIt) {

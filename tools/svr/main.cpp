@@ -76,6 +76,9 @@ int main(int argc, char** argv) {
   world_render->add_option("--width", render.width, "image width (px)")->check(CLI::Range(16, 4096));
   world_render->add_option("--height", render.height, "image height (px)")->check(CLI::Range(16, 4096));
   world_render->add_option("--out", render.out_dir, "output folder (default out/world)");
+  world_render->add_flag("--agents", render.agents, "also render a vehicle and a pedestrian agent ahead of the base");
+  world_render->add_option("--vehicle-livery", render.vehicle_livery, "livery of that vehicle (default red)");
+  world_render->add_option("--pedestrian-livery", render.pedestrian_livery, "livery of that pedestrian (default blue_jeans)");
   svr::cli::ScenarioOptions scenario;
   CLI::App* world_scenario = world->add_subcommand("scenario", "run a scenario in the loop harness with the expert, save frames");
   world_scenario->add_option("scenario", scenario.scenario_path, "scenario file (deploy/scenarios/...)")

@@ -1,8 +1,13 @@
 #include "world_commands.h"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -92,6 +97,59 @@ cv::Mat SideBySide(const cv::Mat& left, const cv::Mat& right) {
   return both;
 }
 
+// Renders @p scene kRenderRuns times (the first also warms the thread pool) and prints the
+// median time.
+constexpr int kRenderRuns = 5;
+sim::CameraFrame TimedRender(const sim::CameraModel& camera, const sim::Scene& scene,
+                             const Eigen::Isometry3d& X_world_base, const char* what) {
+  sim::CameraFrame frame;
+  std::vector<double> ms;
+  for (int i = 0; i < kRenderRuns; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    frame = camera.Render(scene, X_world_base);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  }
+  std::sort(ms.begin(), ms.end());
+  std::printf("%s camera frame %dx%d: %.1f ms (median of %d)\n", what, camera.config().width, camera.config().height,
+              ms[ms.size() / 2], kRenderRuns);
+  return frame;
+}
+
+// An agent of @p kind with the scenario's default size and body material in livery @p livery.
+scenario::AgentSpec ShowcaseAgent(world::AgentKind kind, const std::string& livery) {
+  scenario::AgentSpec agent;
+  agent.kind = kind;
+  agent.id = world::ToString(kind);
+  if (kind == world::AgentKind::kPedestrian) {
+    agent.size = {0.08, 0.08, 0.22};
+    agent.material = "agent_pedestrian";
+  }
+  const std::optional<int> index = world::FindLivery(kind, livery);
+  if (!index) {
+    throw std::invalid_argument("no " + agent.id + " livery '" + livery + "'; " + agent.id +
+                                " liveries: " + world::LiveryNames(kind));
+  }
+  agent.livery = *index;
+  return agent;
+}
+
+// The twin with a vehicle 0.8 m ahead of the base, turned 215° to show its front and side, and a
+// pedestrian 0.6 m ahead near the right edge of the lane, crossing towards the left.
+void RenderAgents(const world::World& twin, const Eigen::Isometry3d& X_virtual_base, const sim::CameraModel& camera,
+                  const RenderOptions& options, const std::string& stem) {
+  sim::Scene scene(twin);
+  const world::InstanceId first = scenario::FirstAgentInstance(twin);
+  const scenario::AgentSpec vehicle = ShowcaseAgent(world::AgentKind::kVehicle, options.vehicle_livery);
+  const scenario::AgentSpec pedestrian = ShowcaseAgent(world::AgentKind::kPedestrian, options.pedestrian_livery);
+  const sim::AgentHandle car = scene.AddAgent(scenario::AppearanceOf(vehicle, twin), first);
+  const sim::AgentHandle walker = scene.AddAgent(scenario::AppearanceOf(pedestrian, twin), first + 1);
+  scene.SetAgentPose(car, X_virtual_base * BasePose(0.8, 0.05, 215 * kDeg));
+  scene.SetAgentPose(walker, X_virtual_base * BasePose(0.6, -0.22, 110 * kDeg));
+  const sim::CameraFrame frame = TimedRender(camera, scene, X_virtual_base, "twin with agents");
+  Save(stem + "_agents_rgb.png", RgbToBgr(frame.rgb));
+  Save(stem + "_agents_instances.png", ColorInstances(frame.instances));
+}
+
 }  // namespace
 
 int WorldRender(const RenderOptions& options) {
@@ -102,7 +160,7 @@ int WorldRender(const RenderOptions& options) {
   const sim::CameraModel camera(PreviewCamera(options.width, options.height));
 
   const sim::Scene twin_scene(twin);
-  const sim::CameraFrame twin_frame = camera.Render(twin_scene, X_virtual_base);
+  const sim::CameraFrame twin_frame = TimedRender(camera, twin_scene, X_virtual_base, "twin");
   Save(stem + "_virtual_rgb.png", RgbToBgr(twin_frame.rgb));
   Save(stem + "_virtual_depth.png", ColorDepth(twin_frame.depth, 8.0));
   Save(stem + "_virtual_instances.png", ColorInstances(twin_frame.instances));
@@ -128,12 +186,13 @@ int WorldRender(const RenderOptions& options) {
     // The same physical spot: the robot stands where the twin's pose maps to.
     const Eigen::Isometry3d X_physical_base = physical.X_physical_virtual * X_virtual_base;
     const sim::Scene physical_scene(physical);
-    const sim::CameraFrame physical_frame = camera.Render(physical_scene, X_physical_base);
+    const sim::CameraFrame physical_frame = TimedRender(camera, physical_scene, X_physical_base, "physical");
     Save(stem + "_physical_rgb.png", RgbToBgr(physical_frame.rgb));
     Save(stem + "_physical_depth.png", ColorDepth(physical_frame.depth, 8.0));
     Save(stem + "_physical_instances.png", ColorInstances(physical_frame.instances));
     Save(stem + "_virtual_vs_physical.png", SideBySide(RgbToBgr(twin_frame.rgb), RgbToBgr(physical_frame.rgb)));
   }
+  if (options.agents) RenderAgents(twin, X_virtual_base, camera, options, stem);
   return 0;
 }
 
@@ -155,7 +214,7 @@ int WorldScenario(const ScenarioOptions& options) {
   sim::Scene scene(twin);
   std::vector<sim::AgentHandle> handles;
   for (const auto& agent : loop.runner().agents()) {
-    handles.push_back(scene.AddAgent(agent.size, twin.MaterialNamed(spec.agents[handles.size()].material), agent.instance));
+    handles.push_back(scene.AddAgent(scenario::AppearanceOf(spec.agents[handles.size()], twin), agent.instance));
   }
   const sim::CameraModel camera(PreviewCamera(320, 240));
 

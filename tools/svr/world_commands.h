@@ -13,6 +13,11 @@ struct RenderOptions {
   int width = 640;
   int height = 480;
   std::string out_dir = "out/world";
+  /// Also render the twin with a vehicle and a pedestrian agent ahead of the base
+  /// (<world>_agents_rgb.png, <world>_agents_instances.png), in these liveries.
+  bool agents = false;
+  std::string vehicle_livery = "red";
+  std::string pedestrian_livery = "blue_jeans";
 };
 
 struct ScenarioOptions {
@@ -26,7 +31,9 @@ struct ScenarioOptions {
 };
 
 /// Camera views (RGB, depth, instances) of the twin and, if given, the physical world from
-/// the same physical spot, and a top-down map with a lidar scan. Returns the exit code.
+/// the same physical spot, a top-down map with a lidar scan and, with options.agents, the
+/// twin with two agents. Prints each camera frame's render time. Returns the exit code.
+/// @throws std::invalid_argument for a livery name its kind does not have.
 int WorldRender(const RenderOptions& options);
 
 /// Runs a scenario in the loop harness (svr::eval::ClosedLoop) with the expert driver and saves
