@@ -203,6 +203,8 @@ void BuildVehicle(MeshBuilder& builder, const Vector3d& size) {
   const double top_x1 = -0.02 * l;
   const double bottom_hw = hw - 0.05 * w;
   const double top_hw = 0.38 * w;
+  // Corners: b at the belt line, t at the roof; first digit back (0) or front (1), second
+  // right (0) or left (1).
   const Vector3d b00(bottom_x0, -bottom_hw, belt);
   const Vector3d b10(bottom_x1, -bottom_hw, belt);
   const Vector3d b11(bottom_x1, bottom_hw, belt);
@@ -225,21 +227,21 @@ void BuildVehicle(MeshBuilder& builder, const Vector3d& size) {
   const double lamp_z0 = belt - 0.4 * lower;
   const double lamp_z1 = belt - 0.12 * lower;
   const double bumper_z1 = clearance + 0.3 * lower;
-  for (const double end : {-1.0, 1.0}) {
-    // Each piece reaches into the body by 1 % of the length so no gap shows at its back.
+  for (const double end : {-1.0, 1.0}) {  // back, front
+    // A piece on this end standing out of the body by @p proud x end_depth (1: to the box's
+    // end face); it reaches into the body by 1 % of the length so no gap shows behind it.
     const double x_in = end * (hl - end_depth - 0.01 * l);
-    const auto box = [&](double y0, double y1, double z0, double z1, double depth_fraction,
-                         AgentPart part) {
-      const double x_face = end * (hl - end_depth * (1 - depth_fraction));
+    const auto box = [&](double y0, double y1, double z0, double z1, double proud, AgentPart part) {
+      const double x_face = end * (hl - end_depth * (1 - proud));
       builder.Box({std::min(x_in, x_face), y0, z0}, {std::max(x_in, x_face), y1, z1}, part);
     };
-    box(-(hw - 0.05 * w), hw - 0.05 * w, clearance, bumper_z1, 1.0, AgentPart::kTrim);
+    box(-(hw - 0.05 * w), hw - 0.05 * w, clearance, bumper_z1, 1.0, AgentPart::kTrim);  // bumper
     const AgentPart lamp = end > 0 ? AgentPart::kHeadLight : AgentPart::kTailLight;
     const double lamp_y0 = end > 0 ? 0.2 * w : 0.24 * w;
     const double lamp_y1 = end > 0 ? 0.4 * w : 0.42 * w;
     box(lamp_y0, lamp_y1, lamp_z0, lamp_z1, 0.6, lamp);
     box(-lamp_y1, -lamp_y0, lamp_z0, lamp_z1, 0.6, lamp);
-    if (end > 0) box(-0.15 * w, 0.15 * w, bumper_z1 + 0.05 * lower, lamp_z1, 0.4, AgentPart::kTrim);
+    if (end > 0) box(-0.15 * w, 0.15 * w, bumper_z1 + 0.05 * lower, lamp_z1, 0.4, AgentPart::kTrim);  // grille
   }
 }
 
@@ -343,19 +345,23 @@ std::array<world::Material, kAgentPartCount> AgentPartMaterials(
   }
   const world::Livery& livery = liveries[static_cast<std::size_t>(appearance.livery)];
   std::array<world::Material, kAgentPartCount> materials;
-  // Fixed parts: colour (linear RGB) and lidar reflectivity; lamps are retroreflective.
-  const auto set = [&](AgentPart part, const Eigen::Vector3f& color, double reflectivity) {
+  // Colour (linear RGB), lidar reflectivity and emission of the other parts. Lamps are
+  // retroreflective and show kLampEmission of their colour in the shade too, so they read as lit.
+  constexpr double kLampEmission = 0.8;
+  const auto set = [&](AgentPart part, const Eigen::Vector3f& color, double reflectivity,
+                       double emission = 0) {
     world::Material& m = materials[static_cast<std::size_t>(part)];
     m.name = appearance.body.name + "/" + ToString(part);
     m.base_color = color;
     m.reflectivity = reflectivity;
+    m.emission = emission;
   };
   set(AgentPart::kTrim, livery.trim, 0.4);
   set(AgentPart::kWindow, {0.05F, 0.07F, 0.1F}, 0.1);
   set(AgentPart::kTyre, {0.04F, 0.04F, 0.045F}, 0.05);
   set(AgentPart::kRim, {0.55F, 0.56F, 0.58F}, 0.6);
-  set(AgentPart::kHeadLight, {1.0F, 0.97F, 0.85F}, 0.9);
-  set(AgentPart::kTailLight, {0.9F, 0.04F, 0.03F}, 0.9);
+  set(AgentPart::kHeadLight, {1.0F, 0.97F, 0.85F}, 0.9, kLampEmission);
+  set(AgentPart::kTailLight, {0.9F, 0.04F, 0.03F}, 0.9, kLampEmission);
   set(AgentPart::kSkin, livery.skin, 0.4);
   set(AgentPart::kHair, livery.hair, 0.2);
   set(AgentPart::kShoe, {0.1F, 0.08F, 0.07F}, 0.3);

@@ -347,7 +347,9 @@ CameraFrame CameraModel::Render(const Scene& scene, const Eigen::Isometry3d& X_w
       world::InstanceId instance = world::kNoInstance;
       if (hits[k].IsHit()) {
         const RayHit& hit = hits[k];
-        color = Albedo(*hit.material, hit.texture_uv) * (ambient + (1 - ambient) * lambert[k]);
+        const float shade = ambient + (1 - ambient) * lambert[k];
+        const auto emission = static_cast<float>(hit.material->emission);
+        color = Albedo(*hit.material, hit.texture_uv) * (emission + (1 - emission) * shade);
         depth = hit.distance * m.ray_f[pixel].z();
         instance = hit.instance;
       }

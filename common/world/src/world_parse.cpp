@@ -193,6 +193,7 @@ Material MaterialFields(const ConfigNode& node, Material base) {
   base.pattern_scale_m = Positive(node, "pattern_scale_m", base.pattern_scale_m);
   base.pattern_contrast = node.GetInRange("pattern_contrast", 0.0, 1.0, base.pattern_contrast);
   base.reflectivity = node.GetInRange("reflectivity", 0.0, 1.0, base.reflectivity);
+  base.emission = node.GetInRange("emission", 0.0, 1.0, base.emission);
   return base;
 }
 

@@ -296,6 +296,33 @@ TEST(CameraModel, VehicleMeshShowsSeveralPartsOverAboutTheBoxesArea) {
   EXPECT_NEAR(static_cast<double>(mesh_area) / box_area, 1.0, 0.4) << mesh_area << " vs " << box_area;
 }
 
+// Emission e keeps e of the albedo whatever the light: in a tower's shadow (shade = ambient)
+// an emissive patch of albedo 0.8 shows 0.8 (0.5 + 0.5 x 0.2) = 0.48, a plain one 0.8 x 0.2.
+TEST(CameraModel, EmissionShowsItsShareOfTheAlbedoInTheShade) {
+  world::World w = GroundWorld();
+  w.lighting.sun_azimuth_deg = 0;  // from +x, 45° up: the tower's shadow covers x in [-2.5, 0.5]
+  w.lighting.sun_elevation_deg = 45;
+  w.lighting.ambient = 0.2;
+  w.boxes.push_back(MakeBox("tower", kBoxId, 0.5, 1.5, -5, 5, 3));
+  world::Material lamp = testing::MakeMaterial("lamp", 0.8F, 1);
+  lamp.emission = 0.5;
+  Scene scene(w);
+  const AgentHandle emissive = scene.AddAgent({0.4, 0.4, 0.1}, lamp, 31);
+  const AgentHandle plain = scene.AddAgent({0.4, 0.4, 0.1}, testing::MakeMaterial("plain", 0.8F, 1), 32);
+  scene.SetAgentPoses({{emissive, BaseAt(0, 0.5, 0)}, {plain, BaseAt(0, -0.5, 0)}});
+  const CameraConfig c = Camera(M_PI / 2);
+  const CameraModel camera(c);
+  const Eigen::Isometry3d X_world_base = BaseAt(0, 0, 2);
+  const Eigen::Isometry3d X_world_camera = X_world_base * c.X_base_camera;
+  const CameraFrame frame = camera.Render(scene, X_world_base);
+  const cv::Point lit_patch = PixelOf(camera, X_world_camera, {0, 0.5, 0.1});
+  const cv::Point plain_patch = PixelOf(camera, X_world_camera, {0, -0.5, 0.1});
+  ASSERT_EQ(frame.instances.at<std::uint16_t>(lit_patch), 31);
+  ASSERT_EQ(frame.instances.at<std::uint16_t>(plain_patch), 32);
+  EXPECT_NEAR(frame.rgb.at<cv::Vec3b>(lit_patch)[0], Byte(0.8 * (0.5 + 0.5 * 0.2)), kByteTolerance);
+  EXPECT_NEAR(frame.rgb.at<cv::Vec3b>(plain_patch)[0], Byte(0.8 * 0.2), kByteTolerance);
+}
+
 TEST(CameraModel, CameraEffectsApplyExposureThenGamma) {
   world::World w = GroundWorld();
   w.lighting.sun_elevation_deg = 90;

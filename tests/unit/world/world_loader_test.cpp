@@ -401,7 +401,8 @@ TEST(LoadWorld, FilesMayOverrideAndExtendTheBuiltInMaterials) {
       "name: paint\n"
       "materials:\n"
       "  - {name: asphalt, base_color: [0.2, 0.1, 0.0]}\n"
-      "  - {name: chalk, base_color: [1, 1, 1], pattern: stripes, pattern_scale_m: 0.3}\n");
+      "  - {name: chalk, base_color: [1, 1, 1], pattern: stripes, pattern_scale_m: 0.3}\n"
+      "  - {name: neon, base_color: [1, 0.2, 0.6], emission: 0.9}\n");
   const Material built_in = DefaultMaterials().at("asphalt");
   const Material& asphalt = world.MaterialNamed("asphalt");
   EXPECT_FLOAT_EQ(asphalt.base_color.x(), 0.2F);
@@ -413,6 +414,8 @@ TEST(LoadWorld, FilesMayOverrideAndExtendTheBuiltInMaterials) {
   EXPECT_EQ(chalk.pattern, Pattern::kStripes);
   EXPECT_EQ(chalk.pattern_scale_m, 0.3);
   EXPECT_EQ(chalk.reflectivity, Material{}.reflectivity);  // a new name starts from defaults
+  EXPECT_EQ(chalk.emission, 0);
+  EXPECT_EQ(world.MaterialNamed("neon").emission, 0.9);
   for (const char* name : {"asphalt", "marking", "ground", "wall", "curb", "building", "pole",
                            "grass", "bark", "foliage", "wood", "metal", "light_housing"}) {
     EXPECT_EQ(world.materials.count(name), 1U) << name;
@@ -613,6 +616,9 @@ TEST(LoadWorldErrors, MaterialsAreChecked) {
   EXPECT_EQ(LoadError("name: test\nmaterials:\n  - {name: red, reflectivity: 1.5}\n"),
             "worlds/test.yaml: key 'materials[0].reflectivity' (line 3): expected a value in "
             "[0, 1], got 1.5");
+  EXPECT_EQ(LoadError("name: test\nmaterials:\n  - {name: red, emission: -0.1}\n"),
+            "worlds/test.yaml: key 'materials[0].emission' (line 3): expected a value in "
+            "[0, 1], got -0.1");
 }
 
 TEST(LoadWorldErrors, PolylineWithFewerThanTwoPointsIsRejected) {

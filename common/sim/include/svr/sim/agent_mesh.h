@@ -73,7 +73,7 @@ AgentMesh BuildAgentMesh(world::AgentKind kind, const Eigen::Vector3d& size);
 /// The material of every part, indexed by AgentPart: kBody is @p appearance.body (its name,
 /// pattern and reflectivity too); trim, skin and hair take their colours from the livery; glass,
 /// rubber, rims, lamps and shoes are the same for every agent. Parts other than the body are
-/// named "<body name>/<part>" and solid.
+/// named "<body name>/<part>" and solid; the lamps have emission 0.8 (they look lit).
 /// @throws std::invalid_argument if appearance.livery is not an index into Liveries(kind).
 std::array<world::Material, kAgentPartCount> AgentPartMaterials(
     const world::AgentAppearance& appearance);

@@ -16,9 +16,10 @@
 //
 // Rendering: each pixel's ray is precomputed once by inverting the distortion (Newton's method
 // to ~1e-12 in normalised coordinates). A pixel shows the nearest surface along it with depth
-// in [near_m, far_m]. Colour (linear RGB) = albedo * (ambient + (1 - ambient) max(0, n.s) v),
-// with albedo the material's pattern at the hit, n the surface normal facing the camera, s the
-// unit vector towards the sun and v = 0 if a shadow ray towards the sun hits anything, else 1.
+// in [near_m, far_m]. Colour (linear RGB) = albedo * (e + (1 - e) shade), shade = ambient +
+// (1 - ambient) max(0, n.s) v, with albedo the material's pattern at the hit, e its emission,
+// n the surface normal facing the camera, s the unit vector towards the sun and v = 0 if a
+// shadow ray towards the sun hits anything, else 1.
 // Pixels that hit nothing show the sky colour. The world's CameraEffects then apply in order:
 // exposure gain (on linear colour), Gaussian blur, gamma (c^(1/gamma)), additive Gaussian noise
 // (in [0, 1] units), and the result is quantised to 8 bits (255 = 1.0; no other tone curve, so

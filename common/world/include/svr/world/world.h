@@ -35,6 +35,9 @@ struct Material {
   double pattern_scale_m = 0.1;  ///< period of the pattern on the surface, > 0
   double pattern_contrast = 1.0; ///< 0 = base colour only, 1 = full pattern_color mix
   double reflectivity = 0.5;     ///< lidar reflectivity in [0, 1]
+  /// In [0, 1]: the share of its colour a surface shows whatever the light (a lamp); 0 = lit
+  /// only by the sun and the ambient light.
+  double emission = 0;
 };
 
 /// A planar pose in the world frame: X_W_O for an object frame O.
