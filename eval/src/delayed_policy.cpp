@@ -34,6 +34,8 @@ DelayedPolicy::DelayedPolicy(std::unique_ptr<policy::Policy> inner, const Policy
 }
 
 policy::DriveDecision DelayedPolicy::Decide(const policy::PolicyInput& input) {
+  // Without a usable stamp no input can be older than another: this one is all there is.
+  if (!std::isfinite(input.time_s)) pending_.clear();
   pending_.push_back(input);
   const double seen_until_s = input.time_s - delay_.observation_delay_s + kStampToleranceS;
   while (pending_.size() > 1 && pending_[1].time_s <= seen_until_s) pending_.pop_front();

@@ -12,6 +12,8 @@ constexpr double kMaxEventsPerS = 10;
 /// Peaks are drawn in [kMinPeakFraction, 1] x max_amplitude: a pulse too small to move the
 /// vehicle off the lane centre teaches no recovery.
 constexpr double kMinPeakFraction = 0.5;
+/// Decision times this far past the current pulse's end draw the next pulse from the new time.
+constexpr double kMaxCatchUpS = 60;
 
 void Require(bool ok, const char* field, double value, const char* rule) {
   if (ok) return;
@@ -58,8 +60,10 @@ double NoisySteeringPolicy::PulseAt(double t_s) const {
 policy::DriveDecision NoisySteeringPolicy::Decide(const policy::PolicyInput& input) {
   label_ = driver_->Decide(input);
   perturbation_ = 0;
-  if (config_.events_per_s > 0) {
+  if (config_.events_per_s > 0 && std::isfinite(input.time_s)) {
     if (!scheduled_) DrawNextPulse(input.time_s);
+    // A jump far ahead starts afresh instead of drawing every pulse in between.
+    if (input.time_s - (pulse_start_s_ + pulse_duration_s_) > kMaxCatchUpS) DrawNextPulse(input.time_s);
     while (input.time_s >= pulse_start_s_ + pulse_duration_s_) DrawNextPulse(pulse_start_s_ + pulse_duration_s_);
     perturbation_ = PulseAt(input.time_s);
   }

@@ -59,6 +59,17 @@ TEST(DelayedPolicy, HoldsItsDecisionBetweenDecidingCalls) {
   EXPECT_TRUE(delayed.privileged());
 }
 
+TEST(DelayedPolicy, AnInputWithoutAStampIsDecidedOnAndKeepsNothingOld) {
+  std::vector<double> seen;
+  DelayedPolicy delayed(std::make_unique<RecordingPolicy>(&seen), {0.1, 1});
+  for (int k = 0; k < 4; ++k) delayed.Decide(InputAt(k * kPeriodS));
+  delayed.Decide(InputAt(std::numeric_limits<double>::quiet_NaN()));
+  EXPECT_TRUE(std::isnan(seen.back()));
+  delayed.Decide(InputAt(0.25));  // the NaN input is dropped as soon as a stamped one is old enough
+  delayed.Decide(InputAt(0.40));
+  EXPECT_NEAR(seen.back(), 0.25, 1e-12);
+}
+
 TEST(DelayedPolicy, RefusesABadDelayOrNoPolicy) {
   std::vector<double> seen;
   const double nan = std::numeric_limits<double>::quiet_NaN();

@@ -87,6 +87,20 @@ TEST(NoisySteeringPolicy, NoEventsIsTheDriverItselfAndTheSteerStaysInRange) {
   Perturbations(strong, 30.0, 0.9);  // checks the clamp at every call
 }
 
+TEST(NoisySteeringPolicy, ANonFiniteOrFarFutureTimeNeitherHangsNorCorruptsTheSteer) {
+  SteeringNoiseConfig config;
+  config.events_per_s = 10;
+  NoisySteeringPolicy noisy(std::make_unique<SteadyDriver>(0.1), config);
+  policy::PolicyInput input;
+  for (const double t : {0.0, std::numeric_limits<double>::quiet_NaN(), 1e15, std::numeric_limits<double>::infinity(),
+                         1e15 + 1.0}) {
+    input.time_s = t;
+    const double steer = noisy.Decide(input).actuators.steer;
+    EXPECT_TRUE(std::isfinite(steer)) << "t = " << t;
+    EXPECT_LE(std::abs(steer - 0.1), config.max_amplitude + 1e-12) << "t = " << t;
+  }
+}
+
 TEST(SteeringNoiseConfig, RefusesBadValuesNamingTheField) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const auto refuses = [](SteeringNoiseConfig config, const char* field) {
