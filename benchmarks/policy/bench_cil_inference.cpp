@@ -28,6 +28,7 @@
 #include <opencv2/core.hpp>
 
 #include "docs_section.h"
+#include "latency.h"
 #include "machine.h"
 #include "svr/cil/inference.h"
 #include "svr/cil/input.h"
@@ -54,11 +55,8 @@ struct Stats {
 };
 
 /// Nearest-rank percentiles.
-Stats Summarise(std::vector<double> ms) {
-  std::sort(ms.begin(), ms.end());
-  const auto at = [&](double q) {
-    return ms[std::min(ms.size() - 1, static_cast<std::size_t>(q * static_cast<double>(ms.size() - 1) + 0.5))];
-  };
+Stats Summarise(const std::vector<double>& ms) {
+  const auto at = [&](double q) { return svr::bench::Percentile(ms, q); };
   return {at(0.5), at(0.9), at(0.99)};
 }
 

@@ -7,6 +7,7 @@
 // Worlds are built in code (no world file), seeded, so every run traces the same rays.
 
 #include "docs_section.h"
+#include "latency.h"
 #include "machine.h"
 #include <algorithm>
 #include <chrono>
@@ -64,13 +65,9 @@ struct Stats {
   double min = 0;
 };
 
-Stats Summarise(std::vector<double> ms) {
-  std::sort(ms.begin(), ms.end());
-  const auto at = [&](double q) {
-    return ms[std::min(ms.size() - 1,
-                       static_cast<std::size_t>(q * static_cast<double>(ms.size() - 1) + 0.5))];
-  };
-  return {at(0.5), at(0.9), ms.front()};
+Stats Summarise(const std::vector<double>& ms) {
+  const auto at = [&](double q) { return svr::bench::Percentile(ms, q); };
+  return {at(0.5), at(0.9), *std::min_element(ms.begin(), ms.end())};
 }
 
 std::string Fixed(double value, int digits) {
