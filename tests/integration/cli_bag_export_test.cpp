@@ -113,7 +113,7 @@ TEST_F(CliBagExport, WritesTheDatasetAndRefusesBadRequestsWithExitCode2) {
 
   const auto existing = svr::testing::RunCommand(kSvr + " bag export " + bag + " " + out);
   EXPECT_EQ(existing.exit_code, 2) << existing.output;
-  EXPECT_THAT(existing.output, HasSubstr("already exists and is not empty; an export never overwrites"));
+  EXPECT_THAT(existing.output, HasSubstr("already exists and is not empty; a dataset is never overwritten"));
 
   const auto missing = svr::testing::RunCommand(kSvr + " bag export " + Path("no_such_bag") + " " + Path("o1"));
   EXPECT_EQ(missing.exit_code, 2) << missing.output;

@@ -1,7 +1,5 @@
 #include "svr/dataset/dataset_export.h"
 
-#include <fcntl.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -26,6 +24,7 @@
 #include "svr/msgs/geometry.h"
 #include "svr/msgs/image.h"
 #include "svr/bag/bag_reader.h"
+#include "svr/dataset/dataset_writer.h"
 #include "svr_msgs/msg/CollisionEventPubSubTypes.h"
 #include "svr_msgs/msg/DriveCommandPubSubTypes.h"
 #include "svr_msgs/msg/RouteCommandPubSubTypes.h"
@@ -47,26 +46,6 @@ struct Latest {
   std::int64_t receive_time_ns = 0;
 };
 
-const char* CommandName(std::uint8_t command) {
-  switch (command) {
-    case dc::COMMAND_FOLLOW_LANE: return "FOLLOW_LANE";
-    case dc::COMMAND_LEFT: return "LEFT";
-    case dc::COMMAND_RIGHT: return "RIGHT";
-    case dc::COMMAND_STRAIGHT: return "STRAIGHT";
-    default: return "UNKNOWN";
-  }
-}
-
-const char* SourceName(std::uint8_t source) {
-  switch (source) {
-    case dc::SOURCE_HUMAN: return "HUMAN";
-    case dc::SOURCE_EXPERT: return "EXPERT";
-    case dc::SOURCE_POLICY: return "POLICY";
-    case dc::SOURCE_SAFETY: return "SAFETY";
-    default: return "UNKNOWN";
-  }
-}
-
 const char* PhaseName(std::uint8_t phase) {
   switch (phase) {
     case ss::PHASE_WAITING_FOR_EGO: return "WAITING_FOR_EGO";
@@ -85,78 +64,12 @@ const char* OutcomeName(std::uint8_t outcome) {
   }
 }
 
-/// RFC 4180: quoted only when it has to be, inner quotes doubled.
-std::string CsvText(const std::string& text) {
-  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
-  std::string quoted = "\"";
-  for (char c : text) {
-    if (c == '"') quoted += '"';
-    quoted += c;
-  }
-  return quoted + "\"";
-}
-
 /// 9 significant digits: round-trips a float exactly, and a double to ~1e-9 relative (10 um
 /// at 10 km), which is finer than any pose or speed we record.
 std::string Number(double value) {
   char text[32];
   std::snprintf(text, sizeof(text), "%.9g", value);
   return text;
-}
-
-[[noreturn]] void FailErrno(const std::string& what, const std::string& path) {
-  throw std::runtime_error("export: " + what + " '" + path + "': " + std::strerror(errno));
-}
-
-/// A file written under "<path>.tmp" and renamed onto @p path by Commit(), after fsync: the
-/// final name appears only with the whole content. Removed if never committed.
-class AtomicFile {
- public:
-  explicit AtomicFile(std::string path) : path_(std::move(path)), tmp_(path_ + ".tmp") {
-    file_ = std::fopen(tmp_.c_str(), "wbe");
-    if (file_ == nullptr) FailErrno("cannot create", tmp_);
-  }
-  ~AtomicFile() {
-    if (file_ != nullptr) {
-      std::fclose(file_);
-      std::remove(tmp_.c_str());
-    }
-  }
-  AtomicFile(const AtomicFile&) = delete;
-  AtomicFile& operator=(const AtomicFile&) = delete;
-
-  void Write(const std::string& text) {
-    if (std::fwrite(text.data(), 1, text.size(), file_) != text.size()) FailErrno("cannot write", tmp_);
-  }
-  void Commit() {
-    if (std::fflush(file_) != 0 || ::fsync(::fileno(file_)) != 0) FailErrno("cannot flush", tmp_);
-    const int closed = std::fclose(file_);
-    file_ = nullptr;
-    if (closed != 0) FailErrno("cannot close", tmp_);
-    if (std::rename(tmp_.c_str(), path_.c_str()) != 0) FailErrno("cannot rename to", path_);
-  }
-
- private:
-  std::string path_;
-  std::string tmp_;
-  std::FILE* file_ = nullptr;
-};
-
-/// Creates @p dir (and images/), refusing anything that already holds files.
-void PrepareOutput(const std::string& dir) {
-  std::error_code ec;
-  const fs::file_status status = fs::status(dir, ec);
-  if (fs::exists(status)) {
-    if (!fs::is_directory(status)) {
-      throw std::invalid_argument("export: output '" + dir + "' exists and is not a folder");
-    }
-    if (!fs::is_empty(dir, ec)) {
-      throw std::invalid_argument("export: output folder '" + dir +
-                                  "' already exists and is not empty; an export never overwrites");
-    }
-  }
-  fs::create_directories(fs::path(dir) / "images", ec);
-  if (ec) throw std::runtime_error("export: cannot create '" + dir + "/images': " + ec.message());
 }
 
 std::string ResolveImageTopic(const ExportOptions& options, const bag::BagInfo& info) {
@@ -231,7 +144,7 @@ cv::Mat ToPngLayout(const sensor_msgs::msg::Image& image) {
   return bgr;
 }
 
-void WriteSummary(const std::string& path, const ExportOptions& options, const ExportStats& stats, const bag::BagInfo& info) {
+std::string Summary(const ExportOptions& options, const ExportStats& stats, const bag::BagInfo& info) {
   YAML::Emitter out;
   out.SetDoublePrecision(9);  // 0.2, not 0.20000000000000001
   out << YAML::BeginMap;
@@ -266,11 +179,9 @@ void WriteSummary(const std::string& path, const ExportOptions& options, const E
     out << YAML::EndMap;
   }
   out << YAML::EndMap;
-  out << YAML::Key << "columns" << YAML::Value << YAML::Flow << ExportColumns();
+  out << YAML::Key << "columns" << YAML::Value << YAML::Flow << DatasetColumns();
   out << YAML::EndMap;
-  AtomicFile file(path);
-  file.Write(std::string(out.c_str()) + "\n");
-  file.Commit();
+  return out.c_str();
 }
 
 }  // namespace
@@ -316,36 +227,6 @@ std::uint64_t ExportStats::SkippedTotal() const {
   std::uint64_t total = 0;
   for (std::uint64_t n : skipped) total += n;
   return total;
-}
-
-const std::vector<std::string>& ExportColumns() {
-  static const std::vector<std::string> columns = {
-      "frame",                     // 0, 1, ... = images/<frame>.png
-      "bag_time_ns",               // receive time of the image (the pairing clock)
-      "image_stamp_ns",            // header.stamp of the image (capture time)
-      "image_file",                // relative to the dataset folder
-      "steer",                     // [-1, 1], positive turns left
-      "throttle",                  // [0, 1]
-      "brake",                     // [0, 1]
-      "command",                   // DriveCommand.command: 0 follow lane, 1 left, 2 right, 3 straight
-      "command_name",
-      "drive_source",              // DriveCommand.source: 1 human, 2 expert, 3 policy, 4 safety
-      "drive_source_name",
-      "drive_age_s",               // image receive time - drive command receive time
-      "speed_mps",                 // wheel odometry twist.linear.x (negative reversing)
-      "speed_age_s",
-      "pose_x_m",                  // virtual-world pose of the twin (X_virtual_base)
-      "pose_y_m",
-      "pose_yaw_rad",
-      "pose_age_s",
-      "route_command",             // latest RouteCommand.command, "" if none yet
-      "distance_to_junction_m",    // "" if none yet; inf if no junction ahead
-      "scenario",                  // "" until the first ScenarioState
-      "scenario_phase",
-      "scenario_outcome",
-      "collided",                  // 1 once the ego touched anything in the current scenario
-  };
-  return columns;
 }
 
 namespace {
@@ -422,32 +303,35 @@ struct SideState {
     return check(pose.receive_time_ns, pose.message.has_value(), SkipReason::kNoPose, SkipReason::kStalePose);
   }
 
-  // One index.csv row (ExportColumns()) for frame @p index written as @p name.
-  std::string IndexRow(std::uint64_t index, std::int64_t now_ns, std::int64_t stamp_ns, const std::string& name) const {
+  // The row of a frame received at @p now_ns and captured at @p stamp_ns.
+  DatasetRow Row(std::int64_t now_ns, std::int64_t stamp_ns) const {
     const auto& d = *drive.message;
-    const auto age_s = [&](std::int64_t received_ns) { return Number(static_cast<double>(now_ns - received_ns) * 1e-9); };
-    const bool collided = ego_collisions > 0 || (scenario.message && scenario.message->collisions() > 0);
-    std::string row;
-    row.reserve(256);
-    row += std::to_string(index) + "," + std::to_string(now_ns) + "," + std::to_string(stamp_ns) + "," + name + ",";
-    row += Number(d.steer()) + "," + Number(d.throttle()) + "," + Number(d.brake()) + ",";
-    row += std::to_string(d.command()) + "," + CommandName(d.command()) + ",";
-    row += std::to_string(d.source()) + "," + SourceName(d.source()) + "," + age_s(drive.receive_time_ns) + ",";
-    row += Number(wheel.message->twist().twist().linear().x()) + "," + age_s(wheel.receive_time_ns) + ",";
+    const auto age_s = [&](std::int64_t received_ns) { return static_cast<double>(now_ns - received_ns) * 1e-9; };
+    DatasetRow row;
+    row.time_ns = now_ns;
+    row.image_stamp_ns = stamp_ns;
+    row.steer = d.steer();
+    row.throttle = d.throttle();
+    row.brake = d.brake();
+    row.command = d.command();
+    row.drive_source = d.source();
+    row.drive_age_s = age_s(drive.receive_time_ns);
+    row.speed_mps = wheel.message->twist().twist().linear().x();
+    row.speed_age_s = age_s(wheel.receive_time_ns);
     const auto& p = pose.message->pose().pose().position();
-    row += Number(p.x()) + "," + Number(p.y()) + "," + Number(pose_yaw) + "," + age_s(pose.receive_time_ns) + ",";
+    row.pose_x_m = p.x();
+    row.pose_y_m = p.y();
+    row.pose_yaw_rad = pose_yaw;
+    row.pose_age_s = age_s(pose.receive_time_ns);
     if (route.message) {
-      row += std::to_string(route.message->command()) + "," + Number(route.message->distance_to_junction()) + ",";
-    } else {
-      row += ",,";
+      row.route_command = route.message->command();
+      row.distance_to_junction_m = route.message->distance_to_junction();
     }
     if (scenario.message) {
-      row += CsvText(scenario.message->scenario()) + "," + PhaseName(scenario.message->phase()) + "," +
-             OutcomeName(scenario.message->outcome()) + ",";
-    } else {
-      row += ",,,";
+      row.scenario = ScenarioTags{scenario.message->scenario(), PhaseName(scenario.message->phase()),
+                                  OutcomeName(scenario.message->outcome())};
     }
-    row += collided ? "1\n" : "0\n";
+    row.collided = ego_collisions > 0 || (scenario.message && scenario.message->collisions() > 0);
     return row;
   }
 };
@@ -472,24 +356,14 @@ std::vector<std::string> PresentTopics(const std::vector<std::string>& wanted, c
   return present;
 }
 
-// The image resized as asked (area averaging when shrinking) and written as PNG.
-// @throws std::runtime_error naming the file if it cannot be written.
-void WriteFramePng(cv::Mat pixels, const ExportOptions& options, const std::string& file) {
-  if (options.resize_width > 0) {
-    cv::Mat resized;
-    const bool shrinking = options.resize_width * options.resize_height < pixels.cols * pixels.rows;
-    cv::resize(pixels, resized, cv::Size(options.resize_width, options.resize_height), 0, 0,
-               shrinking ? cv::INTER_AREA : cv::INTER_LINEAR);
-    pixels = resized;
-  }
-  const std::vector<int> png_params = {cv::IMWRITE_PNG_COMPRESSION, options.png_compression};
-  bool written = false;
-  try {
-    written = cv::imwrite(file, pixels, png_params);
-  } catch (const cv::Exception& error) {
-    throw std::runtime_error("export: cannot write '" + file + "': " + error.what());
-  }
-  if (!written) throw std::runtime_error("export: cannot write '" + file + "' (disk full or no permission?)");
+// The image resized as asked (area averaging when shrinking).
+cv::Mat Resized(const cv::Mat& pixels, const ExportOptions& options) {
+  if (options.resize_width <= 0) return pixels;
+  cv::Mat resized;
+  const bool shrinking = options.resize_width * options.resize_height < pixels.cols * pixels.rows;
+  cv::resize(pixels, resized, cv::Size(options.resize_width, options.resize_height), 0, 0,
+             shrinking ? cv::INTER_AREA : cv::INTER_LINEAR);
+  return resized;
 }
 
 }  // namespace
@@ -502,7 +376,7 @@ ExportStats ExportDataset(const ExportOptions& options, const ExportProgress& pr
   ExportStats stats;
   stats.image_topic = ResolveImageTopic(options, info);
   CheckSideTopicTypes(options.topics, info);
-  PrepareOutput(options.output_dir);
+  DatasetWriter writer(options.output_dir, options.png_compression);
 
   const ExportTopics& t = options.topics;
   std::uint64_t messages_selected = 0;
@@ -514,13 +388,6 @@ ExportStats ExportDataset(const ExportOptions& options, const ExportProgress& pr
   const std::int64_t from = options.start_s ? offset_ns(*options.start_s) : std::numeric_limits<std::int64_t>::min();
   const std::int64_t to = options.end_s ? offset_ns(*options.end_s) : std::numeric_limits<std::int64_t>::max();
   const auto max_age_ns = static_cast<std::int64_t>(std::llround(options.max_age_s * 1e9));
-
-  AtomicFile csv(options.output_dir + "/index.csv");
-  {
-    std::string header;
-    for (const std::string& column : ExportColumns()) header += (header.empty() ? "" : ",") + column;
-    csv.Write(header + "\n");
-  }
 
   SideState side;
   sensor_msgs::msg::Image image;  // reused: its ~1 MB data vector keeps its capacity across frames
@@ -567,18 +434,14 @@ ExportStats ExportDataset(const ExportOptions& options, const ExportProgress& pr
       skip(*reason);
       continue;
     }
-    char name[32];
-    std::snprintf(name, sizeof(name), "images/%06llu.png", static_cast<unsigned long long>(stats.frames_written));
-    WriteFramePng(pixels, options, options.output_dir + "/" + name);
     const auto stamp_ns = static_cast<std::int64_t>(image.header().stamp().sec()) * 1'000'000'000LL +
                           static_cast<std::int64_t>(image.header().stamp().nanosec());
-    csv.Write(side.IndexRow(stats.frames_written, now_ns, stamp_ns, name));
+    writer.Write(Resized(pixels, options), side.Row(now_ns, stamp_ns));
     ++stats.frames_written;
   }
 
-  csv.Commit();
   stats.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  WriteSummary(options.output_dir + "/dataset.yaml", options, stats, info);
+  writer.Commit(Summary(options, stats, info));
   return stats;
 }
 

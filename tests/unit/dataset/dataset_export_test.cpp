@@ -1,4 +1,5 @@
 #include "svr/dataset/dataset_export.h"
+#include "svr/dataset/dataset_writer.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -245,7 +246,7 @@ TEST(ExportDataset, PairsEachFrameWithTheLatestCommandSpeedAndPoseNotAFutureOne)
   ExportDataset(options);
   const auto csv = ReadCsv(options.output_dir + "/index.csv");
   ASSERT_EQ(csv.size(), 15U);  // header + 14 frames
-  EXPECT_EQ(csv[0], ExportColumns());
+  EXPECT_EQ(csv[0], DatasetColumns());
   for (std::size_t row = 1; row < csv.size(); ++row) {
     const int image = static_cast<int>(row);  // frame 0 is image 1
     const std::int64_t t = ImageTime(image);
@@ -347,7 +348,7 @@ TEST(ExportDataset, RefusesAnOutputFolderThatHoldsFiles) {
   std::ofstream(options.output_dir + "/keep.txt") << "precious";
   EXPECT_THAT([&] { ExportDataset(options); },
               ThrowsMessage<std::invalid_argument>(HasSubstr("'" + options.output_dir +
-                                                             "' already exists and is not empty; an export never overwrites")));
+                                                             "' already exists and is not empty; a dataset is never overwritten")));
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(options.output_dir), std::filesystem::directory_iterator{}),
             1);  // untouched
 

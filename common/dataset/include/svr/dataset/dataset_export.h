@@ -97,7 +97,7 @@ struct ExportStats {
 /// @p fraction, the share of the bag's messages read (0-1).
 using ExportProgress = std::function<void(const ExportStats& stats, double fraction)>;
 
-/// Writes the dataset of @p options into options.output_dir:
+/// Writes the dataset of @p options into options.output_dir (svr/dataset/dataset_writer.h):
 ///   images/<frame 000000>.png   one per row, RGB as recorded (OpenCV writes it BGR-ordered)
 ///   index.csv                   header row + one row per frame (README: "Dataset export")
 ///   dataset.yaml                source bag, options, counts, skip reasons
@@ -114,8 +114,5 @@ using ExportProgress = std::function<void(const ExportStats& stats, double fract
 /// @throws std::runtime_error naming the path if the bag cannot be read or a file cannot
 ///         be written.
 ExportStats ExportDataset(const ExportOptions& options, const ExportProgress& progress = {});
-
-/// The column names of index.csv, in order, with units as suffixes (_ns, _s, _mps, _m, _rad).
-const std::vector<std::string>& ExportColumns();
 
 }  // namespace svr::dataset
