@@ -4,12 +4,15 @@
 #                        scenario's agents, a policy and the episode monitor, stepped at a
 #                        fixed rate without DDS; delayed_policy.h: a driver that sees late and
 #                        decides less often, as on a loaded machine; steering_noise.h: CIL's
-#                        steering perturbations for recovery data, the driver's command kept
+#                        steering perturbations for recovery data, the driver's command kept;
+#                        data_variation.h: seeded scenario, appearance and twin-pose variation
 #   svr_eval_colocation  colocation_evaluation.h: every colocation method on one drive of the
 #                        harness, scored against the simulator's truth (experiment 1)
 #   svr_eval_camera      camera_pipeline.h: per real camera frame, the twin rendered with the
-#                        agents from the ego's pose, the AR image of the synthesis core, labels
-add_library(svr_eval STATIC src/closed_loop.cpp src/delayed_policy.cpp src/steering_noise.cpp)
+#                        agents from the ego's pose, the AR image of the synthesis core, labels;
+#                        dataset_builder.h: the CIL training datasets (real, virtual, no
+#                        registration, SVR, enhanced SVR) from drives of the expert
+add_library(svr_eval STATIC src/closed_loop.cpp src/data_variation.cpp src/delayed_policy.cpp src/steering_noise.cpp)
 target_include_directories(svr_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(svr_eval PUBLIC svr_policy_core svr_scenario svr_sim svr_world svr_vehicle)
 target_compile_options(svr_eval PRIVATE ${SVR_WARNING_FLAGS})
@@ -21,7 +24,8 @@ if(TARGET svr_colocation_core AND TARGET svr_virtual_world_core)
 endif()
 
 if(TARGET svr_synthesis_core AND TARGET svr_virtual_world_core)
-  add_library(svr_eval_camera STATIC src/camera_pipeline.cpp)
-  target_link_libraries(svr_eval_camera PUBLIC svr_eval svr_synthesis_core opencv_core PRIVATE svr_virtual_world_core)
+  add_library(svr_eval_camera STATIC src/camera_pipeline.cpp src/dataset_builder.cpp)
+  target_link_libraries(svr_eval_camera PUBLIC svr_eval svr_synthesis_core opencv_core
+                        PRIVATE svr_virtual_world_core svr_dataset opencv_imgproc yaml-cpp)
   target_compile_options(svr_eval_camera PRIVATE ${SVR_WARNING_FLAGS})
 endif()

@@ -21,15 +21,18 @@ void Require(bool ok, const std::string& field, const std::string& rule, double 
 
 // The physical world of the scenario: its perturbation applied to the twin (or only the
 // perturbation's calibration offset, when not as built); the twin itself if it names none.
-world::World PhysicalWorldOf(const world::World& twin, const std::string& perturbation_path, bool as_built) {
-  if (perturbation_path.empty()) return twin;
-  world::Perturbation perturbation = world::LoadPerturbation(perturbation_path);
+world::World PhysicalWorldOf(const world::World& twin, const std::string& perturbation_path, bool as_built,
+                             const std::function<void(world::Perturbation&)>& edit) {
+  if (perturbation_path.empty() && !edit) return twin;
+  world::Perturbation perturbation;
+  if (!perturbation_path.empty()) perturbation = world::LoadPerturbation(perturbation_path);
   if (!as_built) {
     world::Perturbation offset_only;
     offset_only.world_name = perturbation.world_name;
     offset_only.X_physical_virtual = perturbation.X_physical_virtual;
     perturbation = offset_only;
   }
+  if (edit) edit(perturbation);
   return world::ApplyPerturbation(twin, perturbation);
 }
 
@@ -91,9 +94,13 @@ ClosedLoop::ClosedLoop(const LoopConfig& config, std::unique_ptr<policy::Policy>
     : config_((config.Validate(), config)) {
   const auto [world_path, perturbation_path] = scenario::ScenarioWorldPaths(config_.scenario_path);
   twin_ = world::LoadWorld(world_path);
-  physical_ = PhysicalWorldOf(twin_, perturbation_path, config_.as_built);
+  physical_ = PhysicalWorldOf(twin_, perturbation_path, config_.as_built, config_.edit_physical);
   scenario_ = scenario::LoadScenario(config_.scenario_path, twin_);
-  const scenario::Scenario physical_scenario = scenario::LoadScenario(config_.scenario_path, physical_);
+  scenario::Scenario physical_scenario = scenario::LoadScenario(config_.scenario_path, physical_);
+  if (config_.edit_scenario) {
+    config_.edit_scenario(scenario_);
+    config_.edit_scenario(physical_scenario);
+  }
 
   // The robot starts at the start of its lane as built; the twin's start is where a
   // colocation method believes it is (their difference is the calibration error).

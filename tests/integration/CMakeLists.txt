@@ -53,6 +53,8 @@ endif()
 svr_add_test(integration_cli_bag_export_test SOURCES cli_bag_export_test.cpp
              LIBS svr_bag svr_dds svr_msgs svr_idl opencv_core opencv_imgcodecs)
 add_dependencies(integration_cli_bag_export_test svr)
+svr_add_test(integration_cli_dataset_build_test SOURCES cli_dataset_build_test.cpp LIBS opencv_core opencv_imgcodecs GTest::gmock)
+add_dependencies(integration_cli_dataset_build_test svr)
 svr_add_test(integration_cli_plot_trajectory_test SOURCES cli_plot_trajectory_test.cpp
              LIBS svr_bag svr_dds svr_msgs opencv_core opencv_imgcodecs GTest::gmock)
 add_dependencies(integration_cli_plot_trajectory_test svr)

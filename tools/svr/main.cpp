@@ -7,6 +7,7 @@
 #include "svr/base/shutdown.h"
 #include "svr/dds/topics.h"
 #include "bag_commands.h"
+#include "dataset_commands.h"
 #include "parameter_commands.h"
 #include "plot_commands.h"
 #include "synthesis_commands.h"
@@ -96,6 +97,37 @@ int main(int argc, char** argv) {
                              "the expert decides every this many control periods (holding in between)")
       ->check(CLI::Range(1, 100));
 
+  svr::cli::DatasetBuildCommand dataset_build;
+  CLI::App* dataset = app.add_subcommand("dataset", "training datasets for the CIL policy");
+  dataset->require_subcommand(1);
+  CLI::App* dataset_build_app = dataset->add_subcommand(
+      "build", "the Table II datasets (real, virtual, no_registration, svr, enhanced_svr) from drives of the expert");
+  dataset_build_app->add_option("output", dataset_build.output, "folder of the datasets (new, or empty)")->required();
+  dataset_build_app->add_option("--scenario", dataset_build.scenarios,
+                                "scenario file, repeatable (default: turns, cut_in, car_following, red_light of deploy/scenarios)")
+      ->check(CLI::ExistingFile);
+  dataset_build_app->add_option("--variants", dataset_build.variants, "variants to build (default all)")->delimiter(',');
+  dataset_build_app->add_option("--samples", dataset_build.samples, "frames per variant (the paper: 7000)")
+      ->check(CLI::Range(1, 10000000))
+      ->capture_default_str();
+  dataset_build_app->add_option("--seed", dataset_build.seed, "seed of every variation")->capture_default_str();
+  dataset_build_app->add_option("--frame-rate", dataset_build.frame_rate_hz, "camera frames (= samples) per second")
+      ->check(CLI::Range(0.1, 30.0))
+      ->capture_default_str();
+  dataset_build_app->add_option("--enhanced-fraction", dataset_build.enhanced_fraction,
+                                "background-changed frames of enhanced_svr, as a fraction of --samples")
+      ->check(CLI::Range(0.0, 0.0499))
+      ->capture_default_str();
+  dataset_build_app->add_option("--pose-error-position", dataset_build.pose_error_position_m,
+                                "std of the twin's position error, m (colocation and latency stand-in)")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
+  dataset_build_app->add_option("--pose-error-yaw", dataset_build.pose_error_yaw_deg, "std of its yaw error, deg")
+      ->check(CLI::Range(0.0, 90.0))
+      ->capture_default_str();
+  dataset_build_app->add_flag("!--no-steering-noise", dataset_build.steering_noise,
+                              "drive without CIL's steering perturbations");
+
   CLI::App* bag = app.add_subcommand("bag", "rosbag2 bags");
   bag->require_subcommand(1);
   std::string bag_path;
@@ -182,7 +214,8 @@ int main(int argc, char** argv) {
     const int code = app.exit(error);
     // `bag export`, `bag plot-trajectory` and `bag synthesis-deviation` promise exit 2 for bad
     // arguments (dataset scripts test for it); the other commands keep CLI11's codes.
-    return code != 0 && (bag_export->parsed() || bag_plot->parsed() || bag_deviation->parsed()) ? 2 : code;
+    return code != 0 && (bag_export->parsed() || bag_plot->parsed() || bag_deviation->parsed() || dataset->parsed()) ? 2
+                                                                                                                   : code;
   }
   try {
     // A CLI is quiet by default; --log-level or SVR_LOG_LEVEL make it talk.
@@ -199,6 +232,7 @@ int main(int argc, char** argv) {
       std::cout << svr::cli::RenderServiceParameters(parameters_service, source_dir);
       return 0;
     }
+    if (*dataset_build_app) return svr::cli::DatasetBuild(dataset_build);
     if (*bag_info) return svr::cli::BagInfo(bag_path);
     if (*bag_reindex) return svr::cli::BagReindex(bag_path);
     if (*bag_play) return svr::cli::BagPlay(play, shutdown);

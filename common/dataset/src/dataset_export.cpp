@@ -144,7 +144,8 @@ cv::Mat ToPngLayout(const sensor_msgs::msg::Image& image) {
   return bgr;
 }
 
-std::string Summary(const ExportOptions& options, const ExportStats& stats, const bag::BagInfo& info) {
+std::string Summary(const ExportOptions& options, const ExportStats& stats, const bag::BagInfo& info,
+                    const std::string& content_hash) {
   YAML::Emitter out;
   out.SetDoublePrecision(9);  // 0.2, not 0.20000000000000001
   out << YAML::BeginMap;
@@ -180,6 +181,7 @@ std::string Summary(const ExportOptions& options, const ExportStats& stats, cons
   }
   out << YAML::EndMap;
   out << YAML::Key << "columns" << YAML::Value << YAML::Flow << DatasetColumns();
+  out << YAML::Key << "content_hash" << YAML::Value << content_hash;
   out << YAML::EndMap;
   return out.c_str();
 }
@@ -441,7 +443,7 @@ ExportStats ExportDataset(const ExportOptions& options, const ExportProgress& pr
   }
 
   stats.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  writer.Commit(Summary(options, stats, info));
+  writer.Commit(Summary(options, stats, info, writer.ContentHash()));
   return stats;
 }
 

@@ -95,6 +95,14 @@ void PrepareOutput(const std::string& dir) {
   if (ec) throw std::runtime_error("dataset: cannot create '" + dir + "/images': " + ec.message());
 }
 
+constexpr std::uint64_t kFnvOffset = 14695981039346656037ULL;
+
+std::uint64_t Fnv1a(std::uint64_t hash, const void* data, std::size_t size) {
+  const auto* bytes = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < size; ++i) hash = (hash ^ bytes[i]) * 1099511628211ULL;
+  return hash;
+}
+
 std::string IndexRow(std::uint64_t frame, const std::string& image_file, const DatasetRow& r) {
   std::string row;
   row.reserve(256);
@@ -180,6 +188,14 @@ struct DatasetWriter::Impl {
   std::vector<int> png_params;
   AtomicFile csv;
   std::uint64_t frames = 0;
+  // Two running hashes, combined in ContentHash(): the CSV's and the images', each in order.
+  std::uint64_t csv_hash = kFnvOffset;
+  std::uint64_t image_hash = kFnvOffset;
+
+  void WriteCsv(const std::string& text) {
+    csv.Write(text);
+    csv_hash = Fnv1a(csv_hash, text.data(), text.size());
+  }
   bool committed = false;
 };
 
@@ -198,7 +214,7 @@ DatasetWriter::DatasetWriter(std::string dir, int png_compression)
     : impl_(std::make_unique<Impl>(CheckedDir(std::move(dir), png_compression), png_compression)) {
   std::string header;
   for (const std::string& column : DatasetColumns()) header += (header.empty() ? "" : ",") + column;
-  impl_->csv.Write(header + "\n");
+  impl_->WriteCsv(header + "\n");
 }
 
 DatasetWriter::~DatasetWriter() = default;
@@ -212,14 +228,20 @@ std::uint64_t DatasetWriter::Write(const cv::Mat& image, const DatasetRow& row) 
   char name[32];
   std::snprintf(name, sizeof(name), "images/%06llu.png", static_cast<unsigned long long>(impl_->frames));
   const std::string file = impl_->dir + "/" + name;
-  bool written = false;
+  std::vector<unsigned char> png;
   try {
-    written = cv::imwrite(file, image, impl_->png_params);
+    if (!cv::imencode(".png", image, png, impl_->png_params)) throw std::runtime_error("the PNG encoder refused it");
   } catch (const cv::Exception& error) {
-    throw std::runtime_error("dataset: cannot write '" + file + "': " + error.what());
+    throw std::runtime_error("dataset: cannot encode '" + file + "': " + error.what());
   }
-  if (!written) throw std::runtime_error("dataset: cannot write '" + file + "' (disk full or no permission?)");
-  impl_->csv.Write(IndexRow(impl_->frames, name, row));
+  {
+    std::FILE* out = std::fopen(file.c_str(), "wbe");
+    if (out == nullptr) FailErrno("cannot create", file);
+    const bool written = std::fwrite(png.data(), 1, png.size(), out) == png.size();
+    if (std::fclose(out) != 0 || !written) FailErrno("cannot write (disk full?)", file);
+  }
+  impl_->image_hash = Fnv1a(impl_->image_hash, png.data(), png.size());
+  impl_->WriteCsv(IndexRow(impl_->frames, name, row));
   return impl_->frames++;
 }
 
@@ -234,5 +256,13 @@ void DatasetWriter::Commit(const std::string& summary_yaml) {
 
 std::uint64_t DatasetWriter::frames() const { return impl_->frames; }
 const std::string& DatasetWriter::dir() const { return impl_->dir; }
+
+std::string DatasetWriter::ContentHash() const {
+  const std::uint64_t hashes[2] = {impl_->csv_hash, impl_->image_hash};
+  char text[17];
+  std::snprintf(text, sizeof(text), "%016llx",
+                static_cast<unsigned long long>(Fnv1a(kFnvOffset, hashes, sizeof(hashes))));
+  return text;
+}
 
 }  // namespace svr::dataset

@@ -5,7 +5,10 @@ endif()
 svr_add_test(eval_closed_loop_test SOURCES closed_loop_test.cpp LIBS svr_eval GTest::gmock)
 svr_add_test(eval_delayed_policy_test SOURCES delayed_policy_test.cpp LIBS svr_eval)
 svr_add_test(eval_steering_noise_test SOURCES steering_noise_test.cpp LIBS svr_eval)
+svr_add_test(eval_data_variation_test SOURCES data_variation_test.cpp LIBS svr_eval GTest::gmock)
 if(TARGET svr_eval_camera)
   svr_add_test(eval_camera_pipeline_test SOURCES camera_pipeline_test.cpp
                LIBS svr_eval_camera svr_virtual_world_core opencv_imgproc)
+  svr_add_test(eval_dataset_builder_test SOURCES dataset_builder_test.cpp
+               LIBS svr_eval_camera opencv_imgcodecs yaml-cpp GTest::gmock)
 endif()

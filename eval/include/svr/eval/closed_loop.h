@@ -19,6 +19,7 @@
 // Frames: P the physical world, V the twin (p_P = X_physical_virtual * p_V), B the base.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -32,6 +33,7 @@
 #include "svr/scenario/scenario_runner.h"
 #include "svr/sim/physical_sim.h"
 #include "svr/vehicle/bicycle.h"
+#include "svr/world/perturbation.h"
 #include "svr/world/world.h"
 
 namespace svr::eval {
@@ -58,6 +60,13 @@ struct LoopConfig {
   /// Steering perturbations for recovery data (NoisySteeringPolicy, applied after the delay);
   /// the driver's own decision stays available as ClosedLoop::label().
   std::optional<SteeringNoiseConfig> steering_noise;
+  /// Applied to the scenario after it is loaded, to the twin's and the physical world's copy
+  /// alike (seeded variation of timing, speeds and starts for data collection). It must keep
+  /// the scenario valid: the loader has checked it already.
+  std::function<void(scenario::Scenario&)> edit_scenario;
+  /// Applied to the physical world's perturbation before it is applied to the twin (an empty
+  /// one when the scenario names none): appearance variation for data collection.
+  std::function<void(world::Perturbation&)> edit_physical;
 
   /// @throws std::invalid_argument naming the field and its value (policy_delay's and
   ///   steering_noise's too).

@@ -83,6 +83,10 @@ class DatasetWriter {
 
   std::uint64_t frames() const;
   const std::string& dir() const;
+  /// The FNV-1a 64 hashes of index.csv's bytes and of every image file's bytes in frame order,
+  /// combined, as 16 hex digits: two datasets with one hash hold the same rows and the same
+  /// pixels. Identity, not security (FNV is not a cryptographic hash).
+  std::string ContentHash() const;
 
  private:
   struct Impl;
