@@ -1,5 +1,9 @@
 #include "svr/msgs/image.h"
 
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+
 #include <algorithm>
 #include <climits>
 #include <cstdint>
@@ -121,6 +125,29 @@ sensor_msgs::msg::Image ToImageMsg(const cv::Mat& mat, const std::string& encodi
     std::memcpy(image.data().data() + row * row_bytes, mat.ptr(row), row_bytes);
   }
   return image;
+}
+
+cv::Mat RgbFromImage(const sensor_msgs::msg::Image& image, const std::string& what) {
+  if (image.encoding() != "rgb8" && image.encoding() != "bgr8") {
+    throw std::invalid_argument(what + " must be rgb8 or bgr8, got '" + image.encoding() + "'");
+  }
+  cv::Mat mat = ToCvMat(image);
+  if (image.encoding() == "bgr8") cv::cvtColor(mat, mat, cv::COLOR_BGR2RGB);
+  return mat;
+}
+
+cv::Mat InstancesFromImage(const sensor_msgs::msg::Image& image, const std::string& what) {
+  if (image.encoding() != "16UC1" && image.encoding() != "mono16") {
+    throw std::invalid_argument(what + " must be 16UC1, got '" + image.encoding() + "'");
+  }
+  return ToCvMat(image);
+}
+
+cv::Mat DepthFromImage(const sensor_msgs::msg::Image& image, const std::string& what) {
+  if (image.encoding() != "32FC1") {
+    throw std::invalid_argument(what + " must be 32FC1, got '" + image.encoding() + "'");
+  }
+  return ToCvMat(image);
 }
 
 }  // namespace svr::msgs

@@ -21,34 +21,11 @@ void CopyRowMajor(const cv::Matx33d& H, std::array<double, kHomographyEntries>& 
 
 }  // namespace
 
-cv::Mat RgbFromImageMsg(const sensor_msgs::msg::Image& image, const std::string& what) {
-  if (image.encoding() != "rgb8" && image.encoding() != "bgr8") {
-    throw std::invalid_argument(what + " must be rgb8 or bgr8, got '" + image.encoding() + "'");
-  }
-  cv::Mat mat = msgs::ToCvMat(image);
-  if (image.encoding() == "bgr8") cv::cvtColor(mat, mat, cv::COLOR_BGR2RGB);
-  return mat;
-}
-
-cv::Mat InstancesFromImageMsg(const sensor_msgs::msg::Image& image) {
-  if (image.encoding() != "16UC1" && image.encoding() != "mono16") {
-    throw std::invalid_argument("virtual instances must be 16UC1, got '" + image.encoding() + "'");
-  }
-  return msgs::ToCvMat(image);
-}
-
-cv::Mat DepthFromImageMsg(const sensor_msgs::msg::Image& image) {
-  if (image.encoding() != "32FC1") {
-    throw std::invalid_argument("virtual depth must be 32FC1, got '" + image.encoding() + "'");
-  }
-  return msgs::ToCvMat(image);
-}
-
 cv::Mat VirtualPartFromImageMsg(const sensor_msgs::msg::Image& image, VirtualPart part) {
   switch (part) {
-    case VirtualPart::kRgb: return RgbFromImageMsg(image, NameOf(part));
-    case VirtualPart::kInstances: return InstancesFromImageMsg(image);
-    case VirtualPart::kDepth: return DepthFromImageMsg(image);
+    case VirtualPart::kRgb: return msgs::RgbFromImage(image, NameOf(part));
+    case VirtualPart::kInstances: return msgs::InstancesFromImage(image, NameOf(part));
+    case VirtualPart::kDepth: return msgs::DepthFromImage(image, NameOf(part));
   }
   throw std::invalid_argument("VirtualPartFromImageMsg: unknown part " + std::to_string(static_cast<int>(part)));
 }

@@ -24,23 +24,8 @@
 
 namespace svr::synthesis {
 
-/// An rgb8 or bgr8 image as an RGB CV_8UC3 cv::Mat (bgr8 is converted).
-/// @throws std::invalid_argument "<what> must be rgb8 or bgr8, got '<encoding>'";
-///   svr::msgs::ConversionError for a malformed image (msgs::ToCvMat).
-cv::Mat RgbFromImageMsg(const sensor_msgs::msg::Image& image, const std::string& what);
-
-/// A 16UC1 (or mono16) instance buffer as a CV_16UC1 cv::Mat.
-/// @throws std::invalid_argument "virtual instances must be 16UC1, got '<encoding>'";
-///   svr::msgs::ConversionError for a malformed image.
-cv::Mat InstancesFromImageMsg(const sensor_msgs::msg::Image& image);
-
-/// A 32FC1 depth image (m along the optical axis) as a CV_32FC1 cv::Mat.
-/// @throws std::invalid_argument "virtual depth must be 32FC1, got '<encoding>'";
-///   svr::msgs::ConversionError for a malformed image.
-cv::Mat DepthFromImageMsg(const sensor_msgs::msg::Image& image);
-
-/// @p image as the virtual frame's @p part: RgbFromImageMsg (named NameOf(part)),
-/// InstancesFromImageMsg or DepthFromImageMsg. @throws as those.
+/// @p image as the virtual frame's @p part, named NameOf(part): msgs::RgbFromImage,
+/// msgs::InstancesFromImage or msgs::DepthFromImage. @throws as those.
 cv::Mat VirtualPartFromImageMsg(const sensor_msgs::msg::Image& image, VirtualPart part);
 
 /// The forward speed of @p odom: twist.linear.x, m/s in the child (base) frame.

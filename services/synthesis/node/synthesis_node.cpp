@@ -142,7 +142,7 @@ void SynthesisNode::Impl::OnReal(const sensor_msgs::msg::Image& image) {
   std::lock_guard<std::mutex> lock(mutex);
   RealFrame frame{image.header(), cv::Mat()};
   try {
-    frame.rgb = RgbFromImageMsg(image, "real image");
+    frame.rgb = msgs::RgbFromImage(image, "real image");
     RequireRealImageSize(frame.rgb, camera.image_size(), "real image");
   } catch (const std::exception& e) {
     Reject("real image", e);

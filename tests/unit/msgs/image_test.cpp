@@ -207,5 +207,31 @@ TEST(ToImageMsg, RejectsUnknownEncoding) {
               ThrowsMessage<ConversionError>(HasSubstr("Image: encoding 'jpeg' is not supported")));
 }
 
+TEST(RgbFromImage, KeepsRgb8AndTurnsBgr8IntoRgb) {
+  const cv::Mat rgb(2, 3, CV_8UC3, cv::Scalar(10, 20, 30));
+  const cv::Mat from_rgb = RgbFromImage(ToImageMsg(rgb, "rgb8", MakeHeader()), "real image");
+  EXPECT_EQ(from_rgb.at<cv::Vec3b>(1, 2), cv::Vec3b(10, 20, 30));
+  const cv::Mat bgr(2, 3, CV_8UC3, cv::Scalar(30, 20, 10));  // the same colour in B G R
+  const cv::Mat from_bgr = RgbFromImage(ToImageMsg(bgr, "bgr8", MakeHeader()), "real image");
+  EXPECT_EQ(from_bgr.at<cv::Vec3b>(0, 0), cv::Vec3b(10, 20, 30));
+}
+
+TEST(RgbFromImage, RefusesOtherEncodingsNamingTheImage) {
+  const cv::Mat gray(2, 3, CV_8UC1, cv::Scalar(90));
+  EXPECT_THAT([&] { RgbFromImage(ToImageMsg(gray, "mono8", MakeHeader()), "real image"); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("real image must be rgb8 or bgr8, got 'mono8'")));
+}
+
+TEST(InstancesAndDepthFromImage, KeepTheirEncodingsAndRefuseOthersNamingTheImage) {
+  const cv::Mat instances(2, 3, CV_16UC1, cv::Scalar(7));
+  const cv::Mat depth(2, 3, CV_32FC1, cv::Scalar(2.5F));
+  EXPECT_EQ(InstancesFromImage(ToImageMsg(instances, "mono16", MakeHeader()), "ids").at<std::uint16_t>(1, 2), 7);
+  EXPECT_FLOAT_EQ(DepthFromImage(ToImageMsg(depth, "32FC1", MakeHeader()), "depth").at<float>(0, 1), 2.5F);
+  EXPECT_THAT([&] { InstancesFromImage(ToImageMsg(depth, "32FC1", MakeHeader()), "ids"); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("ids must be 16UC1, got '32FC1'")));
+  EXPECT_THAT([&] { DepthFromImage(ToImageMsg(instances, "16UC1", MakeHeader()), "depth"); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("depth must be 32FC1, got '16UC1'")));
+}
+
 }  // namespace
 }  // namespace svr::msgs

@@ -26,21 +26,6 @@ constexpr std::int64_t kStampNs = 1'000'000'000'123;
 
 std_msgs::msg::Header Header() { return msgs::MakeHeader(kStampNs, "camera_optical_frame"); }
 
-TEST(RgbFromImageMsg, KeepsRgb8AndTurnsBgr8IntoRgb) {
-  const cv::Mat rgb(2, 3, CV_8UC3, cv::Scalar(10, 20, 30));
-  const cv::Mat from_rgb = RgbFromImageMsg(msgs::ToImageMsg(rgb, "rgb8", Header()), "real image");
-  EXPECT_EQ(from_rgb.at<cv::Vec3b>(1, 2), cv::Vec3b(10, 20, 30));
-  const cv::Mat bgr(2, 3, CV_8UC3, cv::Scalar(30, 20, 10));  // the same colour in B G R
-  const cv::Mat from_bgr = RgbFromImageMsg(msgs::ToImageMsg(bgr, "bgr8", Header()), "real image");
-  EXPECT_EQ(from_bgr.at<cv::Vec3b>(0, 0), cv::Vec3b(10, 20, 30));
-}
-
-TEST(RgbFromImageMsg, RefusesOtherEncodingsNamingTheImage) {
-  const cv::Mat gray(2, 3, CV_8UC1, cv::Scalar(90));
-  EXPECT_THAT([&] { RgbFromImageMsg(msgs::ToImageMsg(gray, "mono8", Header()), "real image"); },
-              ThrowsMessage<std::invalid_argument>(HasSubstr("real image must be rgb8 or bgr8, got 'mono8'")));
-}
-
 TEST(VirtualPartFromImageMsg, DecodesEachPartByItsEncoding) {
   const cv::Mat instances(2, 3, CV_16UC1, cv::Scalar(7));
   const cv::Mat depth(2, 3, CV_32FC1, cv::Scalar(2.5F));

@@ -33,4 +33,20 @@ cv::Mat ToCvMat(const sensor_msgs::msg::Image& image);
 sensor_msgs::msg::Image ToImageMsg(const cv::Mat& mat, const std::string& encoding,
                                    const std_msgs::msg::Header& header);
 
+/// An rgb8 or bgr8 image as an RGB CV_8UC3 cv::Mat (bgr8 is converted): what a consumer of
+/// camera images (synthesis, the learned policy, dataset tools) accepts.
+/// @throws std::invalid_argument "<what> must be rgb8 or bgr8, got '<encoding>'";
+///   ConversionError for a malformed image (ToCvMat).
+cv::Mat RgbFromImage(const sensor_msgs::msg::Image& image, const std::string& what);
+
+/// A 16UC1 (or mono16) instance buffer as a CV_16UC1 cv::Mat.
+/// @throws std::invalid_argument "<what> must be 16UC1, got '<encoding>'"; ConversionError
+///   for a malformed image.
+cv::Mat InstancesFromImage(const sensor_msgs::msg::Image& image, const std::string& what);
+
+/// A 32FC1 depth image (m along the optical axis) as a CV_32FC1 cv::Mat.
+/// @throws std::invalid_argument "<what> must be 32FC1, got '<encoding>'"; ConversionError
+///   for a malformed image.
+cv::Mat DepthFromImage(const sensor_msgs::msg::Image& image, const std::string& what);
+
 }  // namespace svr::msgs
