@@ -16,17 +16,9 @@
 #include <string>
 #include <vector>
 
-namespace svr::dataset {
+#include "svr/dataset/label_tracker.h"
 
-/// The side topics a frame is paired with; defaults as docs/topics.md names them.
-struct ExportTopics {
-  std::string drive_command = "/svr/drive/cmd";             ///< svr_msgs/msg/DriveCommand (required per frame)
-  std::string wheel_odom = "/svr/real/wheel_odom";          ///< nav_msgs/msg/Odometry, twist.linear.x = speed (required)
-  std::string virtual_odom = "/svr/coloc/virtual_odom";     ///< nav_msgs/msg/Odometry, pose in the virtual world (required)
-  std::string route_command = "/svr/route/command";         ///< svr_msgs/msg/RouteCommand (optional)
-  std::string scenario_state = "/svr/virtual/scenario_state";  ///< svr_msgs/msg/ScenarioState (optional)
-  std::string collisions = "/svr/virtual/collisions";       ///< svr_msgs/msg/CollisionEvent (optional)
-};
+namespace svr::dataset {
 
 /// Image topics tried, in this order, when ExportOptions::image_topic is empty: the AR image
 /// (real camera with the virtual objects composited, what the policy sees) when the bag has
@@ -59,22 +51,6 @@ struct ExportOptions {
   /// @throws std::invalid_argument naming the field and the offending value.
   void Validate() const;
 };
-
-/// Why an image message in the time range did not become a row.
-enum class SkipReason {
-  kNoDriveCommand,      ///< no drive command received yet
-  kStaleDriveCommand,   ///< the latest is older than max_age_s
-  kNoSpeed,             ///< no wheel odometry received yet
-  kStaleSpeed,
-  kNoPose,              ///< no virtual-world pose received yet
-  kStalePose,
-  kImageUndecodable,    ///< the Image's CDR bytes do not decode, or its size/step/data disagree
-  kUnsupportedEncoding, ///< not rgb8, bgr8, rgba8, bgra8 or mono8
-};
-inline constexpr std::size_t kSkipReasonCount = 8;
-
-/// "no_drive_command", "stale_drive_command", ...: the key in dataset.yaml and the CLI summary.
-const char* SkipReasonName(SkipReason reason);
 
 struct ExportTopicStats {
   std::uint64_t messages = 0;        ///< read from the bag's start (state before start_s counts) up to end_s
