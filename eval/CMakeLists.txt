@@ -12,6 +12,7 @@
 #                        agents from the ego's pose, the AR image of the synthesis core, labels;
 #                        dataset_builder.h: the CIL training datasets (real, virtual, no
 #                        registration, SVR, enhanced SVR) from drives of the expert
+#   svr_eval_bag         bag_datasets.h: the same variants offline from one recorded bag
 add_library(svr_eval STATIC src/closed_loop.cpp src/data_variation.cpp src/delayed_policy.cpp src/steering_noise.cpp)
 target_include_directories(svr_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(svr_eval PUBLIC svr_policy_core svr_scenario svr_sim svr_world svr_vehicle)
@@ -28,4 +29,8 @@ if(TARGET svr_synthesis_core AND TARGET svr_virtual_world_core)
   target_link_libraries(svr_eval_camera PUBLIC svr_eval svr_synthesis_core opencv_core
                         PRIVATE svr_virtual_world_core svr_dataset opencv_imgproc yaml-cpp)
   target_compile_options(svr_eval_camera PRIVATE ${SVR_WARNING_FLAGS})
+  add_library(svr_eval_bag STATIC src/bag_datasets.cpp)
+  target_link_libraries(svr_eval_bag PUBLIC svr_eval_camera svr_dataset
+                        PRIVATE svr_bag svr_dds svr_msgs svr_idl opencv_imgproc yaml-cpp)
+  target_compile_options(svr_eval_bag PRIVATE ${SVR_WARNING_FLAGS})
 endif()

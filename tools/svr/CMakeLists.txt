@@ -9,7 +9,7 @@ if(NOT TARGET svr_eval_camera)
 endif()
 add_executable(svr main.cpp bag_commands.cpp bag_poses.cpp dataset_commands.cpp parameter_commands.cpp plot_commands.cpp synthesis_commands.cpp
                    topic_commands.cpp world_commands.cpp top_down_map.cpp)
-target_link_libraries(svr PRIVATE svr_eval svr_eval_camera svr_metrics svr_dds svr_base svr_msgs svr_bag svr_bag_dds svr_dataset svr_sim svr_scenario
+target_link_libraries(svr PRIVATE svr_eval svr_eval_camera svr_eval_bag svr_metrics svr_dds svr_base svr_msgs svr_bag svr_bag_dds svr_dataset svr_sim svr_scenario
                                   svr_world svr_vehicle CLI11::CLI11 opencv_imgcodecs opencv_imgproc)
 target_compile_options(svr PRIVATE ${SVR_WARNING_FLAGS})
 # `svr docs parameters <service>` renders the parameter table of each service core this build has.

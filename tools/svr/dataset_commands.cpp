@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <stdexcept>
 #include <utility>
 #include <vector>
@@ -12,6 +13,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "svr/base/config.h"
+#include "svr/eval/bag_datasets.h"
 #include "svr/eval/dataset_builder.h"
 
 namespace svr::cli {
@@ -29,10 +31,10 @@ std::string FramePath(const std::string& root, const char* variant, std::uint64_
 // where no registration and SVR differ most (an agent pasted, registration at work), among
 // every 10th; the real column shows the same frame number of its own drives, and enhanced SVR
 // its last (background-changed) frames.
-void WritePreview(const std::string& root, const eval::DatasetBuildReport& report) {
+void WritePreview(const std::string& root, const std::map<eval::DatasetVariant, eval::VariantCounts>& variants) {
   const auto frames_of = [&](eval::DatasetVariant v) {
-    const auto it = report.variants.find(v);
-    return it == report.variants.end() ? std::uint64_t{0} : it->second.frames;
+    const auto it = variants.find(v);
+    return it == variants.end() ? std::uint64_t{0} : it->second.frames;
   };
   const std::uint64_t obstacle_frames = std::max(frames_of(eval::DatasetVariant::kVirtual),
                                                  std::max(frames_of(eval::DatasetVariant::kSvr),
@@ -56,7 +58,7 @@ void WritePreview(const std::string& root, const eval::DatasetBuildReport& repor
   for (std::size_t r = 0; r < scored.size(); ++r) {
     const std::uint64_t f = scored[r].second;
     cv::Mat row;
-    for (const auto& [variant, counts] : report.variants) {
+    for (const auto& [variant, counts] : variants) {
       std::uint64_t frame = f;
       if (variant == eval::DatasetVariant::kEnhancedSvr) frame = enhanced_frames - 1 - r;
       cv::Mat image = frame < counts.frames ? cv::imread(FramePath(root, eval::VariantName(variant), frame)) : cv::Mat();
@@ -77,6 +79,30 @@ void WritePreview(const std::string& root, const eval::DatasetBuildReport& repor
 
 }  // namespace
 
+std::vector<eval::DatasetVariant> VariantsNamed(const std::vector<std::string>& names) {
+  std::vector<eval::DatasetVariant> variants;
+  for (const std::string& name : names) {
+    const auto variant = eval::VariantFromName(name);
+    if (!variant) {
+      throw std::invalid_argument("unknown variant '" + name + "' (known: real, virtual, no_registration, svr, enhanced_svr)");
+    }
+    variants.push_back(*variant);
+  }
+  return variants;
+}
+
+void PrintCounts(const std::map<eval::DatasetVariant, eval::VariantCounts>& variants) {
+  std::printf("  %-16s %7s %8s %6s %6s %9s  %s\n", "variant", "frames", "follow", "left", "right", "straight",
+              "content hash");
+  for (const auto& [variant, counts] : variants) {
+    std::printf("  %-16s %7llu %8llu %6llu %6llu %9llu  %s\n", eval::VariantName(variant),
+                static_cast<unsigned long long>(counts.frames), static_cast<unsigned long long>(counts.per_command[0]),
+                static_cast<unsigned long long>(counts.per_command[1]),
+                static_cast<unsigned long long>(counts.per_command[2]),
+                static_cast<unsigned long long>(counts.per_command[3]), counts.content_hash.c_str());
+  }
+}
+
 int DatasetBuild(const DatasetBuildCommand& command) {
   eval::DatasetBuildConfig config;
   config.output_dir = command.output;
@@ -90,17 +116,7 @@ int DatasetBuild(const DatasetBuildCommand& command) {
   if (!command.steering_noise) config.steering_noise.events_per_s = 0;
   eval::DatasetBuildReport report;
   try {
-    if (!command.variants.empty()) {
-      config.variants.clear();
-      for (const std::string& name : command.variants) {
-        const auto variant = eval::VariantFromName(name);
-        if (!variant) {
-          throw std::invalid_argument("unknown variant '" + name +
-                                      "' (known: real, virtual, no_registration, svr, enhanced_svr)");
-        }
-        config.variants.push_back(*variant);
-      }
-    }
+    if (!command.variants.empty()) config.variants = VariantsNamed(command.variants);
     report = eval::BuildDatasets(config, [](const eval::EpisodeRecord& e, std::uint64_t done, std::uint64_t total,
                                             double elapsed_s) {
       const double rate = elapsed_s > 0 ? static_cast<double>(done) / elapsed_s : 0;
@@ -121,16 +137,55 @@ int DatasetBuild(const DatasetBuildCommand& command) {
     return 2;
   }
   std::printf("wrote %s in %.1f s (%zu episodes):\n", command.output.c_str(), report.elapsed_s, report.episodes.size());
-  std::printf("  %-16s %7s %8s %6s %6s %9s  %s\n", "variant", "frames", "follow", "left", "right", "straight",
-              "content hash");
-  for (const auto& [variant, counts] : report.variants) {
-    std::printf("  %-16s %7llu %8llu %6llu %6llu %9llu  %s\n", eval::VariantName(variant),
-                static_cast<unsigned long long>(counts.frames), static_cast<unsigned long long>(counts.per_command[0]),
-                static_cast<unsigned long long>(counts.per_command[1]),
-                static_cast<unsigned long long>(counts.per_command[2]),
-                static_cast<unsigned long long>(counts.per_command[3]), counts.content_hash.c_str());
+  PrintCounts(report.variants);
+  WritePreview(command.output, report.variants);
+  return 0;
+}
+
+int DatasetSynthesize(const DatasetSynthesizeCommand& command) {
+  eval::BagSynthesisOptions options;
+  options.bag = command.bag;
+  options.output_dir = command.output;
+  options.max_age_s = command.max_age_s;
+  eval::BagSynthesisStats stats;
+  try {
+    if (!command.variants.empty()) options.variants = VariantsNamed(command.variants);
+    if (!command.synthesis_config.empty()) options.synthesis = synthesis::SynthesisNodeConfig::LoadFile(command.synthesis_config);
+    stats = eval::SynthesizeBagDatasets(options, [](const eval::BagSynthesisStats& so_far, double fraction) {
+      std::uint64_t written = 0;
+      for (const auto& [variant, counts] : so_far.variants) written = std::max(written, counts.frames);
+      std::fprintf(stderr, "svr dataset synthesize: %5.1f%%  %llu real frames read, %llu written per variant\n",
+                   100.0 * fraction, static_cast<unsigned long long>(so_far.real_frames),
+                   static_cast<unsigned long long>(written));
+    });
+  } catch (const std::invalid_argument& error) {
+    std::fprintf(stderr, "svr dataset synthesize: %s\n", error.what());
+    return 2;
+  } catch (const ConfigError& error) {
+    std::fprintf(stderr, "svr dataset synthesize: %s\n", error.what());
+    return 2;
   }
-  WritePreview(command.output, report);
+  std::printf("wrote %s in %.1f s: %llu real frames, %llu virtual frames, %llu paired (%llu real unpaired)\n",
+              command.output.c_str(), stats.elapsed_s, static_cast<unsigned long long>(stats.real_frames),
+              static_cast<unsigned long long>(stats.virtual_frames), static_cast<unsigned long long>(stats.pairing.paired),
+              static_cast<unsigned long long>(stats.pairing.unpaired_real));
+  for (std::size_t i = 0; i < dataset::kSkipReasonCount; ++i) {
+    if (stats.unlabelled[i] == 0) continue;
+    std::printf("  unlabelled %-22s %llu\n", dataset::SkipReasonName(static_cast<dataset::SkipReason>(i)),
+                static_cast<unsigned long long>(stats.unlabelled[i]));
+  }
+  if (stats.rejected_images > 0) std::printf("  rejected images %llu\n", static_cast<unsigned long long>(stats.rejected_images));
+  for (const auto& [variant, failed] : stats.synthesis_failed) {
+    if (failed > 0) std::printf("  %s: %llu pairs not composited\n", eval::VariantName(variant), static_cast<unsigned long long>(failed));
+  }
+  PrintCounts(stats.variants);
+  WritePreview(command.output, stats.variants);
+  for (const auto& [variant, counts] : stats.variants) {
+    if (counts.frames == 0) {
+      std::fprintf(stderr, "svr dataset synthesize: no %s frame written\n", eval::VariantName(variant));
+      return 1;
+    }
+  }
   return 0;
 }
 

@@ -20,6 +20,14 @@ struct DatasetBuildCommand {
   bool steering_noise = true;
 };
 
+struct DatasetSynthesizeCommand {
+  std::string bag;
+  std::string output;
+  std::vector<std::string> variants;  ///< empty = real, virtual, no_registration, svr
+  std::string synthesis_config = "deploy/config/synthesis.yaml";  ///< "" = the service's defaults
+  double max_age_s = 0.2;
+};
+
 /// The shipped routes with turns and the paper's three adversarial scenarios, relative to the
 /// source tree (the folder `svr` runs in).
 inline const std::vector<std::string> kDefaultDatasetScenarios = {
@@ -30,5 +38,10 @@ inline const std::vector<std::string> kDefaultDatasetScenarios = {
 /// on stdout. @return 0 on success, 2 for bad arguments or scenarios (nothing written), 1 when
 /// a drive or a write fails.
 int DatasetBuild(const DatasetBuildCommand& command);
+
+/// The variants offline from a bag (eval::SynthesizeBagDatasets), progress on stderr, a
+/// summary on stdout. @return 0 when every variant has frames, 2 for bad arguments, a bag
+/// without the topics or a broken synthesis config (nothing written), 1 otherwise.
+int DatasetSynthesize(const DatasetSynthesizeCommand& command);
 
 }  // namespace svr::cli

@@ -128,6 +128,22 @@ int main(int argc, char** argv) {
   dataset_build_app->add_flag("!--no-steering-noise", dataset_build.steering_noise,
                               "drive without CIL's steering perturbations");
 
+  svr::cli::DatasetSynthesizeCommand dataset_synthesize;
+  CLI::App* dataset_synthesize_app = dataset->add_subcommand(
+      "synthesize", "real, virtual, no_registration and svr datasets offline from one recorded bag");
+  dataset_synthesize_app->add_option("bag", dataset_synthesize.bag, "bag folder or .db3 file")->required();
+  dataset_synthesize_app->add_option("output", dataset_synthesize.output, "folder of the datasets (new, or empty)")
+      ->required();
+  dataset_synthesize_app->add_option("--variants", dataset_synthesize.variants, "variants to write (default all four)")
+      ->delimiter(',');
+  dataset_synthesize_app->add_option("--config", dataset_synthesize.synthesis_config,
+                                     "the synthesis service's config (camera, pairing, objects; \"\" = defaults)")
+      ->capture_default_str();
+  dataset_synthesize_app->add_option("--max-age", dataset_synthesize.max_age_s,
+                                     "leave out a frame whose drive command, speed or pose is older than this (s)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+
   CLI::App* bag = app.add_subcommand("bag", "rosbag2 bags");
   bag->require_subcommand(1);
   std::string bag_path;
@@ -233,6 +249,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*dataset_build_app) return svr::cli::DatasetBuild(dataset_build);
+    if (*dataset_synthesize_app) return svr::cli::DatasetSynthesize(dataset_synthesize);
     if (*bag_info) return svr::cli::BagInfo(bag_path);
     if (*bag_reindex) return svr::cli::BagReindex(bag_path);
     if (*bag_play) return svr::cli::BagPlay(play, shutdown);
