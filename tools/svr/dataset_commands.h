@@ -28,11 +28,11 @@ struct DatasetSynthesizeCommand {
   double max_age_s = 0.2;
 };
 
-/// The shipped routes with turns and the paper's three adversarial scenarios, relative to the
-/// source tree (the folder `svr` runs in).
+/// The shipped routes with turns (Table II's two target routes) and the paper's three
+/// adversarial scenarios, relative to the source tree (the folder `svr` runs in).
 inline const std::vector<std::string> kDefaultDatasetScenarios = {
-    "deploy/scenarios/turns.yaml", "deploy/scenarios/cut_in.yaml", "deploy/scenarios/car_following.yaml",
-    "deploy/scenarios/red_light.yaml"};
+    "deploy/scenarios/turns.yaml", "deploy/scenarios/turns_east.yaml", "deploy/scenarios/cut_in.yaml",
+    "deploy/scenarios/car_following.yaml", "deploy/scenarios/red_light.yaml"};
 
 /// Builds the datasets (eval::BuildDatasets) with progress on stderr and a summary per variant
 /// on stdout. @return 0 on success, 2 for bad arguments or scenarios (nothing written), 1 when

@@ -104,7 +104,7 @@ int main(int argc, char** argv) {
       "build", "the Table II datasets (real, virtual, no_registration, svr, enhanced_svr) from drives of the expert");
   dataset_build_app->add_option("output", dataset_build.output, "folder of the datasets (new, or empty)")->required();
   dataset_build_app->add_option("--scenario", dataset_build.scenarios,
-                                "scenario file, repeatable (default: turns, cut_in, car_following, red_light of deploy/scenarios)")
+                                "scenario file, repeatable (default: turns, turns_east, cut_in, car_following, red_light of deploy/scenarios)")
       ->check(CLI::ExistingFile);
   dataset_build_app->add_option("--variants", dataset_build.variants, "variants to build (default all)")->delimiter(',');
   dataset_build_app->add_option("--samples", dataset_build.samples, "frames per variant (the paper: 7000)")

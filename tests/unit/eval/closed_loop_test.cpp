@@ -110,6 +110,7 @@ const Case kCases[] = {
     {"agx_cut_in.yaml", 4.5, 0.0},         // follows the slow cutter, stands behind it 3 s
     {"agx_red_light.yaml", 3.5, 1.0},      // stands ~1.4 s at the red, then for the violator
     {"turns.yaml", 14.0, 0.0},             // no traffic: two turns and the ring
+    {"turns_east.yaml", 14.0, 1.0},        // turns.yaml turned by 180 deg; a red light first
 };
 
 void PrintTo(const Case& c, std::ostream* os) { *os << c.file; }
