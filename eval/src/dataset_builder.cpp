@@ -392,6 +392,9 @@ DatasetBuildReport BuildDatasets(const DatasetBuildConfig& config, const Dataset
                             bool drop_agents, bool vary_appearance, const std::function<std::uint64_t()>& written,
                             const FrameSink& sink) {
     const double pass_started_s = elapsed();
+    // Every scenario gets its share even when the pass is shorter than one round of them.
+    const std::uint64_t scenarios = config.scenarios.size();
+    const std::uint64_t episode_cap = (target + scenarios - 1) / scenarios;
     for (std::uint64_t k = 0; written() < target; ++k) {
       EpisodeSpec spec;
       spec.pass = pass;
@@ -400,7 +403,9 @@ DatasetBuildReport BuildDatasets(const DatasetBuildConfig& config, const Dataset
       spec.seed = Mix(config.seed, pass_id * 1'000'003ULL + k);
       spec.drop_agents = drop_agents;
       if (vary_appearance) spec.vary_appearance_of = &twin_of(spec.scenario_path);
-      const EpisodeRecord record = RunEpisode(config, spec, stages, sink, [&] { return written() >= target; });
+      const std::uint64_t before = written();
+      const EpisodeRecord record =
+          RunEpisode(config, spec, stages, sink, [&] { return written() >= target || written() - before >= episode_cap; });
       report.episodes.push_back(record);
       if (progress) progress(record, written(), target, elapsed() - pass_started_s);
       if (record.frames == 0) {

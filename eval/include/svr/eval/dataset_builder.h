@@ -15,7 +15,9 @@
 // by frame, so they differ only in what registration does. The twin is rendered from the true
 // pose with TwinPoseError added: the misalignment a colocation estimate and the render's
 // latency leave, which registration is there to remove. Every episode's scenario is varied by
-// VaryScenario with its own seed; scenarios are taken in turn.
+// VaryScenario with its own seed; scenarios are taken in turn, and an episode ends after its
+// scenario's duration or samples / scenarios frames, so that a small dataset still holds
+// every scenario.
 //
 // Output: <output_dir>/<variant>/ in svr/dataset/dataset_writer.h's layout (dataset.yaml is
 // the variant's manifest: counts per command and scenario, episodes with their seeds, the
