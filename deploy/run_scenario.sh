@@ -2,17 +2,21 @@
 # Runs one scenario in closed loop, each part its own process on a private DDS domain:
 #   svr_sensor_gateway (sim source: the physical world, /clock), svr_colocation (LIS, or the
 #   virtual world's ground-truth passthrough), svr_virtual_world (the twin), svr_policy (the
-#   expert), and optionally svr_recorder.
+#   expert, or the driver chosen), and optionally svr_recorder.
 # Waits for the scenario's end, stops everything with SIGTERM, prints the virtual world's
 # summary and exits 0 if the scenario passed, 3 if it failed, 1 on any other error.
 #
-#   deploy/run_scenario.sh [--scenario NAME|PATH] [--driver expert|cruise] [--rtf F]
+#   deploy/run_scenario.sh [--scenario NAME|PATH] [--driver expert|cruise|cil] [--model FILE]
+#                          [--cil-camera ar|real] [--rtf F]
 #                          [--colocation lis|lio|lio_gicp|passthrough] [--synthesis] [--save-ar N]
 #                          [--record BAG_DIR] [--out DIR] [--timeout S]
 # With colocation (default lis) the robot starts standing (IMU initialisation) and the policy
 # brakes until the first pose; passthrough keeps the scenario's flying start. --synthesis also
 # runs svr_synthesis (AR images on /svr/ar/camera/image); --save-ar N (implies --synthesis) has
 # it write every N-th AR image and its real camera frame as PNG into OUT/ar_frames.
+# --driver cil drives with the learned policy of --model FILE (required) on the AR image
+# (--cil-camera ar, the default: implies --synthesis) or the real camera image (real); the
+# gateway then starts in drive mode auto_policy, so that it takes the policy's commands.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${SVR_BUILD_DIR:-$root/build}"
@@ -25,10 +29,14 @@ timeout_s=""
 colocation="lis"
 synthesis=""
 save_ar=""
+model=""
+cil_camera="ar"
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --scenario) scenario="$2"; shift 2 ;;
     --driver) driver="$2"; shift 2 ;;
+    --model) model="$2"; shift 2 ;;
+    --cil-camera) cil_camera="$2"; shift 2 ;;
     --rtf) rtf="$2"; shift 2 ;;
     --record) record="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
@@ -36,7 +44,7 @@ while [[ $# -gt 0 ]]; do
     --colocation) colocation="$2"; shift 2 ;;
     --synthesis) synthesis=1; shift ;;
     --save-ar) synthesis=1; save_ar="$2"; shift 2 ;;
-    -h|--help) sed -n 2,14p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,19p "$0"; exit 0 ;;
     *) echo "run_scenario.sh: unknown argument '$1' (see --help)" >&2; exit 1 ;;
   esac
 done
@@ -46,6 +54,19 @@ fi
 if [[ "$scenario" != */* && "$scenario" != *.yaml ]]; then scenario="$root/deploy/scenarios/$scenario.yaml"; fi
 [[ -f "$scenario" ]] || { echo "run_scenario.sh: no scenario file $scenario" >&2; exit 1; }
 scenario="$(cd "$(dirname "$scenario")" && pwd)/$(basename "$scenario")"
+case "$driver" in
+  expert|cruise) [[ -z "$model" ]] || { echo "run_scenario.sh: --model is for --driver cil, not $driver" >&2; exit 1; } ;;
+  cil)
+    [[ -n "$model" ]] || { echo "run_scenario.sh: --driver cil needs --model FILE (a model saved by svr_cil)" >&2; exit 1; }
+    [[ -f "$model" ]] || { echo "run_scenario.sh: no model file $model" >&2; exit 1; }
+    model="$(cd "$(dirname "$model")" && pwd)/$(basename "$model")"
+    case "$cil_camera" in
+      ar) synthesis=1 ;;
+      real) ;;
+      *) echo "run_scenario.sh: --cil-camera must be ar or real, got '$cil_camera'" >&2; exit 1 ;;
+    esac ;;
+  *) echo "run_scenario.sh: --driver must be expert, cruise or cil, got '$driver'" >&2; exit 1 ;;
+esac
 case "$colocation" in
   lis|lio|lio_gicp|passthrough) ;;
   *) echo "run_scenario.sh: --colocation must be lis, lio, lio_gicp or passthrough, got '$colocation'" >&2; exit 1 ;;
@@ -79,10 +100,14 @@ if [[ -n "$record" ]]; then
 fi
 gateway_flags=()
 policy_flags=()
+if [[ "$driver" == cil ]]; then
+  gateway_flags=(--mode auto_policy)
+  policy_flags=(--model "$model" --image-topic "/svr/$cil_camera/camera/image")
+fi
 world_flags=(--ego-pose passthrough)
 if [[ "$colocation" != passthrough ]]; then
-  gateway_flags=(--start-at-rest)
-  policy_flags=(--hold-without-pose)
+  gateway_flags+=(--start-at-rest)
+  policy_flags+=(--hold-without-pose)
   world_flags=(--ego-pose colocation)
   "$build/services/colocation/node/svr_colocation" -c "$root/deploy/config/colocation.yaml" --scenario "$scenario" \
       --method "$colocation" > "$out/colocation.log" 2>&1 &
@@ -125,6 +150,9 @@ if [[ -f "$out/colocation.log" ]]; then
 fi
 if [[ -f "$out/sensor_gateway.log" ]]; then
   grep -h "achieved real-time factor\|drive commands received" "$out/sensor_gateway.log" | sed 's/^.*\] //' || true
+fi
+if [[ "$driver" == cil && -f "$out/policy.log" ]]; then
+  grep -h "stopped: camera images\|stopped: cil" "$out/policy.log" | sed 's/^.*\] //' || true
 fi
 case "$status" in
   0) echo "== $name: passed"; exit 0 ;;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "svr/geometry/so3.h"
 #include "svr/world/perturbation.h"
@@ -43,6 +44,8 @@ void LoopConfig::Validate() const {
           control_rate_hz);
   Require(std::isfinite(rest_s) && rest_s >= 0, "rest_s", "finite and >= 0", rest_s);
   Require(std::isfinite(duration_s) && duration_s >= 0, "duration_s", "finite and >= 0", duration_s);
+  Require(std::isfinite(announce_distance_m) && announce_distance_m >= 0, "announce_distance_m", "finite and >= 0 m",
+          announce_distance_m);
   Require(sim.ground_truth.enabled, "sim.ground_truth.enabled", "true (the loop drives from the truth)", 0);
   policy_delay.Validate();
   if (steering_noise) steering_noise->Validate();
@@ -104,6 +107,7 @@ ClosedLoop::ClosedLoop(const LoopConfig& config, std::unique_ptr<policy::Policy>
   route_ = std::make_unique<scenario::Route>(twin_, scenario_.ego.route, scenario_.ego.start);
   runner_ = std::make_unique<scenario::ScenarioRunner>(scenario_, twin_, params_);
   monitor_ = std::make_unique<scenario::EpisodeMonitor>(twin_, *route_, params_);
+  route_progress_ = std::make_unique<policy::RouteProgress>(*route_, config_.announce_distance_m);
   if (policy) {
     policy_ = std::move(policy);
   } else {
@@ -146,6 +150,10 @@ vehicle::VehicleState ClosedLoop::ego_in_twin() const {
   return ego;
 }
 
+void ClosedLoop::SetCameraImage(cv::Mat rgb, Nanoseconds stamp_ns) {
+  camera_ = policy::CameraImage{std::move(rgb), stamp_ns};
+}
+
 bool ClosedLoop::Step(sim::SimSink* sink) {
   if (finished()) return false;
   TruthTap tap(truth_, sink);
@@ -157,7 +165,16 @@ bool ClosedLoop::Step(sim::SimSink* sink) {
   const vehicle::VehicleState ego = ego_in_twin();
   runner_->Step(static_cast<double>(period_ns_) * 1e-9, ego);  // (3)
   monitor_->Update(runner_->time_s(), ego, *runner_);            // (4)
-  decision_ = policy_->Decide(policy::PrivilegedInput(*runner_, twin_, ego));  // (5)
+  policy::PolicyInput input = policy::PrivilegedInput(*runner_, twin_, ego);  // (5)
+  route_progress_->Update(Eigen::Vector2d(ego.x, ego.y));
+  input.command = route_progress_->command();
+  input.now_ns = sim_->now();
+  input.camera = camera_;
+  if (!policy_->privileged()) {
+    input.obstacles.clear();
+    input.lights.clear();
+  }
+  decision_ = policy_->Decide(input);
   label_ = noisy_ != nullptr ? noisy_->label() : decision_;
   sim_->SetCommand(decision_.actuators);
   return true;

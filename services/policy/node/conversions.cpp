@@ -4,9 +4,11 @@
 #include <stdexcept>
 
 #include <Eigen/Geometry>
+#include <opencv2/imgproc.hpp>
 
 #include "svr/dds/topics.h"
 #include "svr/msgs/geometry.h"
+#include "svr/msgs/image.h"
 #include "svr/msgs/time.h"
 #include "svr_msgs/msg/TrafficLightArray.h"
 
@@ -58,9 +60,25 @@ world::LightState ToLightState(std::uint8_t value) {
   }
 }
 
+bool IsCameraEncoding(const std::string& encoding) { return encoding == "rgb8" || encoding == "bgr8"; }
+
+CameraImage ToCameraImage(const sensor_msgs::msg::Image& image) {
+  if (!IsCameraEncoding(image.encoding())) {
+    throw std::invalid_argument("camera image encoding '" + image.encoding() + "' is not rgb8 or bgr8");
+  }
+  CameraImage camera;
+  camera.rgb = msgs::ToCvMat(image);
+  if (image.encoding() == "bgr8") cv::cvtColor(camera.rgb, camera.rgb, cv::COLOR_BGR2RGB);
+  camera.stamp_ns = msgs::ToNanoseconds(image.header().stamp());
+  return camera;
+}
+
 std::uint8_t DriveSourceOf(const std::string& driver) {
-  return driver == "teleop" ? svr_msgs::msg::DriveCommand_Constants::SOURCE_HUMAN
-                            : svr_msgs::msg::DriveCommand_Constants::SOURCE_EXPERT;
+  using svr_msgs::msg::DriveCommand_Constants::SOURCE_EXPERT;
+  using svr_msgs::msg::DriveCommand_Constants::SOURCE_HUMAN;
+  using svr_msgs::msg::DriveCommand_Constants::SOURCE_POLICY;
+  if (driver == "teleop") return SOURCE_HUMAN;
+  return driver == "cil" ? SOURCE_POLICY : SOURCE_EXPERT;
 }
 
 svr_msgs::msg::DriveCommand ToDriveCommandMsg(std::int64_t now_ns, const vehicle::ActuatorCommand& actuators,

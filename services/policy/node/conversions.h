@@ -11,6 +11,7 @@
 
 #include "geometry_msgs/msg/Pose.h"
 #include "nav_msgs/msg/Odometry.h"
+#include "sensor_msgs/msg/Image.h"
 #include "svr/policy/control_state.h"
 #include "svr/policy/policy.h"
 #include "svr/vehicle/bicycle.h"
@@ -42,7 +43,17 @@ std::vector<Obstacle> ToObstacles(const svr_msgs::msg::ObstacleArray& message);
 /// safe state.
 world::LightState ToLightState(std::uint8_t value);
 
-/// DriveCommand_Constants::SOURCE_HUMAN for the "teleop" driver, SOURCE_EXPERT for any other.
+/// Whether the cil driver takes images of @p encoding: rgb8 and bgr8 (converted to RGB).
+bool IsCameraEncoding(const std::string& encoding);
+
+/// The RGB pixels of an rgb8 or bgr8 @p image (bgr8 converted; a deep copy either way) and
+/// its header stamp. The size is not checked here (CheckCameraImage does).
+/// @throws std::invalid_argument "camera image encoding '<e>' is not rgb8 or bgr8";
+///   svr::msgs::ConversionError for a malformed image (sizes, step, data) or stamp.
+CameraImage ToCameraImage(const sensor_msgs::msg::Image& image);
+
+/// DriveCommand_Constants::SOURCE_HUMAN for the "teleop" driver, SOURCE_POLICY for "cil" (the
+/// learned policy), SOURCE_EXPERT for any other.
 std::uint8_t DriveSourceOf(const std::string& driver);
 
 /// The DriveCommand stamped @p now_ns in frame base: @p actuators as floats, @p command and

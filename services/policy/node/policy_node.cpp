@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <condition_variable>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -10,8 +11,10 @@
 
 #include "conversions.h"
 #include "nav_msgs/msg/Odometry.h"
+#include "sensor_msgs/msg/Image.h"
 #include "svr/dds/timer.h"
 #include "svr/dds/topics.h"
+#include "svr/policy/cil_policy.h"
 #include "svr/policy/control_state.h"
 #include "svr/policy/policy.h"
 #include "svr/policy/teleop.h"
@@ -33,6 +36,32 @@ namespace {
 
 constexpr auto kStopPollPeriod = std::chrono::milliseconds(20);
 
+/// The first few dropped images are each logged, then every hundredth: a camera stuck on a
+/// wrong encoding at 30 Hz must not flood the log, but stays visible while it lasts.
+constexpr std::uint64_t kDropsLoggedAtFirst = 5;
+constexpr std::uint64_t kDropLogInterval = 100;
+/// Every this-many network decisions the cil driver's decide times are logged (about 20 s of
+/// the 15 Hz camera).
+constexpr std::uint64_t kDecideTimesLogEvery = 300;
+constexpr double kUsPerMs = 1e3;
+
+bool WorthALogLine(std::uint64_t dropped_so_far) {
+  return dropped_so_far <= kDropsLoggedAtFirst || dropped_so_far % kDropLogInterval == 0;
+}
+
+/// The learned driver of @p config's cil section, its throttle cut at @p target_speed_mps.
+/// @throws std::invalid_argument without a model, or as CilPolicy's constructor.
+std::unique_ptr<CilPolicy> MakeCilDriver(const CilNodeConfig& config, double target_speed_mps) {
+  if (config.model_path.empty()) {
+    throw std::invalid_argument("driver cil needs a model: give --model FILE or cil.model in the config file");
+  }
+  CilPolicyConfig cil;
+  cil.model_path = config.model_path;
+  cil.max_image_age_s = config.max_image_age_s;
+  cil.target_speed_mps = target_speed_mps;
+  return std::make_unique<CilPolicy>(cil);
+}
+
 }  // namespace
 
 struct PolicyNode::Impl {
@@ -41,6 +70,7 @@ struct PolicyNode::Impl {
   world::World twin;
   scenario::Scenario scenario;
   std::unique_ptr<Policy> driver;  // null for teleop
+  CilPolicy* cil = nullptr;        // the driver, when it is "cil"
   std::optional<JoystickReader> joystick;
   std::optional<TeleopSession> teleop;
 
@@ -52,6 +82,17 @@ struct PolicyNode::Impl {
   CommandStamps command_stamps;
   std::atomic<std::uint64_t> commands_sent{0};
   std::atomic<std::uint64_t> ticks_without_pose{0};
+
+  // Driver cil: images in, and the worker that decides on each (the DDS callback only stores).
+  std::atomic<std::uint64_t> images_accepted{0};
+  std::atomic<std::uint64_t> images_wrong_encoding{0};
+  std::atomic<std::uint64_t> images_malformed{0};
+  std::atomic<std::uint64_t> images_wrong_size{0};
+  std::mutex image_mutex;
+  std::condition_variable image_ready;
+  bool image_pending = false;  // guarded by image_mutex
+  bool camera_stale = false;   // timer thread only: the health reported
+  std::uint64_t decide_times_logged_at = 0;  // under control_mutex
 
   std::unique_ptr<dds::Publisher<svr_msgs::msg::DriveCommand>> drive;
   std::unique_ptr<dds::Publisher<svr_msgs::msg::RouteCommand>> route_command;
@@ -65,7 +106,11 @@ struct PolicyNode::Impl {
     twin = world::LoadWorld(world_path);
     scenario = scenario::LoadScenario(config.scenario_path, twin);
     scenario::Route route(twin, scenario.ego.route, scenario.ego.start);
-    if (config.driver != "teleop") {
+    if (config.driver == "cil") {
+      std::unique_ptr<CilPolicy> learned = MakeCilDriver(config.cil, scenario.ego.target_speed_mps);
+      cil = learned.get();
+      driver = std::move(learned);
+    } else if (config.driver != "teleop") {
       PolicyContext context;
       context.route = &route;
       context.target_speed_mps = scenario.ego.target_speed_mps;
@@ -87,6 +132,15 @@ struct PolicyNode::Impl {
     if (driver && ShouldTryFirstCommand(commands_sent.load(), node.Now())) Control(node.Now());
   }
   void PublishRouteCommand(std::int64_t now_ns);
+
+  void OnImage(const sensor_msgs::msg::Image& message);
+  void DropImage(std::atomic<std::uint64_t>& count, const char* what, const std::string& why);
+  /// Driver cil, on its own thread: one decision per accepted image, until @p stop.
+  void DecideOnImages(const std::atomic<bool>& stop);
+  /// Driver cil, at the control rate: brake (the driver's own stale-image decision) while
+  /// there is no image at most max_image_age_s old, and report it in the health.
+  void CheckCamera(std::int64_t now_ns);
+  void UpdateCilCounters();  // with control_mutex held
 };
 
 void PolicyNode::Impl::CreateEndpoints() {
@@ -105,6 +159,11 @@ void PolicyNode::Impl::CreateEndpoints() {
   if (teleop) {
     estop = node.CreatePublisher<svr_msgs::msg::EmergencyStop>(topics::kEmergencyStop, dds::QosOf(topics::kEmergencyStop));
     mode = node.CreatePublisher<svr_msgs::msg::DriveMode>(topics::kDriveMode, dds::QosOf(topics::kDriveMode));
+  }
+  if (cil != nullptr) {
+    subscriptions.push_back(node.CreateSubscription<sensor_msgs::msg::Image>(
+        config.cil.image_topic, dds::QosOf(config.cil.image_topic),
+        [this](const sensor_msgs::msg::Image& image, const dds::MessageInfo&) { OnImage(image); }));
   }
   if (privileged()) {
     subscriptions.push_back(node.CreateSubscription<svr_msgs::msg::ObstacleArray>(
@@ -146,10 +205,101 @@ void PolicyNode::Impl::Control(std::int64_t now_ns) {
       ToDriveCommandMsg(now_ns, decision.actuators, decision.command, DriveSourceOf(config.driver));
   command_stamps.Sent(now_ns);
   if (drive->Publish(message)) commands_sent.fetch_add(1);
+  if (cil != nullptr) UpdateCilCounters();
   std::lock_guard<std::mutex> lock(mutex);
   if (decision.reason != last_reason) {
     spdlog::info("{}: {}", DriverName(), decision.reason);
     last_reason = decision.reason;
+  }
+}
+
+void PolicyNode::Impl::DropImage(std::atomic<std::uint64_t>& count, const char* what, const std::string& why) {
+  const std::uint64_t dropped = count.fetch_add(1) + 1;
+  node.GetCounter(std::string("camera image ") + what).fetch_add(1);
+  if (WorthALogLine(dropped)) spdlog::warn("camera image on {} dropped ({} {} so far): {}", config.cil.image_topic, dropped, what, why);
+}
+
+void PolicyNode::Impl::OnImage(const sensor_msgs::msg::Image& message) {
+  if (!IsCameraEncoding(message.encoding())) {
+    DropImage(images_wrong_encoding, "wrong_encoding", "encoding '" + message.encoding() + "' is not rgb8 or bgr8");
+    return;
+  }
+  CameraImage image;
+  try {
+    image = ToCameraImage(message);
+  } catch (const std::exception& error) {
+    DropImage(images_malformed, "malformed", error.what());
+    return;
+  }
+  const ImageProblem problem = CheckCameraImage(image.rgb);
+  if (problem != ImageProblem::kNone) {
+    DropImage(images_wrong_size, "wrong_size", std::string(ToString(problem)) + ": " + DescribeCameraImage(image.rgb));
+    return;
+  }
+  images_accepted.fetch_add(1);
+  node.GetCounter("camera image accepted").fetch_add(1);
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    state->SetCamera(std::move(image));
+  }
+  {
+    std::lock_guard<std::mutex> lock(image_mutex);
+    image_pending = true;
+  }
+  image_ready.notify_one();
+}
+
+void PolicyNode::Impl::DecideOnImages(const std::atomic<bool>& stop) {
+  while (!stop) {
+    {
+      std::unique_lock<std::mutex> lock(image_mutex);
+      if (!image_ready.wait_for(lock, kStopPollPeriod, [this] { return image_pending; })) continue;
+      image_pending = false;
+    }
+    Control(node.Now());
+  }
+}
+
+void PolicyNode::Impl::CheckCamera(std::int64_t now_ns) {
+  bool stale = true;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (const std::optional<CameraImage>& camera = state->camera()) {
+      const std::int64_t age_ns = now_ns - camera->stamp_ns;
+      const std::int64_t max_age_ns = cil->config().MaxImageAgeNs();
+      stale = age_ns > max_age_ns || age_ns < -max_age_ns;
+    }
+  }
+  if (stale != camera_stale) {
+    camera_stale = stale;
+    if (stale) {
+      const std::string why = "no camera image on " + config.cil.image_topic + " at most " +
+                              std::to_string(config.cil.max_image_age_s) + " s old: braking";
+      spdlog::warn("cil: {}", why);
+      node.SetHealth(dds::Health::kWarn, why);
+    } else {
+      spdlog::info("cil: camera images on {} again", config.cil.image_topic);
+      node.SetHealth(dds::Health::kOk, "");
+    }
+  }
+  if (stale) Control(now_ns);  // the driver brakes on a missing or old image
+}
+
+void PolicyNode::Impl::UpdateCilCounters() {
+  const CilPolicyStats stats = cil->stats();
+  node.GetCounter("cil decisions").store(stats.decisions);
+  node.GetCounter("cil braked_no_image").store(stats.braked_no_image);
+  node.GetCounter("cil braked_stale_image").store(stats.braked_stale_image);
+  node.GetCounter("cil rejected_images").store(stats.rejected_images());
+  node.GetCounter("cil non_finite").store(stats.non_finite_speed + stats.non_finite_output);
+  node.GetCounter("cil failed").store(stats.failed);
+  node.GetCounter("cil decide_p50_us").store(static_cast<std::uint64_t>(stats.decide_p50_ms * kUsPerMs));
+  node.GetCounter("cil decide_p99_us").store(static_cast<std::uint64_t>(stats.decide_p99_ms * kUsPerMs));
+  if (stats.decisions > 0 && stats.decisions % kDecideTimesLogEvery == 0 && stats.decisions != decide_times_logged_at) {
+    decide_times_logged_at = stats.decisions;
+    spdlog::info("cil: {} decisions; decide p50 {:.2f} ms, p99 {:.2f} ms, max {:.2f} ms (last {})", stats.decisions,
+                 stats.decide_p50_ms, stats.decide_p99_ms, stats.decide_max_ms,
+                 std::min<std::uint64_t>(stats.decisions, kCilTimingWindow));
   }
 }
 
@@ -194,6 +344,12 @@ PolicyNode::PolicyNode(dds::Node& node, const PolicyNodeConfig& config) : impl_(
   const scenario::Route& route = impl_->state->progress().route();
   spdlog::info("policy: driver '{}' on scenario '{}' ({} junctions on the route, {:.1f} m)", impl_->DriverName(),
                impl_->scenario.name, route.junctions().size(), route.Length());
+  if (impl_->cil != nullptr) {
+    const cil::NetworkConfig& network = impl_->cil->network_config();
+    spdlog::info("cil: model {} (width x{}), camera {}, images older than {} s braked, throttle cut above {} m/s",
+                 impl_->config.cil.model_path, network.width_multiplier, impl_->config.cil.image_topic,
+                 impl_->config.cil.max_image_age_s, impl_->cil->config().target_speed_mps);
+  }
 }
 
 PolicyNode::~PolicyNode() = default;
@@ -203,6 +359,8 @@ void PolicyNode::Run(const std::atomic<bool>& stop) {
   dds::PeriodicTimer control(impl_->node, "control", control_period, [this](std::int64_t now_ns) {
     if (impl_->teleop) {
       impl_->Teleop(now_ns);
+    } else if (impl_->cil != nullptr) {
+      impl_->CheckCamera(now_ns);  // decisions come with the images (DecideOnImages)
     } else {
       impl_->Control(now_ns);
     }
@@ -211,16 +369,27 @@ void PolicyNode::Run(const std::atomic<bool>& stop) {
   dds::PeriodicTimer planner(impl_->node, "route", route_period,
                              [this](std::int64_t now_ns) { impl_->PublishRouteCommand(now_ns); });
   impl_->node.SetHealth(dds::Health::kOk, "");
+  std::thread decider;
+  if (impl_->cil != nullptr) decider = std::thread([this, &stop] { impl_->DecideOnImages(stop); });
   while (!stop) {
     std::this_thread::sleep_for(kStopPollPeriod);
     impl_->BootstrapControl();  // until the first command: the clock may be held
   }
+  if (decider.joinable()) decider.join();
 }
 
 PolicyRunStats PolicyNode::Stats() const {
   PolicyRunStats stats;
   stats.commands_sent = impl_->commands_sent.load();
   stats.ticks_without_pose = impl_->ticks_without_pose.load();
+  stats.images_accepted = impl_->images_accepted.load();
+  stats.images_wrong_encoding = impl_->images_wrong_encoding.load();
+  stats.images_malformed = impl_->images_malformed.load();
+  stats.images_wrong_size = impl_->images_wrong_size.load();
+  if (impl_->cil != nullptr) {
+    std::lock_guard<std::mutex> control_lock(impl_->control_mutex);
+    stats.cil = impl_->cil->stats();
+  }
   std::lock_guard<std::mutex> lock(impl_->mutex);
   stats.last_reason = impl_->last_reason;
   return stats;

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "svr/dds/node.h"
+#include "svr/policy/cil_policy.h"
 #include "svr/policy/policy_node_config.h"
 
 namespace svr::policy {
@@ -19,6 +20,13 @@ struct PolicyRunStats {
   std::uint64_t commands_sent = 0;
   std::uint64_t ticks_without_pose = 0;  ///< control ticks skipped: no ego pose yet or stale
   std::string last_reason;
+  /// Driver cil: camera images taken, and dropped before the driver (each also a heartbeat
+  /// counter "camera image <what>").
+  std::uint64_t images_accepted = 0;
+  std::uint64_t images_wrong_encoding = 0;  ///< not rgb8 / bgr8
+  std::uint64_t images_malformed = 0;       ///< sizes, step or data inconsistent
+  std::uint64_t images_wrong_size = 0;      ///< not the network's 320 x 240 (or empty)
+  CilPolicyStats cil;                       ///< the driver's own counters and decide times
 };
 
 class PolicyNode {

@@ -9,3 +9,5 @@ svr_add_test(policy_control_state_test SOURCES control_state_test.cpp LIBS svr_p
 if(TARGET svr_policy_node)
   svr_add_test(policy_conversions_test SOURCES conversions_test.cpp LIBS svr_policy_node svr_msgs GTest::gmock)
 endif()
+# The learned driver on a small seeded network the test saves itself (svr_policy_cil, torch).
+svr_add_test(policy_cil_test SOURCES cil_policy_test.cpp LIBS svr_policy_cil GTest::gmock)

@@ -101,6 +101,23 @@ TEST(ControlStateTick, TheInputCarriesTimeSinceTheFirstDrivenTickEgoCommandObsta
   EXPECT_EQ(later.input.lights.at("light_w_eb"), world::LightState::kGreen);
 }
 
+TEST(ControlStateTick, TheInputCarriesTheNewestCameraImageAndTheTickTime) {
+  const scenario::Route route = TurnRoute();
+  ControlState state = MakeState(false, false);
+  state.SetEgo(EgoAt(route, route.start_s(), kNow));
+  EXPECT_FALSE(state.Tick(kNow).input.camera.has_value());  // none before the first image
+  const cv::Mat first(240, 320, CV_8UC3, cv::Scalar(1, 2, 3));
+  const cv::Mat second(240, 320, CV_8UC3, cv::Scalar(4, 5, 6));
+  state.SetCamera({first, kNow - 30'000'000});
+  state.SetCamera({second, kNow - 10'000'000});
+  const ControlTick tick = state.Tick(kNow + 1);
+  ASSERT_EQ(tick.action, TickAction::kDrive);
+  EXPECT_EQ(tick.input.now_ns, kNow + 1);
+  ASSERT_TRUE(tick.input.camera.has_value());
+  EXPECT_EQ(tick.input.camera->stamp_ns, kNow - 10'000'000);
+  EXPECT_EQ(tick.input.camera->rgb.data, second.data);  // shared, not copied
+}
+
 TEST(RouteProgress, HasNoReportBeforeTheFirstUpdate) {
   const RouteProgress progress(TurnRoute(), kAnnounceM);
   EXPECT_FALSE(progress.valid());

@@ -127,7 +127,38 @@ TEST(PolicyNodeConfigFromConfig, RejectsAnOutOfRangeValueWithTheRangeAndTheValue
 TEST(PolicyNodeConfigFromConfig, RejectsAnUnknownDriverListingTheKnownOnes) {
   EXPECT_THAT([] { FromYaml("scenario: /s.yaml\ndriver: learned\n"); },
               ThrowsMessage<ConfigError>(HasSubstr(
-                  "policy.yaml: key 'driver' (line 2): 'learned' is not a driver: use cruise, expert, or teleop")));
+                  "policy.yaml: key 'driver' (line 2): 'learned' is not a driver: use cruise, expert, cil or teleop")));
+}
+
+TEST(PolicyNodeConfigFromConfig, ReadsTheCilSectionWithTheModelRelativeToTheFile) {
+  const PolicyNodeConfig config = FromYaml(R"(
+scenario: /s.yaml
+driver: cil
+cil:
+  model: ../models/policy.pt
+  image_topic: /svr/real/camera/image
+  max_image_age_s: 0.5
+)",
+                                           "/deploy/config/policy.cil.yaml");
+  EXPECT_EQ(config.driver, "cil");
+  EXPECT_EQ(config.cil.model_path, "/deploy/models/policy.pt");
+  EXPECT_EQ(config.cil.image_topic, "/svr/real/camera/image");
+  EXPECT_DOUBLE_EQ(config.cil.max_image_age_s, 0.5);
+  const PolicyNodeConfig defaults = FromYaml("scenario: /s.yaml\ndriver: cil\n");
+  EXPECT_EQ(defaults.cil.model_path, "");  // the node's --model then
+  EXPECT_EQ(defaults.cil.image_topic, "/svr/ar/camera/image");
+  EXPECT_DOUBLE_EQ(defaults.cil.max_image_age_s, 0.25);
+}
+
+TEST(PolicyNodeConfigFromConfig, RejectsACilImageTopicThatIsNoCameraAndAnAgeOfZero) {
+  EXPECT_THAT([] { FromYaml("scenario: /s.yaml\ncil:\n  image_topic: /svr/virtual/camera/image\n"); },
+              ThrowsMessage<ConfigError>(HasSubstr(
+                  "key 'cil.image_topic' (line 3): '/svr/virtual/camera/image' is not a camera topic: use "
+                  "/svr/ar/camera/image (AR) or /svr/real/camera/image (real)")));
+  EXPECT_THAT([] { FromYaml("scenario: /s.yaml\ncil:\n  max_image_age_s: 0\n"); },
+              ThrowsMessage<ConfigError>(HasSubstr("key 'cil.max_image_age_s' (line 3): expected a value in")));
+  EXPECT_THAT([] { FromYaml("scenario: /s.yaml\ncil:\n  modle: x.pt\n"); },
+              ThrowsMessage<ConfigError>(HasSubstr("cil.modle")));
 }
 
 TEST(PolicyNodeConfigFromConfig, ReportsATeleopMappingValidateRefusesAtTheDevice) {

@@ -13,8 +13,9 @@
 //   3. otherwise the agents step by T against the ego's true pose in the twin
 //      (X_virtual_base of the latest ground truth: privileged, the same for every observer);
 //   4. the episode monitor scores the ego in the twin;
-//   5. the policy decides from the agents and lights, its actuators apply from the next
-//      physics step.
+//   5. the policy decides from the agents and lights (a privileged driver's only), the route
+//      planner's command at the ego (policy::RouteProgress, as the policy node's) and the
+//      newest camera image SetCameraImage gave; its actuators apply from the next physics step.
 //
 // Frames: P the physical world, V the twin (p_P = X_physical_virtual * p_V), B the base.
 
@@ -23,8 +24,10 @@
 #include <optional>
 #include <string>
 
+#include "svr/base/time.h"
 #include "svr/eval/delayed_policy.h"
 #include "svr/eval/steering_noise.h"
+#include "svr/policy/control_state.h"
 #include "svr/policy/policy.h"
 #include "svr/scenario/episode_monitor.h"
 #include "svr/scenario/route.h"
@@ -53,6 +56,9 @@ struct LoopConfig {
   bool start_at_rest = true;
   /// policy::MakePolicy name of the driver, used when the constructor gets no policy.
   std::string driver = "expert";
+  /// m, >= 0: a junction's route command is given this far before it
+  /// (PolicyNodeConfig::announce_distance_m, same default).
+  double announce_distance_m = 1.5;
   /// Lateness of the driver (DelayedPolicy), for testing it as on a loaded machine; none by default.
   PolicyDelay policy_delay;
   /// Steering perturbations for recovery data (NoisySteeringPolicy, applied after the delay);
@@ -79,6 +85,12 @@ class ClosedLoop {
   ~ClosedLoop();
   ClosedLoop(const ClosedLoop&) = delete;
   ClosedLoop& operator=(const ClosedLoop&) = delete;
+
+  /// The camera image the driver sees from the next decision on (PolicyInput::camera):
+  /// @p rgb (RGB, shared, not copied: the caller must not write into it afterwards) captured
+  /// at @p stamp_ns on the physical sim's clock (CameraSample::stamp_ns). A non-privileged
+  /// driver judges its age against the decision's time (PolicyInput::now_ns = sim time).
+  void SetCameraImage(cv::Mat rgb, Nanoseconds stamp_ns);
 
   /// One control period (the recipe above); samples go to @p sink when given.
   /// @returns false, doing nothing, once the end time has been reached.
@@ -112,6 +124,8 @@ class ClosedLoop {
   vehicle::VehicleState ego_in_twin() const;
   /// The last decision of the driver (default before the first).
   const policy::DriveDecision& decision() const { return decision_; }
+  /// The route planner at the ego's last decision (PolicyInput::command's source).
+  const policy::RouteProgress& route_progress() const { return *route_progress_; }
   /// The driver's own last decision: decision() without the steering perturbation (the label
   /// a dataset records); equal to decision() without LoopConfig::steering_noise.
   const policy::DriveDecision& label() const { return label_; }
@@ -128,6 +142,8 @@ class ClosedLoop {
   std::unique_ptr<scenario::Route> route_;
   std::unique_ptr<scenario::ScenarioRunner> runner_;
   std::unique_ptr<scenario::EpisodeMonitor> monitor_;
+  std::unique_ptr<policy::RouteProgress> route_progress_;
+  std::optional<policy::CameraImage> camera_;
   std::unique_ptr<policy::Policy> policy_;
   std::unique_ptr<sim::PhysicalSim> sim_;
   std::optional<sim::GroundTruthEvent> truth_;

@@ -64,9 +64,11 @@ ControlTick ControlState::Tick(std::int64_t now_ns) {
   route_.Update(Eigen::Vector2d(ego_->pose.x, ego_->pose.y));
   tick.action = TickAction::kDrive;
   tick.input.time_s = static_cast<double>(now_ns - *start_ns_) * kSecondsPerNanosecond;
+  tick.input.now_ns = now_ns;
   tick.input.ego_pose = ego_->pose;
   tick.input.ego_speed_mps = ego_->speed_mps;
   tick.input.command = route_.command();
+  tick.input.camera = camera_;
   tick.input.obstacles = obstacles_;
   tick.input.lights = lights_;
   return tick;

@@ -19,7 +19,7 @@ std::unique_ptr<Policy> MakePolicy(const std::string& name, const PolicyContext&
   }
   if (!known) {
     throw std::invalid_argument("unknown policy '" + name + "'; known policies: " + list +
-                                " (the learned conditional-imitation policy is not available yet)");
+                                " (the learned policy 'cil' needs a model: svr::policy::CilPolicy)");
   }
   if (context.route == nullptr) {
     throw std::invalid_argument("policy '" + name + "' needs a route (PolicyContext::route is null)");

@@ -17,6 +17,16 @@ constexpr int kMaxAxisValue = 32767;
 
 std::int64_t PeriodNsOf(double rate_hz) { return static_cast<std::int64_t>(1e9 / rate_hz); }
 
+/// A relative @p path resolved against the folder of the file @p node came from.
+std::string RelativeToFile(const ConfigNode& node, std::string path) {
+  if (!path.empty() && std::filesystem::path(path).is_relative() && !node.Origin().empty()) {
+    path = (std::filesystem::path(node.Origin()).parent_path() / path).lexically_normal().string();
+  }
+  return path;
+}
+
+constexpr double kMaxImageAgeLimitS = 10.0;  // CilPolicyConfig::Validate's bound
+
 }  // namespace
 
 std::int64_t PolicyNodeConfig::ControlPeriodNs() const { return PeriodNsOf(rate_hz); }
@@ -25,17 +35,14 @@ std::int64_t PolicyNodeConfig::RouteCommandPeriodNs() const { return PeriodNsOf(
 
 PolicyNodeConfig PolicyNodeConfig::FromConfig(const ConfigNode& root) {
   PolicyNodeConfig config;
-  std::string scenario = root.Get<std::string>("scenario");
-  if (!scenario.empty() && std::filesystem::path(scenario).is_relative() && !root.Origin().empty()) {
-    scenario = (std::filesystem::path(root.Origin()).parent_path() / scenario).lexically_normal().string();
-  }
-  config.scenario_path = scenario;
+  config.scenario_path = RelativeToFile(root, root.Get<std::string>("scenario"));
   config.driver = root.Get<std::string>("driver", config.driver);
   const std::vector<std::string> names = PolicyNames();
-  if (config.driver != "teleop" && std::find(names.begin(), names.end(), config.driver) == names.end()) {
+  if (config.driver != "teleop" && config.driver != "cil" &&
+      std::find(names.begin(), names.end(), config.driver) == names.end()) {
     std::string known;
     for (const std::string& name : names) known += name + ", ";
-    throw root.Error("driver", "'" + config.driver + "' is not a driver: use " + known + "or teleop");
+    throw root.Error("driver", "'" + config.driver + "' is not a driver: use " + known + "cil or teleop");
   }
   config.rate_hz = root.GetInRange<double>("rate_hz", 1.0, 1000.0, config.rate_hz);
   config.route_command_rate_hz = root.GetInRange<double>("route_command_rate_hz", 0.1, 1000.0, config.route_command_rate_hz);
@@ -62,6 +69,17 @@ PolicyNodeConfig PolicyNodeConfig::FromConfig(const ConfigNode& root) {
     } catch (const std::invalid_argument& error) {
       throw teleop->Error("device", std::string("teleop mapping: ") + error.what());
     }
+  }
+  if (auto cil = root.OptionalChild("cil")) {
+    CilNodeConfig& c = config.cil;
+    c.model_path = RelativeToFile(*cil, cil->Get<std::string>("model", c.model_path));
+    c.image_topic = cil->Get<std::string>("image_topic", c.image_topic);
+    if (c.image_topic != kArImageTopic && c.image_topic != kRealImageTopic) {
+      throw cil->Error("image_topic", "'" + c.image_topic + "' is not a camera topic: use " + kArImageTopic +
+                                          " (AR) or " + kRealImageTopic + " (real)");
+    }
+    // Open at 0: an image of age 0 is as new as it gets, so 0 would never drive.
+    c.max_image_age_s = cil->GetInRange<double>("max_image_age_s", 1e-3, kMaxImageAgeLimitS, c.max_image_age_s);
   }
   root.RejectUnknownKeys();
   return config;

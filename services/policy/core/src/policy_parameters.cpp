@@ -7,7 +7,9 @@ namespace {
 
 const std::vector<ParameterDoc> kDocs = {
     {"scenario", "scenario file whose route and cruise speed are driven, relative to this file"},
-    {"driver", "expert, cruise (the expert blind to obstacles and lights) or teleop (a joystick or wheel)"},
+    {"driver",
+     "expert, cruise (the expert blind to obstacles and lights), cil (the learned policy on the camera) or teleop "
+     "(a joystick or wheel)"},
     {"rate_hz", "drive commands per second, Hz"},
     {"route_command_rate_hz", "route commands per second, Hz"},
     {"announce_distance_m", "a turn is announced this far before its junction, m"},
@@ -25,6 +27,9 @@ const std::vector<ParameterDoc> kDocs = {
     {"teleop.brake_pressed", "raw brake axis value fully pressed"},
     {"teleop.estop_button", "button that latches the e-stop; -1 = none"},
     {"teleop.mode_button", "button that toggles the drive mode; -1 = none"},
+    {"cil.model", "the CIL model archive (its side file beside it, .json), relative to this file; --model overrides"},
+    {"cil.image_topic", "camera topic driven on: /svr/ar/camera/image (AR) or /svr/real/camera/image"},
+    {"cil.max_image_age_s", "an image older than this is not driven on (the policy brakes), s"},
 };
 
 }  // namespace
@@ -34,7 +39,8 @@ const std::vector<ParameterDoc>& PolicyParameterDocs() { return kDocs; }
 ParameterTableSpec PolicyParameterTable() {
   return {"policy",
           {{"deploy/config/policy.yaml", ""},
-           {"deploy/config/policy.teleop.yaml", "where the file has a teleop section, which acts with driver teleop"}},
+           {"deploy/config/policy.teleop.yaml", "where the file has a teleop section, which acts with driver teleop"},
+           {"deploy/config/policy.cil.yaml", "where the file has a cil section, which acts with driver cil"}},
           [](const ConfigNode& root) { PolicyNodeConfig::FromConfig(root); },
           kDocs};
 }

@@ -9,6 +9,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -106,11 +107,16 @@ class ControlState {
   /// Replaces the obstacle list; the first one lets a privileged driver start.
   void SetObstacles(std::vector<Obstacle> obstacles);
   void SetLight(const std::string& id, world::LightState state) { lights_[id] = state; }
+  /// Replaces the newest camera image (a learned driver's input; its age is the driver's to judge).
+  void SetCamera(CameraImage image) { camera_ = std::move(image); }
+  /// The newest camera image; none before the first SetCamera.
+  const std::optional<CameraImage>& camera() const { return camera_; }
 
   /// The tick at @p now_ns. Without an ego pose at most kMaxPoseAgeNs old, or for a
   /// privileged driver before the first obstacle list, it holds (hold_without_pose) or skips.
   /// Otherwise it drives: the route progress moves to the ego, and the input carries the time
-  /// since the first driven tick, the ego, the route's command, the obstacles and lights.
+  /// since the first driven tick, @p now_ns, the ego, the route's command, the newest camera
+  /// image, the obstacles and lights.
   ControlTick Tick(std::int64_t now_ns);
 
   const RouteProgress& progress() const { return route_; }
@@ -124,6 +130,7 @@ class ControlState {
   bool have_obstacles_ = false;
   std::vector<Obstacle> obstacles_;
   std::map<std::string, world::LightState> lights_;
+  std::optional<CameraImage> camera_;
   std::optional<std::int64_t> start_ns_;  // the first driven tick
 };
 

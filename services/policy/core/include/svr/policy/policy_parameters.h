@@ -12,7 +12,8 @@ namespace svr::policy {
 /// One description (meaning and unit) per key PolicyNodeConfig::FromConfig reads.
 const std::vector<ParameterDoc>& PolicyParameterDocs();
 
-/// deploy/config/policy.yaml, then the teleop driver's file (the teleop mapping's keys); read
+/// deploy/config/policy.yaml, then the teleop driver's file (the teleop mapping's keys) and the
+/// cil driver's (model and camera); read
 /// by PolicyNodeConfig::FromConfig, described by PolicyParameterDocs().
 ParameterTableSpec PolicyParameterTable();
 
