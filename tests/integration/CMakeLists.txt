@@ -33,9 +33,18 @@ endif()
 if(TARGET svr_policy_node)
   svr_add_test(integration_policy_teleop_test SOURCES policy_teleop_test.cpp LIBS svr_policy_node)
 endif()
+if(TARGET svr_policy_node)
+  # The cil driver in process on a small seeded model the test saves (links libtorch).
+  svr_add_test(integration_policy_cil_test SOURCES policy_cil_test.cpp LIBS svr_policy_node svr_cil svr_msgs)
+endif()
 if(TARGET svr_sensor_gateway AND TARGET svr_virtual_world AND TARGET svr_policy)
   svr_add_test(integration_run_scenario_test SOURCES run_scenario_test.cpp LIBS GTest::gmock)
   add_dependencies(integration_run_scenario_test svr_sensor_gateway svr_virtual_world svr_policy)
+endif()
+if(TARGET svr_sensor_gateway AND TARGET svr_virtual_world AND TARGET svr_policy)
+  # run_scenario.sh --driver cil on a small seeded model the test saves (links libtorch).
+  svr_add_test(integration_run_scenario_cil_test SOURCES run_scenario_cil_test.cpp LIBS svr_cil GTest::gmock)
+  add_dependencies(integration_run_scenario_cil_test svr_sensor_gateway svr_virtual_world svr_policy)
 endif()
 if(TARGET svr_gateway_node AND TARGET svr_bag)
   svr_add_test(integration_gateway_replay_source_test SOURCES gateway_replay_source_test.cpp

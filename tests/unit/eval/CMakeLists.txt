@@ -9,3 +9,7 @@ if(TARGET svr_eval_camera)
   svr_add_test(eval_camera_pipeline_test SOURCES camera_pipeline_test.cpp
                LIBS svr_eval_camera svr_virtual_world_core opencv_imgproc)
 endif()
+# A CilPolicy (svr_policy_cil, torch) fed by the camera pipeline in the loop harness.
+if(TARGET svr_eval_camera AND TARGET svr_policy_cil)
+  svr_add_test(eval_cil_closed_loop_test SOURCES cil_closed_loop_test.cpp LIBS svr_eval_camera svr_policy_cil)
+endif()
