@@ -11,6 +11,8 @@
 #include <Eigen/Geometry>
 
 #include "conversions.h"
+#include "svr/msgs/header.h"
+#include "svr/msgs/image.h"
 #include "svr/msgs/geometry.h"
 #include "svr/msgs/time.h"
 #include "svr_msgs/msg/TrafficLightArray.h"
@@ -99,6 +101,22 @@ TEST(PolicyConversions, DriveCommandCarriesStampActuatorsCommandAndSource) {
   EXPECT_EQ(message.source(), svr_msgs::msg::DriveCommand_Constants::SOURCE_EXPERT);
   EXPECT_EQ(DriveSourceOf("cruise"), svr_msgs::msg::DriveCommand_Constants::SOURCE_EXPERT);
   EXPECT_EQ(DriveSourceOf("teleop"), svr_msgs::msg::DriveCommand_Constants::SOURCE_HUMAN);
+  EXPECT_EQ(DriveSourceOf("cil"), svr_msgs::msg::DriveCommand_Constants::SOURCE_POLICY);
+}
+
+TEST(PolicyConversions, CameraImagesAreRgbWithTheirStampAndOtherEncodingsRefused) {
+  const cv::Mat bgr(2, 3, CV_8UC3, cv::Scalar(10, 20, 30));  // B G R
+  const sensor_msgs::msg::Image message = msgs::ToImageMsg(bgr, "bgr8", msgs::MakeHeader(1'500'000'000, "camera"));
+  const CameraImage image = ToCameraImage(message);
+  EXPECT_EQ(image.stamp_ns, 1'500'000'000);
+  ASSERT_EQ(image.rgb.type(), CV_8UC3);
+  EXPECT_EQ(image.rgb.at<cv::Vec3b>(1, 2), cv::Vec3b(30, 20, 10));  // R G B
+  EXPECT_TRUE(IsCameraEncoding("rgb8"));
+  EXPECT_FALSE(IsCameraEncoding("mono8"));
+  const cv::Mat grey(2, 3, CV_8UC1, cv::Scalar(1));
+  EXPECT_THAT([&] { ToCameraImage(msgs::ToImageMsg(grey, "mono8", msgs::MakeHeader(0, "camera"))); },
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  ::testing::HasSubstr("camera image encoding 'mono8' is not rgb8 or bgr8")));
 }
 
 TEST(PolicyConversions, RouteCommandCarriesTheReport) {
