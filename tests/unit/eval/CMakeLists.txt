@@ -14,3 +14,7 @@ if(TARGET svr_eval_camera)
   svr_add_test(eval_dataset_builder_test SOURCES dataset_builder_test.cpp
                LIBS svr_eval_camera opencv_imgcodecs yaml-cpp GTest::gmock)
 endif()
+# A CilPolicy (svr_policy_cil, torch) fed by the camera pipeline in the loop harness.
+if(TARGET svr_eval_camera AND TARGET svr_policy_cil)
+  svr_add_test(eval_cil_closed_loop_test SOURCES cil_closed_loop_test.cpp LIBS svr_eval_camera svr_policy_cil)
+endif()
