@@ -64,8 +64,8 @@ struct CameraPipeline::Impl {
         route(loop.route(), config.announce_distance_m) {
     const std::vector<scenario::AgentState>& agents = loop.runner().agents();
     for (std::size_t i = 0; i < agents.size(); ++i) {
-      const world::Material& material = loop.twin().MaterialNamed(loop.scenario().agents[i].material);
-      handles.push_back(scene.AddAgent(agents[i].size, material, agents[i].instance));
+      // The agent's mesh and livery, as the virtual world service draws it.
+      handles.push_back(scene.AddAgent(scenario::AppearanceOf(loop.scenario().agents[i], loop.twin()), agents[i].instance));
       agent_instances.push_back(static_cast<std::uint16_t>(agents[i].instance));
     }
     if (config.synthesis) {

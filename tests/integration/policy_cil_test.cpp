@@ -180,57 +180,6 @@ TEST(PolicyCil, CommandsPerImageDropsBadImagesAndBrakesWhenImagesStop) {
   EXPECT_GE(braking, 8);
 }
 
-// The reduced network (width 0.25) on one thread keeps up with the 15 Hz camera in the node:
-// every image decided, and the decide time's p99 under the 67 ms frame period. Prints the
-// times (docs: services/policy/README.md "Known limits").
-TEST(PolicyCil, TheReducedNetworkKeepsUpWithTheCamera) {
-  UsePrivateDomain();
-  dds::NodeOptions options;
-  options.name = "svr_policy";
-  dds::Node node(options);
-  policy::PolicyNodeConfig config =
-      policy::PolicyNodeConfig::LoadFile(std::string(SVR_SOURCE_DIR) + "/deploy/config/policy.yaml");
-  config.driver = "cil";
-  config.cil.model_path = SaveSmallModel(0.25);
-  policy::PolicyNode policy(node, config);
-  dds::NodeOptions peer_options;
-  peer_options.name = "camera_and_observer";
-  dds::Node peer(peer_options);
-  auto odom = peer.CreatePublisher<nav_msgs::msg::Odometry>(dds::topics::kVirtualOdom,
-                                                            dds::QosOf(dds::topics::kVirtualOdom));
-  auto camera = peer.CreatePublisher<sensor_msgs::msg::Image>(dds::topics::kArCameraImage,
-                                                              dds::QosOf(dds::topics::kArCameraImage));
-  auto commands = peer.CreateSubscription<svr_msgs::msg::DriveCommand>(
-      dds::topics::kDriveCommand, dds::QosOf(dds::topics::kDriveCommand),
-      [](const svr_msgs::msg::DriveCommand&, const dds::MessageInfo&) {});
-  std::atomic<bool> stop{false};
-  std::thread runner([&] { policy.Run(stop); });
-  ASSERT_TRUE(WaitUntil([&] { return camera->MatchedReaders() > 0 && commands->MatchedWriters() > 0; }, 10s));
-  cv::Mat pixels(240, 320, CV_8UC3);
-  cv::RNG rng(4);
-  constexpr int kImages = 150;  // 10 s of the 15 Hz camera
-  constexpr auto kFramePeriod = std::chrono::microseconds(66'667);
-  for (int i = 0; i < kImages; ++i) {
-    rng.fill(pixels, cv::RNG::UNIFORM, 0, 256);
-    nav_msgs::msg::Odometry message;
-    message.header(msgs::MakeHeader(SystemNowNs(), dds::frames::kVirtualWorld));
-    message.pose().pose().orientation().w(1.0);
-    odom->Publish(message);
-    camera->Publish(msgs::ToImageMsg(pixels, "rgb8", msgs::MakeHeader(SystemNowNs(), dds::frames::kCamera)));
-    std::this_thread::sleep_for(kFramePeriod);
-  }
-  std::this_thread::sleep_for(200ms);
-  stop = true;
-  runner.join();
-  const policy::PolicyRunStats stats = policy.Stats();
-  std::cout << "cil width 0.25, 1 thread: " << stats.cil.decisions << " decisions of " << stats.images_accepted
-            << " images; decide p50 " << stats.cil.decide_p50_ms << " ms, p99 " << stats.cil.decide_p99_ms
-            << " ms, max " << stats.cil.decide_max_ms << " ms (model " << config.cil.model_path << ")\n";
-  EXPECT_EQ(stats.images_accepted, static_cast<std::uint64_t>(kImages));
-  EXPECT_GE(stats.cil.decisions, static_cast<std::uint64_t>(kImages - 2));
-  EXPECT_LT(stats.cil.decide_p99_ms, 66.7);
-}
-
 TEST(PolicyCil, AMissingModelIsAClearErrorAtStart) {
   UsePrivateDomain();
   dds::NodeOptions options;

@@ -67,8 +67,7 @@ CameraImage ToCameraImage(const sensor_msgs::msg::Image& image) {
     throw std::invalid_argument("camera image encoding '" + image.encoding() + "' is not rgb8 or bgr8");
   }
   CameraImage camera;
-  camera.rgb = msgs::ToCvMat(image);
-  if (image.encoding() == "bgr8") cv::cvtColor(camera.rgb, camera.rgb, cv::COLOR_BGR2RGB);
+  camera.rgb = msgs::RgbFromImage(image, "camera image");
   camera.stamp_ns = msgs::ToNanoseconds(image.header().stamp());
   return camera;
 }
