@@ -16,9 +16,7 @@ std::string ShapeText(c10::IntArrayRef sizes) {
   return out.str();
 }
 
-}  // namespace
-
-void SaveModel(CilNetwork& network, const std::string& model_path) {
+void Save(CilNetwork& network, const std::string& model_path, const TrainingInfo* training) {
   try {
     torch::save(network, model_path);
   } catch (const c10::Error& error) {
@@ -26,9 +24,17 @@ void SaveModel(CilNetwork& network, const std::string& model_path) {
   }
   const std::string side_path = SideFilePath(model_path);
   std::ofstream side(side_path, std::ios::trunc);
-  side << SideFileJson(network->config());
+  side << SideFileJson(network->config(), training);
   side.close();
   if (!side) throw ModelFileError("SaveModel: cannot write " + side_path);
+}
+
+}  // namespace
+
+void SaveModel(CilNetwork& network, const std::string& model_path) { Save(network, model_path, nullptr); }
+
+void SaveModel(CilNetwork& network, const std::string& model_path, const TrainingInfo& training) {
+  Save(network, model_path, &training);
 }
 
 CilNetwork LoadModel(const std::string& model_path) {

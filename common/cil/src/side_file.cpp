@@ -64,7 +64,7 @@ void Expect(const ConfigNode& node, const std::string& key, const T& expected) {
 
 namespace detail {
 
-JsonObject SideFileObject(const NetworkConfig& config) {
+JsonObject SideFileObject(const NetworkConfig& config, const TrainingInfo* training) {
   const LayerSizes sizes = LayerSizesOf(config);
   JsonObject network;
   network.Add("width_multiplier", JsonNumber(config.width_multiplier))
@@ -120,6 +120,25 @@ JsonObject SideFileObject(const NetworkConfig& config) {
       .Add("architecture", architecture)
       .Add("input", input)
       .Add("commands", commands);
+  if (training != nullptr) {
+    std::vector<std::string> datasets;
+    for (const TrainedDataset& dataset : training->datasets) {
+      JsonObject entry;
+      entry.Add("folder", JsonString(dataset.folder))
+          .Add("content_hash", JsonString(dataset.content_hash))
+          .Add("samples", JsonInteger(dataset.samples));
+      datasets.push_back(entry.Dump(3));
+    }
+    JsonObject section;
+    section.Add("datasets", JsonArray(datasets))
+        .Add("iterations", JsonInteger(training->iterations))
+        .Add("seed", JsonInteger(training->seed))
+        .Add("batch_size", JsonInteger(training->batch_size))
+        .Add("validation_fraction", JsonNumber(training->validation_fraction));
+    if (training->validation_loss) section.Add("validation_loss", JsonNumber(*training->validation_loss));
+    section.Add("git_commit", JsonString(training->git_commit));
+    root.Add("training", section);
+  }
   return root;
 }
 
@@ -127,7 +146,9 @@ JsonObject SideFileObject(const NetworkConfig& config) {
 
 std::string SideFilePath(const std::string& model_path) { return model_path + ".json"; }
 
-std::string SideFileJson(const NetworkConfig& config) { return detail::SideFileObject(config).Dump() + "\n"; }
+std::string SideFileJson(const NetworkConfig& config, const TrainingInfo* training) {
+  return detail::SideFileObject(config, training).Dump() + "\n";
+}
 
 NetworkConfig ReadSideFile(const std::string& side_file_path) {
   const ConfigNode root = ConfigNode::LoadFile(side_file_path);
@@ -171,8 +192,32 @@ NetworkConfig ReadSideFile(const std::string& side_file_path) {
     Expect(entry, "cil", static_cast<int>(command));
     Expect(entry, "branch", BranchIndex(command));
   }
+  // Informational, read by ReadTrainingInfo: Has() marks it known without entering it.
+  (void)root.Has("training");
   root.RejectUnknownKeys();
   return config;
+}
+
+std::optional<TrainingInfo> ReadTrainingInfo(const std::string& side_file_path) {
+  ReadSideFile(side_file_path);
+  const ConfigNode root = ConfigNode::LoadFile(side_file_path);
+  const std::optional<ConfigNode> section = root.OptionalChild("training");
+  if (!section) return std::nullopt;
+  TrainingInfo info;
+  for (const ConfigNode& entry : section->ChildList("datasets")) {
+    TrainedDataset dataset;
+    dataset.folder = entry.Get<std::string>("folder");
+    dataset.content_hash = entry.Get<std::string>("content_hash");
+    dataset.samples = entry.Get<std::int64_t>("samples");
+    info.datasets.push_back(dataset);
+  }
+  info.iterations = section->Get<std::int64_t>("iterations");
+  info.seed = section->Get<std::int64_t>("seed");
+  info.batch_size = section->Get<std::int64_t>("batch_size");
+  info.validation_fraction = section->Get<double>("validation_fraction");
+  if (section->Has("validation_loss")) info.validation_loss = section->Get<double>("validation_loss");
+  info.git_commit = section->Get<std::string>("git_commit");
+  return info;
 }
 
 }  // namespace svr::cil

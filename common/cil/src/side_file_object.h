@@ -4,9 +4,11 @@
 
 #include "json_writer.h"
 #include "svr/cil/network_config.h"
+#include "svr/cil/side_file.h"
 
 namespace svr::cil::detail {
 
-JsonObject SideFileObject(const NetworkConfig& config);
+/// With a `training` member when @p training is not null.
+JsonObject SideFileObject(const NetworkConfig& config, const TrainingInfo* training = nullptr);
 
 }  // namespace svr::cil::detail

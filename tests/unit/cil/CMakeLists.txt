@@ -7,3 +7,8 @@ svr_add_test(cil_post_processing_test SOURCES post_processing_test.cpp LIBS svr_
 svr_add_test(cil_network_test SOURCES network_test.cpp LIBS svr_cil GTest::gmock)
 svr_add_test(cil_loss_test SOURCES loss_test.cpp LIBS svr_cil GTest::gmock)
 svr_add_test(cil_model_io_test SOURCES model_io_test.cpp LIBS svr_cil svr_base GTest::gmock)
+# The trainer: datasets and augmentation need no torch; the trainer tests train width-1/16
+# networks on generated 24-frame datasets (a second or two each).
+svr_add_test(cil_training_dataset_test SOURCES training_dataset_test.cpp LIBS svr_cil opencv_imgcodecs opencv_imgproc GTest::gmock)
+svr_add_test(cil_augmentation_test SOURCES augmentation_test.cpp LIBS svr_cil opencv_imgcodecs opencv_imgproc GTest::gmock)
+svr_add_test(cil_trainer_test SOURCES trainer_test.cpp LIBS svr_cil svr_base opencv_imgcodecs GTest::gmock)

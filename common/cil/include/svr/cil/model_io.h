@@ -45,6 +45,10 @@ class ModelFileError : public std::runtime_error {
 /// @throws ModelFileError naming the file that cannot be written.
 void SaveModel(CilNetwork& network, const std::string& model_path);
 
+/// As above, with the side file's `training` section from @p training (the trainer's output).
+/// @throws ModelFileError naming the file that cannot be written.
+void SaveModel(CilNetwork& network, const std::string& model_path, const TrainingInfo& training);
+
 /// The network of the side file of @p model_path with the archive's weights, in eval mode.
 /// @throws svr::ConfigError for a side file that is missing, not the format above, or whose
 ///   architecture, input or commands differ from this build's (naming key, line, the file's
