@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdlib>
 #include <iostream>
+#include <limits>
 
 #include "svr/base/logging.h"
 #include "svr/base/shutdown.h"
@@ -11,6 +12,7 @@
 #include "plot_commands.h"
 #include "synthesis_commands.h"
 #include "topic_commands.h"
+#include "train_commands.h"
 #include "world_commands.h"
 
 namespace {
@@ -162,6 +164,24 @@ int main(int argc, char** argv) {
   bag_deviation->add_option("--min-object-pixels", deviation.min_object_pixels,
                             "an object counts where the virtual image shows this many of its pixels (default 50)");
 
+  svr::cli::TrainCommand train_command;
+  CLI::App* train = app.add_subcommand("train", "train the CIL network on dataset folders (svr bag export); common/cil/README.md");
+  train->add_option("--data", train_command.data, "dataset folder (index.csv + images); repeat for several")
+      ->required();
+  train->add_option("--output", train_command.output, "output folder: checkpoint.pt, model.pt + .json, best_model.pt")
+      ->required();
+  train->add_option("--config", train_command.config, "YAML with network:, loss:, training: (deploy/config/train.yaml)")
+      ->check(CLI::ExistingFile);
+  train->add_option("--iterations", train_command.iterations, "optimisation steps (replaces training.iterations/epochs)")
+      ->check(CLI::Range(std::int64_t{1}, std::numeric_limits<std::int64_t>::max()));
+  train->add_option("--width-multiplier", train_command.width_multiplier, "network widths x this (1 = CIL, 0.25 = reduced)")
+      ->check(CLI::Range(1.0 / 512.0, 4.0));
+  train->add_option("--seed", train_command.seed, "seed of initialisation, sampling and augmentation")
+      ->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()));
+  train->add_option("--threads", train_command.threads, "torch threads (1: bit-reproducible)")->check(CLI::Range(1, 256));
+  train->add_flag("--resume", train_command.resume, "continue the run in --output from its checkpoint");
+  train->add_option("--export-npy", train_command.export_npy, "also write the final weights as .npy into this new folder");
+
   CLI::App* docs = app.add_subcommand("docs", "print generated documentation");
   docs->require_subcommand(1);
   CLI::App* docs_topics = docs->add_subcommand("topics", "the topic table of docs/topics.md");
@@ -180,9 +200,10 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
     const int code = app.exit(error);
-    // `bag export`, `bag plot-trajectory` and `bag synthesis-deviation` promise exit 2 for bad
+    // `bag export`, `bag plot-trajectory`, `bag synthesis-deviation` and `train` promise exit 2 for bad
     // arguments (dataset scripts test for it); the other commands keep CLI11's codes.
-    return code != 0 && (bag_export->parsed() || bag_plot->parsed() || bag_deviation->parsed()) ? 2 : code;
+    const bool exits_two = bag_export->parsed() || bag_plot->parsed() || bag_deviation->parsed() || train->parsed();
+    return code != 0 && exits_two ? 2 : code;
   }
   try {
     // A CLI is quiet by default; --log-level or SVR_LOG_LEVEL make it talk.
@@ -199,6 +220,7 @@ int main(int argc, char** argv) {
       std::cout << svr::cli::RenderServiceParameters(parameters_service, source_dir);
       return 0;
     }
+    if (*train) return svr::cli::Train(train_command, shutdown);
     if (*bag_info) return svr::cli::BagInfo(bag_path);
     if (*bag_reindex) return svr::cli::BagReindex(bag_path);
     if (*bag_play) return svr::cli::BagPlay(play, shutdown);

@@ -222,7 +222,8 @@ void LoadTrainingFolder(const std::string& folder, TrainingDataset& dataset) {
                          std::make_move_iterator(samples.end()));
 }
 
-TrainingDataset LoadTrainingDatasets(const std::vector<std::string>& folders) {
+TrainingDataset LoadTrainingDatasets(const std::vector<std::string>& folders,
+                                     const std::function<void(const DatasetFolder&)>& loaded) {
   if (folders.empty()) throw DatasetError("LoadTrainingDatasets: no dataset folder given");
   std::set<std::string> seen;
   for (const std::string& folder : folders) {
@@ -233,7 +234,10 @@ TrainingDataset LoadTrainingDatasets(const std::vector<std::string>& folders) {
     }
   }
   TrainingDataset dataset;
-  for (const std::string& folder : folders) LoadTrainingFolder(folder, dataset);
+  for (const std::string& folder : folders) {
+    LoadTrainingFolder(folder, dataset);
+    if (loaded) loaded(dataset.folders.back());
+  }
   const auto counts = dataset.PerCommand();
   for (int b = 0; b < kCommandCount; ++b) {
     if (counts[static_cast<std::size_t>(b)] > 0) continue;

@@ -12,3 +12,9 @@ svr_add_test(cil_model_io_test SOURCES model_io_test.cpp LIBS svr_cil svr_base G
 svr_add_test(cil_training_dataset_test SOURCES training_dataset_test.cpp LIBS svr_cil opencv_imgcodecs opencv_imgproc GTest::gmock)
 svr_add_test(cil_augmentation_test SOURCES augmentation_test.cpp LIBS svr_cil opencv_imgcodecs opencv_imgproc GTest::gmock)
 svr_add_test(cil_trainer_test SOURCES trainer_test.cpp LIBS svr_cil svr_base opencv_imgcodecs GTest::gmock)
+# `svr train` end to end, as a user runs the executable (kept here beside the trainer's other
+# tests rather than in tests/integration).
+if(TARGET svr)
+  svr_add_test(cil_cli_train_test SOURCES cli_train_test.cpp LIBS svr_cil opencv_imgcodecs GTest::gmock)
+  add_dependencies(cil_cli_train_test svr)
+endif()

@@ -21,6 +21,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -89,10 +90,11 @@ std::string DatasetContentHash(const std::string& folder);
 void LoadTrainingFolder(const std::string& folder, TrainingDataset& dataset);
 
 /// Loads every folder of @p folders in order and checks the whole: warns (warnings) for each
-/// command no folder has a sample of.
+/// command no folder has a sample of. Calls @p loaded (if given) after each folder.
 /// @throws DatasetError as LoadTrainingFolder, for an empty @p folders, and when one folder is
-///   given twice.
-TrainingDataset LoadTrainingDatasets(const std::vector<std::string>& folders);
+///   given twice (checked before any is loaded).
+TrainingDataset LoadTrainingDatasets(const std::vector<std::string>& folders,
+                                     const std::function<void(const DatasetFolder&)>& loaded = {});
 
 /// Which samples train and which validate.
 struct DatasetSplit {
