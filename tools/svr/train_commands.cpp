@@ -1,6 +1,7 @@
 #include "train_commands.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -84,17 +85,20 @@ void CheckOutput(const TrainCommand& command) {
 int Train(const TrainCommand& command, ShutdownSignal& shutdown) {
   cil::TrainerConfig config;
   cil::TrainingDataset dataset;
+  double load_s = 0;
   // What the caller has to fix exits 2 before any file is written: configuration, options,
   // the output folder, the datasets.
   try {
     config = ConfigOf(command);
     CheckOutput(command);
     std::fprintf(stderr, "svr train: loading %zu dataset folder(s)\n", command.data.size());
+    const auto load_start = std::chrono::steady_clock::now();
     dataset = cil::LoadTrainingDatasets(command.data, [](const cil::DatasetFolder& folder) {
       std::fprintf(stderr, "svr train: %s: %zu frames (follow_lane %zu, left %zu, right %zu, straight %zu), %s\n",
                    folder.path.c_str(), folder.samples, folder.per_command[0], folder.per_command[1],
                    folder.per_command[2], folder.per_command[3], folder.content_hash.c_str());
     });
+    load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count();
   } catch (const cil::DatasetError& error) {
     std::fprintf(stderr, "svr train: %s\n", error.what());
     return 2;
@@ -106,8 +110,8 @@ int Train(const TrainCommand& command, ShutdownSignal& shutdown) {
     return 2;
   }
   for (const std::string& warning : dataset.warnings) std::fprintf(stderr, "svr train: warning: %s\n", warning.c_str());
-  std::fprintf(stderr, "svr train: %zu frames in memory, %.1f MB of 88 x 200 RGB crops\n", dataset.samples.size(),
-               static_cast<double>(dataset.ImageBytes()) / kBytesPerMegabyte);
+  std::fprintf(stderr, "svr train: %zu frames in memory, %.1f MB of 88 x 200 RGB crops, loaded in %.2f s\n",
+               dataset.samples.size(), static_cast<double>(dataset.ImageBytes()) / kBytesPerMegabyte, load_s);
 
   cil::TrainOptions options;
   options.output_dir = command.output;

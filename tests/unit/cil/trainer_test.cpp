@@ -3,7 +3,9 @@
 // overwritten, the side file says how the model was trained, the YAML is strict. Tiny
 // networks (width 1/16) on tiny generated datasets: each test a second or two.
 #include <filesystem>
+#include <fstream>
 #include <map>
+#include <set>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -222,6 +224,22 @@ TEST_F(TrainerTest, TheSideFileSaysHowTheModelWasTrained) {
   EXPECT_TRUE(std::filesystem::exists(BestModelPath(scratch_.Path("out"))));
 }
 
+TEST_F(TrainerTest, AModelSavedWithoutTrainingInfoReadsAsBefore) {
+  torch::manual_seed(1);
+  CilNetwork network(TinyConfig().network);
+  const std::string path = scratch_.Path("plain.pt");
+  SaveModel(network, path);
+  EXPECT_FALSE(ReadTrainingInfo(SideFilePath(path)).has_value());
+  EXPECT_EQ(ReadSideFile(SideFilePath(path)).width_multiplier, kTinyWidth);
+  // A training section is accepted by the reader that checks the rest.
+  SaveModel(network, path, MakeTrainingInfo(TinyConfig(), dataset_, 3, std::nullopt));
+  EXPECT_EQ(ReadSideFile(SideFilePath(path)).width_multiplier, kTinyWidth);
+  const auto info = ReadTrainingInfo(SideFilePath(path));
+  ASSERT_TRUE(info.has_value());
+  EXPECT_EQ(info->iterations, 3);
+  EXPECT_FALSE(info->validation_loss.has_value());
+}
+
 TEST_F(TrainerTest, ReportsProgressWithLossesRateAndValidation) {
   Run(TinyConfig(), "out");
   ASSERT_EQ(progress_.size(), 6U);  // progress_every 1
@@ -290,6 +308,32 @@ TEST(TrainerConfigTest, ReadsTheSectionsAndRejectsUnknownKeys) {
 TEST(TrainerConfigTest, RefusesIterationsAndEpochsTogether) {
   const ConfigNode root = ConfigNode::FromString("training: {iterations: 10, epochs: 1}\n", "train.yaml");
   EXPECT_THROW(TrainerConfig::FromConfig(root), ConfigError);
+}
+
+/// The file at @p path below the source tree, whole.
+std::string SourceFile(const std::string& path) {
+  std::ifstream in(std::string(SVR_SOURCE_DIR) + "/" + path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+TEST(TrainerConfigTest, TheShippedConfigShowsEveryKeyAtItsDefaultButTheWidth) {
+  ConfigNode root = ConfigNode::LoadFile(std::string(SVR_SOURCE_DIR) + "/deploy/config/train.yaml");
+  root.RecordReads();
+  const TrainerConfig shipped = TrainerConfig::FromConfig(root);
+  EXPECT_EQ(shipped.network.width_multiplier, 0.25);
+  // Every key the reader reads is in the file (none left to a default the file does not show)
+  // and in the README's parameter list.
+  const std::string readme = SourceFile("common/cil/README.md");
+  const std::vector<ParameterRead> reads = root.Reads();
+  EXPECT_EQ(reads.size(), 44U);  // 8 network + 6 loss + 14 training (epochs excluded) + 16 augmentation
+  for (const ParameterRead& read : reads) {
+    ASSERT_FALSE(read.values.empty()) << read.key << " is not in deploy/config/train.yaml";
+    // The file shows the defaults (CIL's), but for the network's width.
+    if (read.key != "network.width_multiplier" && read.default_value) {
+      EXPECT_EQ(read.values[0], *read.default_value) << read.key;
+    }
+    EXPECT_NE(readme.find("`" + read.key + "`"), std::string::npos) << read.key << " is not in common/cil/README.md";
+  }
 }
 
 TEST(TrainerConfigTest, DefaultsAreCils) {
