@@ -36,7 +36,7 @@
 //     adam_beta2: 0.85                # CIL
 //     iterations: 10000               # optimisation steps; or
 //     epochs: 5                       #   instead: ceil(epochs x training samples / batch_size)
-//     validation_fraction: 0.1        # [0, 1); 0: no validation, no plateau drops
+//     validation_fraction: 0.1        # [0, 0.9]; 0: no validation, no plateau drops
 //     validation_block_frames: 100    # split block, frames (6.7 s of the 15 Hz camera)
 //     validate_every: 500             # iterations
 //     checkpoint_every: 1000          # iterations
@@ -160,10 +160,11 @@ struct TrainingProgress {
 struct TrainOptions {
   std::string output_dir;  ///< created if missing
   /// Continue from output_dir/checkpoint.pt. The network, loss and training configuration
-  /// (but iterations / epochs, threads and progress_every) and the datasets' content hashes
-  /// must equal the checkpoint's.
+  /// (but iterations / epochs, threads, progress_every and checkpoint_every) and the
+  /// datasets' content hashes must equal the checkpoint's.
   bool resume = false;
-  /// Called after every progress_every iterations, each validation and the last iteration.
+  /// Called after every progress_every iterations, each validation, each checkpoint and the
+  /// last iteration.
   std::function<void(const TrainingProgress&)> progress;
   /// Polled after every iteration: true writes a checkpoint and returns (finished = false).
   std::function<bool()> stop_requested;
