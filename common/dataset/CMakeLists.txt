@@ -6,6 +6,6 @@ add_library(svr::dataset ALIAS svr_dataset)
 target_include_directories(svr_dataset PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_options(svr_dataset PRIVATE ${SVR_WARNING_FLAGS})
 target_link_libraries(svr_dataset
-  PUBLIC svr_bag opencv_core
+  PUBLIC svr_bag svr_base opencv_core
   PRIVATE svr_dds svr_msgs svr_idl opencv_imgproc opencv_imgcodecs yaml-cpp
 )

@@ -14,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "svr/base/hash.h"
 #include "svr/cil/input.h"
 
 namespace svr::cil {
@@ -24,17 +25,6 @@ namespace fs = std::filesystem;
 
 constexpr const char* kIndexFile = "index.csv";
 constexpr const char* kDatasetFile = "dataset.yaml";
-constexpr std::uint64_t kFnvOffset = 14695981039346656037ULL;
-constexpr std::uint64_t kFnvPrime = 1099511628211ULL;
-
-std::uint64_t Fnv1a(const std::string& bytes, std::uint64_t hash) {
-  for (const char c : bytes) {
-    hash ^= static_cast<unsigned char>(c);
-    hash *= kFnvPrime;
-  }
-  return hash;
-}
-
 bool ReadBytes(const fs::path& path, std::string& bytes) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return false;
@@ -149,11 +139,9 @@ std::string DatasetContentHash(const std::string& folder) {
   const fs::path index = fs::path(folder) / kIndexFile;
   std::string bytes;
   if (!ReadBytes(index, bytes)) throw DatasetError(index.string() + ": cannot be read");
-  std::uint64_t hash = Fnv1a(bytes, kFnvOffset);
-  if (ReadBytes(fs::path(folder) / kDatasetFile, bytes)) hash = Fnv1a(bytes, hash);
-  char text[32];
-  std::snprintf(text, sizeof text, "fnv1a64:%016llx", static_cast<unsigned long long>(hash));
-  return text;
+  std::uint64_t hash = Fnv1a64(bytes.data(), bytes.size());
+  if (ReadBytes(fs::path(folder) / kDatasetFile, bytes)) hash = Fnv1a64(bytes.data(), bytes.size(), hash);
+  return "fnv1a64:" + HashHex(hash);
 }
 
 void LoadTrainingFolder(const std::string& folder, TrainingDataset& dataset) {

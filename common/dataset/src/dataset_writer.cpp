@@ -13,6 +13,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "svr/base/hash.h"
 #include "svr_msgs/msg/DriveCommand.h"
 
 namespace svr::dataset {
@@ -93,14 +94,6 @@ void PrepareOutput(const std::string& dir) {
   }
   fs::create_directories(fs::path(dir) / "images", ec);
   if (ec) throw std::runtime_error("dataset: cannot create '" + dir + "/images': " + ec.message());
-}
-
-constexpr std::uint64_t kFnvOffset = 14695981039346656037ULL;
-
-std::uint64_t Fnv1a(std::uint64_t hash, const void* data, std::size_t size) {
-  const auto* bytes = static_cast<const unsigned char*>(data);
-  for (std::size_t i = 0; i < size; ++i) hash = (hash ^ bytes[i]) * 1099511628211ULL;
-  return hash;
 }
 
 std::string IndexRow(std::uint64_t frame, const std::string& image_file, const DatasetRow& r) {
@@ -189,12 +182,12 @@ struct DatasetWriter::Impl {
   AtomicFile csv;
   std::uint64_t frames = 0;
   // Two running hashes, combined in ContentHash(): the CSV's and the images', each in order.
-  std::uint64_t csv_hash = kFnvOffset;
-  std::uint64_t image_hash = kFnvOffset;
+  std::uint64_t csv_hash = kFnv1a64Offset;
+  std::uint64_t image_hash = kFnv1a64Offset;
 
   void WriteCsv(const std::string& text) {
     csv.Write(text);
-    csv_hash = Fnv1a(csv_hash, text.data(), text.size());
+    csv_hash = Fnv1a64(text.data(), text.size(), csv_hash);
   }
   bool committed = false;
 };
@@ -240,7 +233,7 @@ std::uint64_t DatasetWriter::Write(const cv::Mat& image, const DatasetRow& row) 
     const bool written = std::fwrite(png.data(), 1, png.size(), out) == png.size();
     if (std::fclose(out) != 0 || !written) FailErrno("cannot write (disk full?)", file);
   }
-  impl_->image_hash = Fnv1a(impl_->image_hash, png.data(), png.size());
+  impl_->image_hash = Fnv1a64(png.data(), png.size(), impl_->image_hash);
   impl_->WriteCsv(IndexRow(impl_->frames, name, row));
   return impl_->frames++;
 }
@@ -259,10 +252,7 @@ const std::string& DatasetWriter::dir() const { return impl_->dir; }
 
 std::string DatasetWriter::ContentHash() const {
   const std::uint64_t hashes[2] = {impl_->csv_hash, impl_->image_hash};
-  char text[17];
-  std::snprintf(text, sizeof(text), "%016llx",
-                static_cast<unsigned long long>(Fnv1a(kFnvOffset, hashes, sizeof(hashes))));
-  return text;
+  return HashHex(Fnv1a64(hashes, sizeof(hashes)));
 }
 
 }  // namespace svr::dataset
