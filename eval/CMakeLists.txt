@@ -13,6 +13,8 @@
 #                        dataset_builder.h: the CIL training datasets (real, virtual, no
 #                        registration, SVR, enhanced SVR) from drives of the expert
 #   svr_eval_bag         bag_datasets.h: the same variants offline from one recorded bag
+#   svr_eval_policy      policy_evaluation.h: the paper's closed-loop protocol for a driver
+#                        (interventions, missed turns, collision-avoidance success)
 add_library(svr_eval STATIC src/closed_loop.cpp src/data_variation.cpp src/delayed_policy.cpp src/steering_noise.cpp)
 target_include_directories(svr_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(svr_eval PUBLIC svr_policy_core svr_scenario svr_sim svr_world svr_vehicle)
@@ -33,4 +35,7 @@ if(TARGET svr_synthesis_core AND TARGET svr_virtual_world_core)
   target_link_libraries(svr_eval_bag PUBLIC svr_eval_camera svr_dataset
                         PRIVATE svr_bag svr_dds svr_msgs svr_idl opencv_imgproc yaml-cpp)
   target_compile_options(svr_eval_bag PRIVATE ${SVR_WARNING_FLAGS})
+  add_library(svr_eval_policy STATIC src/policy_evaluation.cpp)
+  target_link_libraries(svr_eval_policy PUBLIC svr_eval_camera PRIVATE svr_world)
+  target_compile_options(svr_eval_policy PRIVATE ${SVR_WARNING_FLAGS})
 endif()

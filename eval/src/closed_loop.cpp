@@ -157,6 +157,13 @@ vehicle::VehicleState ClosedLoop::ego_in_twin() const {
   return ego;
 }
 
+void ClosedLoop::PlaceEgo(const world::Pose2& X_virtual_base) {
+  const Eigen::Isometry3d X_physical_base = sim_->X_physical_virtual() * X_virtual_base.ToIsometry();
+  const Eigen::Vector3d x_axis = X_physical_base.linear().col(0);
+  sim_->PlaceVehicle(X_physical_base.translation().x(), X_physical_base.translation().y(),
+                     std::atan2(x_axis.y(), x_axis.x()));
+}
+
 void ClosedLoop::SetCameraImage(cv::Mat rgb, Nanoseconds stamp_ns) {
   camera_ = policy::CameraImage{std::move(rgb), stamp_ns};
 }

@@ -310,4 +310,18 @@ void PhysicalSim::AdvanceTo(Nanoseconds until_ns, SimSink& sink) {
 
 void PhysicalSim::AdvanceBy(Nanoseconds duration_ns, SimSink& sink) { AdvanceTo(now_ns_ + duration_ns, sink); }
 
+void PhysicalSim::PlaceVehicle(double x_m, double y_m, double yaw_rad) {
+  if (!std::isfinite(x_m) || !std::isfinite(y_m) || !std::isfinite(yaw_rad)) {
+    throw std::invalid_argument("PhysicalSim::PlaceVehicle: the pose must be finite");
+  }
+  state_.x = x_m;
+  state_.y = y_m;
+  state_.yaw = yaw_rad;
+  state_.speed = 0;
+  state_.accel = 0;
+  state_.steer = 0;
+  state_.steer_rate = 0;
+  history_.clear();  // no sensor sample interpolates across the jump
+}
+
 }  // namespace svr::sim

@@ -101,6 +101,11 @@ class ClosedLoop {
   /// driver judges its age against the decision's time (PolicyInput::now_ns = sim time).
   void SetCameraImage(cv::Mat rgb, Nanoseconds stamp_ns);
 
+  /// Puts the ego at @p X_virtual_base (the rear axle in the twin: where an evaluation's
+  /// intervention carries it), standing (PhysicalSim::PlaceVehicle at X_physical_virtual *
+  /// X_virtual_base). @throws std::invalid_argument for a non-finite pose.
+  void PlaceEgo(const world::Pose2& X_virtual_base);
+
   /// One control period (the recipe above); samples go to @p sink when given.
   /// @returns false, doing nothing, once the end time has been reached.
   bool Step(sim::SimSink* sink = nullptr);

@@ -185,6 +185,13 @@ class PhysicalSim {
   ///         are clamped and counted by the bicycle model, see VehicleState::clamped_commands).
   void SetCommand(const vehicle::ActuatorCommand& command);
 
+  /// Puts the vehicle at @p x_m, @p y_m, @p yaw_rad (rear axle in P), standing: speed,
+  /// acceleration and steer 0, as a person carrying the robot back onto its lane (an
+  /// evaluation's intervention). Time and the sensor streams go on from where they are;
+  /// later samples see the new pose.
+  /// @throws std::invalid_argument for a non-finite value.
+  void PlaceVehicle(double x_m, double y_m, double yaw_rad);
+
   /// Runs simulated time from now() to `until_ns`, delivering every sample due in
   /// [now(), until_ns) to `sink`; afterwards now() == until_ns. Nothing happens if
   /// until_ns <= now().
