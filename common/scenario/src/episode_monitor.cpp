@@ -79,6 +79,10 @@ void EpisodeMonitorConfig::Validate() const {
     throw std::invalid_argument("EpisodeMonitorConfig.road_exit_tolerance_m must be in [0, 0.5], got " +
                                 Number(road_exit_tolerance_m));
   }
+  if (!(same_contact_window_s >= 0 && same_contact_window_s <= 10)) {
+    throw std::invalid_argument("EpisodeMonitorConfig.same_contact_window_s must be in [0, 10] s, got " +
+                                Number(same_contact_window_s));
+  }
   progress.Validate();
 }
 
@@ -133,6 +137,7 @@ void EpisodeMonitor::Update(double t_s, const vehicle::VehicleState& ego, const 
   for (; collisions_seen_ < collisions.size(); ++collisions_seen_) {
     const Collision& c = collisions[collisions_seen_];
     if (c.first != "ego") continue;  // agent-agent contacts are the script's business
+    if (SeenByOtherJudge(c.other, c.time_s, false)) continue;
     CollisionRecord record;
     record.time_s = c.time_s;
     record.other = c.other;
@@ -156,12 +161,40 @@ void EpisodeMonitor::Update(double t_s, const vehicle::VehicleState& ego, const 
   outside_ = out;
 }
 
+bool EpisodeMonitor::SeenByOtherJudge(const std::string& other, double time_s, bool physical) const {
+  for (const CollisionRecord& record : collisions_) {
+    if (record.other == other && record.physical != physical &&
+        std::abs(record.time_s - time_s) <= config_.same_contact_window_s) {
+      return true;
+    }
+  }
+  return false;
+}
+
+void EpisodeMonitor::UpdatePhysicalContacts(const std::vector<PhysicalContact>& contacts) {
+  for (; contacts_seen_ < contacts.size(); ++contacts_seen_) {
+    const PhysicalContact& c = contacts[contacts_seen_];
+    if (SeenByOtherJudge(c.other, c.time_s, true)) continue;
+    CollisionRecord record;
+    record.time_s = c.time_s;
+    record.other = c.other;
+    const auto it = agents_.find(c.other);
+    record.with_agent = it != agents_.end();
+    if (record.with_agent) record.min_ttc_before_s = it->second.min_ttc_s;
+    record.ego_speed_mps = c.ego_speed_mps;
+    record.physical = true;
+    collisions_.push_back(record);
+  }
+}
+
 EpisodeOutcome EpisodeMonitor::Outcome(double min_progress_m) const {
   EpisodeOutcome outcome;
   outcome.duration_s = last_t_ - start_t_;
   outcome.distance_m = distance_m_;
   outcome.progress_m = progress_.progress_m();
   outcome.collisions = static_cast<int>(collisions_.size());
+  outcome.physical_collisions = static_cast<int>(
+      std::count_if(collisions_.begin(), collisions_.end(), [](const CollisionRecord& c) { return c.physical; }));
   outcome.road_exits = static_cast<int>(road_exits_.size());
   outcome.missed_turns = static_cast<int>(progress_.missed_turns().size());
   outcome.min_ttc_s = min_ttc_s_;
@@ -169,7 +202,9 @@ EpisodeOutcome EpisodeMonitor::Outcome(double min_progress_m) const {
   outcome.min_time_gap_s = min_time_gap_s_;
   std::string reason;
   const auto add = [&reason](const std::string& text) { reason += (reason.empty() ? "" : "; ") + text; };
-  for (const CollisionRecord& c : collisions_) add("collision with " + c.other + " at " + Number(c.time_s) + " s");
+  for (const CollisionRecord& c : collisions_) {
+    add("collision with " + c.other + " at " + Number(c.time_s) + " s" + (c.physical ? " (physical world)" : ""));
+  }
   for (const RoadExit& e : road_exits_) {
     add("left the road at " + Number(e.start_s) + " s at (" + Number(e.where_W.x()) + ", " + Number(e.where_W.y()) +
         "), " + Number(e.max_outside_m) + " m off");

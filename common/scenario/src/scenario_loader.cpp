@@ -169,6 +169,7 @@ AgentSpec ReadAgent(const ConfigNode& node, const world::World& world) {
   agent.speed_mps = node.GetInRange<double>("speed_mps", 0, 20, 0.0);
   agent.obeys_lights = node.Get<bool>("obeys_lights", false);
   if (agent.obeys_lights && !agent.start) throw node.Error("obeys_lights", "only lane-following agents obey lights");
+  agent.physical = node.Get<bool>("physical", false);
   std::set<std::string> event_ids;
   if (node.Has("events")) {
     for (const ConfigNode& event_node : node.ChildList("events")) {
@@ -243,7 +244,39 @@ world::AgentAppearance AppearanceOf(const AgentSpec& agent, const world::World& 
   appearance.body = material->second;
   appearance.livery = agent.livery;
   if (agent.livery_paints_body) appearance.body.base_color = liveries[static_cast<std::size_t>(agent.livery)].body;
+  if (agent.physical && agent.livery_paints_body) appearance.body = PhysicalBodyMaterial(agent.kind);
   return appearance;
+}
+
+world::Material PhysicalBodyMaterial(world::AgentKind kind) {
+  world::Material body;
+  body.reflectivity = 0.7;
+  body.pattern_contrast = 1.0;
+  if (kind == world::AgentKind::kPedestrian) {
+    body.name = "physical_pedestrian";
+    body.base_color = {0.9F, 0.4F, 0.05F};
+    body.pattern_color = {0.1F, 0.1F, 0.12F};
+    body.pattern = world::Pattern::kChecker;
+    body.pattern_scale_m = 0.04;
+  } else {
+    body.name = "physical_vehicle";
+    body.base_color = {0.05F, 0.5F, 0.55F};
+    body.pattern_color = {0.9F, 0.88F, 0.75F};
+    body.pattern = world::Pattern::kStripes;
+    body.pattern_scale_m = 0.08;
+  }
+  return body;
+}
+
+void MakeAgentsPhysical(Scenario& scenario) {
+  for (AgentSpec& agent : scenario.agents) agent.physical = true;
+}
+
+bool HasPhysicalAgents(const Scenario& scenario) {
+  for (const AgentSpec& agent : scenario.agents) {
+    if (agent.physical) return true;
+  }
+  return false;
 }
 
 std::pair<std::string, std::string> ScenarioWorldPaths(const std::string& path) {

@@ -105,6 +105,7 @@ ScenarioRunner::ScenarioRunner(Scenario scenario, const world::World& world, con
     const AgentRuntime& agent = agents_[i];
     states_[i] = {agent.spec->id, agent.instance, agent.spec->kind, agent.spec->size, agent.pose, agent.speed,
                   agent.footprint};
+    states_[i].physical = agent.spec->physical;
   }
   for (const world::Box& box : world_.boxes) {
     static_footprints_.push_back(

@@ -15,6 +15,9 @@ namespace {
 
 constexpr double kDeg = M_PI / 180;
 constexpr double kMaxRateHz = 10000;  // beyond any sensor of a small robot; keeps periods >= 100 us
+// A contact ends once the ego is this far clear of the obstacle, m: more than a blocked robot's
+// creep between steps (under 0.1 mm), less than any deliberate backing off.
+constexpr double kContactReleaseM = 0.01;
 
 [[noreturn]] void ThrowField(const std::string& field, const std::string& rule, double value) {
   std::ostringstream os;
@@ -40,6 +43,32 @@ std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream) {
 const PhysicalSimConfig& Validated(const PhysicalSimConfig& config) {
   config.Validate();
   return config;
+}
+
+vehicle::Footprint Rectangle(const Eigen::Vector2d& center, double yaw, double length, double width) {
+  vehicle::Footprint footprint;
+  footprint.center = center;
+  footprint.yaw = yaw;
+  footprint.half_length = length / 2;
+  footprint.half_width = width / 2;
+  return footprint;
+}
+
+/// Every instance id the objects of @p world use.
+std::vector<world::InstanceId> UsedInstances(const world::World& world) {
+  std::vector<world::InstanceId> used{world.ground_instance};
+  const auto add = [&](const auto& objects) {
+    for (const auto& object : objects) used.push_back(object.instance);
+  };
+  add(world.roads);
+  add(world.intersections);
+  add(world.stop_lines);
+  add(world.walls);
+  add(world.boxes);
+  add(world.cylinders);
+  add(world.meshes);
+  add(world.traffic_lights);
+  return used;
 }
 
 double WallSecondsSince(std::chrono::steady_clock::time_point start) {
@@ -112,6 +141,145 @@ PhysicalSim::PhysicalSim(const world::World& physical_world, const vehicle::Vehi
   state_.t = 0;
   state_.accel = 0;
   state_.steer_rate = 0;
+
+  // The standing objects of "Physical obstacles", as ScenarioRunner's static footprints.
+  const auto add_static = [&](const std::string& id, const vehicle::Footprint& footprint, double radius_m) {
+    Obstacle obstacle;
+    obstacle.id = id;
+    obstacle.footprint = footprint;
+    obstacle.radius_m = radius_m;
+    obstacles_.push_back(obstacle);
+  };
+  for (const world::Wall& wall : physical_world.walls) {
+    const std::size_t n = wall.polyline.size();
+    for (std::size_t k = 0; k + 1 < n + (wall.closed ? 1 : 0); ++k) {
+      const Eigen::Vector2d a = wall.polyline[k];
+      const Eigen::Vector2d b = wall.polyline[(k + 1) % n];
+      const Eigen::Vector2d d = b - a;
+      add_static(wall.id, Rectangle((a + b) / 2, std::atan2(d.y(), d.x()), d.norm(), wall.thickness_m), -1);
+    }
+  }
+  for (const world::Box& box : physical_world.boxes) {
+    if (box.base_z_m >= params.height_m) continue;  // overhead: the robot passes beneath
+    add_static(box.id, Rectangle({box.pose.x, box.pose.y}, box.pose.yaw, box.size.x(), box.size.y()), -1);
+  }
+  for (const world::Cylinder& cylinder : physical_world.cylinders) {
+    add_static(cylinder.id, Rectangle(cylinder.center, 0, 2 * cylinder.radius_m, 2 * cylinder.radius_m),
+               cylinder.radius_m);
+  }
+  const vehicle::Footprint ego = vehicle::FootprintOf(state_, model_.params());
+  for (Obstacle& obstacle : obstacles_) obstacle.touching = Overlaps(obstacle, ego);  // no report at the start
+  used_instances_ = UsedInstances(physical_world);
+}
+
+double PhysicalSim::Gap(const Obstacle& obstacle, const vehicle::Footprint& ego) const {
+  if (obstacle.radius_m > 0) return std::max(0.0, vehicle::Distance(ego, obstacle.footprint.center) - obstacle.radius_m);
+  return vehicle::Distance(ego, obstacle.footprint);
+}
+
+bool PhysicalSim::Overlaps(const Obstacle& obstacle, const vehicle::Footprint& ego) const {
+  if (!obstacle.placed) return false;
+  if (obstacle.radius_m > 0) return vehicle::Distance(ego, obstacle.footprint.center) <= obstacle.radius_m;
+  return vehicle::Overlaps(ego, obstacle.footprint);
+}
+
+std::size_t PhysicalSim::AddAgent(const std::string& id, const world::AgentAppearance& appearance,
+                                  world::InstanceId instance) {
+  if (id.empty()) throw std::invalid_argument("PhysicalSim::AddAgent: the agent id is empty");
+  for (const AgentSlot& slot : agents_) {
+    if (obstacles_[slot.obstacle].id == id) {
+      throw std::invalid_argument("PhysicalSim::AddAgent: agent '" + id + "' was added before");
+    }
+  }
+  if (instance == world::kNoInstance ||
+      std::find(used_instances_.begin(), used_instances_.end(), instance) != used_instances_.end()) {
+    throw std::invalid_argument("PhysicalSim::AddAgent: agent '" + id + "': instance " + std::to_string(instance) +
+                                " is 0 or used by the physical world or another agent");
+  }
+  const sim::AgentHandle handle = scene_->AddAgent(appearance, instance);
+  Obstacle obstacle;
+  obstacle.id = id;
+  obstacle.agent = true;
+  obstacle.placed = false;
+  obstacles_.push_back(obstacle);
+  agents_.push_back({obstacles_.size() - 1, handle, appearance.size});
+  used_instances_.push_back(instance);
+  return agents_.size() - 1;
+}
+
+void PhysicalSim::SetAgentPoses(const std::vector<world::Pose2>& X_physical_agent) {
+  if (X_physical_agent.size() != agents_.size()) {
+    throw std::invalid_argument("PhysicalSim::SetAgentPoses: " + std::to_string(X_physical_agent.size()) +
+                                " poses for " + std::to_string(agents_.size()) + " agents");
+  }
+  std::vector<std::pair<sim::AgentHandle, Eigen::Isometry3d>> poses;
+  for (std::size_t i = 0; i < agents_.size(); ++i) {
+    const world::Pose2& pose = X_physical_agent[i];
+    Obstacle& obstacle = obstacles_[agents_[i].obstacle];
+    if (!(std::isfinite(pose.x) && std::isfinite(pose.y) && std::isfinite(pose.yaw))) {
+      throw std::invalid_argument("PhysicalSim::SetAgentPoses: the pose of agent '" + obstacle.id +
+                                  "' is not finite");
+    }
+    obstacle.footprint = Rectangle({pose.x, pose.y}, pose.yaw, agents_[i].size.x(), agents_[i].size.y());
+    obstacle.placed = true;
+    poses.emplace_back(agents_[i].handle, pose.ToIsometry());  // Pose2 puts the agent's frame on the ground
+  }
+  if (!poses.empty()) scene_->SetAgentPoses(poses);
+}
+
+vehicle::VehicleState PhysicalSim::ResolveContacts(vehicle::VehicleState next) {
+  const vehicle::Footprint before = vehicle::FootprintOf(state_, model_.params());
+  const vehicle::Footprint after = vehicle::FootprintOf(next, model_.params());
+  // Blocked if the ego's own motion made an overlap (it did not overlap from where it started).
+  bool blocked = false;
+  std::vector<bool> reached(obstacles_.size());
+  for (std::size_t k = 0; k < obstacles_.size(); ++k) {
+    reached[k] = Overlaps(obstacles_[k], after);
+    if (reached[k] && config_.stop_on_contact && !Overlaps(obstacles_[k], before)) blocked = true;
+  }
+  const vehicle::Footprint& final_footprint = blocked ? before : after;
+  // Ids, not obstacles: a wall is several segments, and sliding from one to the next of the
+  // same wall is the same contact.
+  std::vector<std::string> was_touching;
+  for (const Obstacle& obstacle : obstacles_) {
+    if (obstacle.touching) was_touching.push_back(obstacle.id);
+  }
+  std::vector<std::size_t> met;
+  for (std::size_t k = 0; k < obstacles_.size(); ++k) {
+    Obstacle& obstacle = obstacles_[k];
+    // A robot pressing against an obstacle creeps back and forth by less than a millimetre
+    // between blocked steps: the contact lasts until it is kContactReleaseM clear.
+    obstacle.touching = reached[k] || (obstacle.touching && Gap(obstacle, final_footprint) <= kContactReleaseM);
+    if (!obstacle.touching) continue;
+    const std::string& id = obstacle.id;
+    const auto same_id = [&](std::size_t j) { return obstacles_[j].id == id; };
+    if (std::find(was_touching.begin(), was_touching.end(), id) == was_touching.end() &&
+        std::none_of(met.begin(), met.end(), same_id)) {
+      met.push_back(k);
+    }
+  }
+  const double speed_before = state_.speed;
+  if (blocked) {
+    next.x = state_.x;
+    next.y = state_.y;
+    next.yaw = state_.yaw;
+    next.speed = 0;
+    next.accel = 0;
+    ++stats_.blocked_steps;
+  }
+  for (const std::size_t k : met) {
+    ContactEvent contact;
+    contact.stamp_ns = state_time_ns_ + step_ns_;
+    contact.time_s = ScenarioSeconds(contact.stamp_ns);
+    contact.other = obstacles_[k].id;
+    contact.with_agent = obstacles_[k].agent;
+    contact.ego_speed_mps = speed_before;
+    contact.stopped = blocked;
+    contact.p_physical_base = Eigen::Vector2d(next.x, next.y);
+    contacts_.push_back(contact);
+    ++stats_.contacts;
+  }
+  return next;
 }
 
 PhysicalSim::~PhysicalSim() = default;
@@ -172,7 +340,7 @@ Nanoseconds PhysicalSim::DeliveryTime(Stream stream) const {
 void PhysicalSim::ProcessPhysicsBoundary() {
   if (latched_) {
     history_.push_back({state_time_ns_, state_, step_command_});
-    state_ = model_.Step(state_, step_command_, NsToSeconds(step_ns_));
+    state_ = ResolveContacts(model_.Step(state_, step_command_, NsToSeconds(step_ns_)));
     state_time_ns_ += step_ns_;
     state_.t = ScenarioSeconds(state_time_ns_);  // exact, not a running sum of steps
     ++stats_.physics_steps;

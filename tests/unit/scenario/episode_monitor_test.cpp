@@ -100,6 +100,41 @@ TEST(EpisodeMonitor, RecordsCollisionsWithTheTimeToCollisionSeenBefore) {
   EXPECT_THAT(outcome.reason, HasSubstr("collision with cutter at 0.4 s"));
 }
 
+// The twin's runner and the physical world see one contact with a physical agent at slightly
+// different times: one collision. A physical contact with a wall the twin never saw counts.
+TEST(EpisodeMonitor, MergesTheTwinsAndThePhysicalWorldsViewOfOneContact) {
+  EpisodeMonitor monitor(Mocam(), Avenue(), vehicle::VehicleParams{});
+  AgentState agent;
+  agent.id = "cutter";
+  agent.physical = true;
+  agent.time_to_collision_s = 0.3;
+  std::vector<Collision> collisions;
+  std::vector<PhysicalContact> contacts;
+  monitor.Update(0.0, At(-5.6, -0.675), {agent}, collisions);
+  // The physical world reports it first (physics rate), the twin's runner 0.05 s later (one
+  // control period): within the 0.5 s window, so once, judged by the physical world.
+  contacts.push_back({0.10, "cutter", 0.4});
+  monitor.UpdatePhysicalContacts(contacts);
+  collisions.push_back({0.15, "ego", "cutter"});
+  monitor.Update(0.15, At(-5.55, -0.675, 0, 0), {agent}, collisions);
+  monitor.UpdatePhysicalContacts(contacts);
+  // A wall the twin did not report, and the same cutter 2 s later: two more.
+  contacts.push_back({1.0, "wall_3", 0.5});
+  contacts.push_back({2.2, "cutter", 0.3});
+  monitor.UpdatePhysicalContacts(contacts);
+  ASSERT_EQ(monitor.collisions().size(), 3U);
+  EXPECT_TRUE(monitor.collisions()[0].physical);
+  EXPECT_TRUE(monitor.collisions()[0].with_agent);
+  EXPECT_DOUBLE_EQ(monitor.collisions()[0].ego_speed_mps, 0.4);  // before the contact, not after it
+  EXPECT_DOUBLE_EQ(monitor.collisions()[0].min_ttc_before_s, 0.3);
+  EXPECT_FALSE(monitor.collisions()[1].with_agent);
+  const EpisodeOutcome outcome = monitor.Outcome(0.0);
+  EXPECT_EQ(outcome.collisions, 3);
+  EXPECT_EQ(outcome.physical_collisions, 3);
+  EXPECT_FALSE(outcome.passed);
+  EXPECT_THAT(outcome.reason, HasSubstr("collision with wall_3 at 1 s (physical world)"));
+}
+
 AgentState AgentAt(const std::string& id, double x, double y, double yaw, double gap_m) {
   AgentState agent;
   agent.id = id;

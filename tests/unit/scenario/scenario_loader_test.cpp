@@ -159,5 +159,50 @@ TEST(AppearanceOf, RejectsALiveryOutOfRangeNamingTheAgent) {
   }
 }
 
+TEST(LoadScenario, AgentsAreVirtualUnlessMarkedPhysical) {
+  const Scenario defaults = LoadScenarioFromString(kValid, "s.yaml", World());
+  EXPECT_FALSE(defaults.agents[0].physical);
+  EXPECT_FALSE(defaults.agents[1].physical);
+  EXPECT_FALSE(HasPhysicalAgents(defaults));
+
+  const Scenario marked =
+      LoadScenarioFromString(Replace(kValid, "  - id: cutter\n", "  - id: cutter\n    physical: true\n"), "s.yaml", World());
+  EXPECT_TRUE(marked.agents[0].physical);
+  EXPECT_FALSE(marked.agents[1].physical);
+  EXPECT_TRUE(HasPhysicalAgents(marked));
+}
+
+TEST(LoadScenario, RejectsAPhysicalFlagThatIsNotABoolean) {
+  EXPECT_THAT(ErrorOf(Replace(kValid, "  - id: cutter\n", "  - id: cutter\n    physical: yes_please\n")),
+              AllOf(HasSubstr("scenarios/bad.yaml"), HasSubstr("agents[0].physical"), HasSubstr("true or false"),
+                    HasSubstr("yes_please")));
+}
+
+TEST(MakeAgentsPhysical, MarksEveryAgentAndTheyWearThePhysicalBody) {
+  Scenario scenario = LoadScenarioFromString(kValid, "s.yaml", World());
+  const world::AgentAppearance virtual_look = AppearanceOf(scenario.agents[0], World());
+  MakeAgentsPhysical(scenario);
+  ASSERT_TRUE(scenario.agents[0].physical && scenario.agents[1].physical);
+  const world::AgentAppearance car = AppearanceOf(scenario.agents[0], World());
+  const world::AgentAppearance walker = AppearanceOf(scenario.agents[1], World());
+  EXPECT_EQ(car.body.name, "physical_vehicle");
+  EXPECT_EQ(walker.body.name, "physical_pedestrian");
+  EXPECT_EQ(car.size, virtual_look.size);
+  EXPECT_EQ(car.livery, virtual_look.livery);  // the trim keeps its livery colour
+  // No livery body colour of the virtual agents is the physical body's, and none has a pattern.
+  for (const world::Livery& livery : world::Liveries(world::AgentKind::kVehicle)) {
+    EXPECT_GT((livery.body - car.body.base_color).norm(), 0.2F) << livery.name;
+  }
+  EXPECT_NE(car.body.pattern, world::Pattern::kSolid);
+  EXPECT_NE(virtual_look.body.name, car.body.name);
+}
+
+TEST(AppearanceOf, APhysicalAgentThatNamesAMaterialKeepsIt) {
+  const std::string yaml =
+      Replace(kValid, "  - id: cutter\n", "  - id: cutter\n    physical: true\n    material: agent_vehicle\n");
+  const Scenario scenario = LoadScenarioFromString(yaml, "s.yaml", World());
+  EXPECT_EQ(AppearanceOf(scenario.agents[0], World()).body.name, "agent_vehicle");
+}
+
 }  // namespace
 }  // namespace svr::scenario

@@ -40,6 +40,12 @@ struct EpisodeMonitorConfig {
   /// that would touch a curb is always counted.
   double road_exit_tolerance_m = 0.02;
   RouteProgressConfig progress;
+  /// A collision the twin reported (ScenarioRunner, at the control rate) and a contact the
+  /// physical world reported (PhysicalContact, at the physics rate) with the same object are
+  /// one collision if they began at most this far apart, s. Covers the control period by
+  /// which physical agents lag their twin poses and, for static objects, a perturbation's
+  /// cm-level position error crossed at the ego's 0.5 m/s (0.1 s), with margin.
+  double same_contact_window_s = 0.5;
 
   /// @throws std::invalid_argument naming the field and its value.
   void Validate() const;
@@ -54,6 +60,16 @@ struct CollisionRecord {
   /// objects or an agent that was never closing).
   double min_ttc_before_s = std::numeric_limits<double>::infinity();
   double ego_speed_mps = 0;  ///< at contact
+  /// Judged by the physical world (a PhysicalContact), not by the twin's runner.
+  bool physical = false;
+};
+
+/// A contact the physical world reported (sim::PhysicalSim's ContactEvent), in the monitor's
+/// time (the runner's clock). Physical agents and the physical world's static objects.
+struct PhysicalContact {
+  double time_s = 0;
+  std::string other;         ///< a static object id of the physical world or a physical agent id
+  double ego_speed_mps = 0;  ///< just before the contact (the physical world may stop the ego)
 };
 
 /// One excursion of the ego's footprint off the paved area (an "intervention").
@@ -86,7 +102,8 @@ struct EpisodeOutcome {
   double duration_s = 0;
   double distance_m = 0;   ///< driven, along the rear axle's trajectory
   double progress_m = 0;   ///< along the route
-  int collisions = 0;
+  int collisions = 0;           ///< twin and physical world together (a contact seen by both once)
+  int physical_collisions = 0;  ///< of those, reported by the physical world first
   int road_exits = 0;
   int missed_turns = 0;
   double min_ttc_s = std::numeric_limits<double>::infinity();
@@ -108,6 +125,12 @@ class EpisodeMonitor {
   /// The same from plain data: the agents and every collision so far (ScenarioRunner's lists).
   void Update(double t_s, const vehicle::VehicleState& ego, const std::vector<AgentState>& agents,
               const std::vector<Collision>& collisions);
+  /// Every contact the physical world reported so far (call after Update for the same step).
+  /// Each new one is a collision unless the twin reported a collision with the same object
+  /// within config.same_contact_window_s (and a later twin collision is dropped likewise):
+  /// a physical agent is judged in both worlds, and the twin's view of a physical contact
+  /// misses it when the physical world stops the ego just short of the overlap.
+  void UpdatePhysicalContacts(const std::vector<PhysicalContact>& contacts);
 
   double distance_m() const { return distance_m_; }
   const RouteProgress& progress() const { return progress_; }
@@ -135,6 +158,10 @@ class EpisodeMonitor {
   Eigen::Vector2d last_p_ = Eigen::Vector2d::Zero();
   double distance_m_ = 0;
   std::size_t collisions_seen_ = 0;
+  std::size_t contacts_seen_ = 0;
+  // Whether a collision with @p other from the other judge than @p physical is already counted
+  // within the same-contact window of @p time_s.
+  bool SeenByOtherJudge(const std::string& other, double time_s, bool physical) const;
   std::vector<CollisionRecord> collisions_;
   std::vector<RoadExit> road_exits_;
   bool outside_ = false;

@@ -75,6 +75,12 @@ struct AgentSpec {
   bool loop = false;                       ///< waypoints: start over at the end
   double speed_mps = 0;                    ///< initial speed, >= 0
   bool obeys_lights = false;               ///< lane agents: stop at a red or yellow stop line
+  /// Where the agent exists. false (virtual): in the twin only, composited into the camera by
+  /// the virtual world, as the agents the network trains on. true (physical): a real obstacle
+  /// vehicle in the physical world, seen by the robot's own camera and lidar and able to stop
+  /// it on contact (sim::PhysicalSim), absent from the twin's renders; driven by the same
+  /// runner logic (the paper's human challenger of Table II).
+  bool physical = false;
   std::vector<Event> events;
 };
 
@@ -104,10 +110,26 @@ Scenario LoadScenario(const std::string& path, const world::World& world);
 Scenario LoadScenarioFromString(const std::string& yaml, const std::string& origin, const world::World& world);
 
 /// How @p agent looks in @p world: its kind, size and livery, and as body its material in
-/// @p world, painted with the livery's body colour if agent.livery_paints_body.
+/// @p world, painted with the livery's body colour if agent.livery_paints_body. A physical
+/// agent that names no material wears PhysicalBodyMaterial(kind) instead (livery trim kept),
+/// so it looks unlike every virtual agent the network trained on.
 /// @throws std::invalid_argument if the material is not in @p world or the livery index is
 ///   out of range (LoadScenario has checked both for the world it loaded against).
 world::AgentAppearance AppearanceOf(const AgentSpec& agent, const world::World& world);
+
+/// The body of a physical agent that names no material: "physical_vehicle", teal with
+/// cream racing stripes 8 cm apart, or "physical_pedestrian", orange checks; no livery of
+/// world::Liveries has a pattern, so neither looks like a virtual agent. Lidar reflectivity
+/// 0.7 (a real car's gloss paint is brighter to a lidar than the virtual 0.5 default).
+world::Material PhysicalBodyMaterial(world::AgentKind kind);
+
+/// Marks every agent of @p scenario physical: the shipped scenarios run with a physical
+/// obstacle vehicle, without new files (eval::LoopConfig::agents_physical, the gateway's
+/// `sim.agents: all`). Appearances follow AppearanceOf's rule for physical agents.
+void MakeAgentsPhysical(Scenario& scenario);
+
+/// Whether any agent of @p scenario is physical.
+bool HasPhysicalAgents(const Scenario& scenario);
 
 /// Only the world and perturbation paths, to know which world to load first.
 /// @throws svr::ConfigError as LoadScenario.

@@ -28,6 +28,9 @@ struct AgentState {
   /// Time to contact with the ego at the current closing speed of their gap, s; +inf when the
   /// gap is not shrinking (or before the first step).
   double time_to_collision_s = std::numeric_limits<double>::infinity();
+  /// AgentSpec::physical: the agent lives in the physical world. Its pose is still in the
+  /// runner's world frame (the world the runner was given); renderers of the twin skip it.
+  bool physical = false;
 };
 
 /// Two footprints that overlapped at `time_s`; `other` is an agent id or a static object id.

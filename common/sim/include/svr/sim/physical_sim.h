@@ -28,6 +28,21 @@
 // raised by base_height_m; see svr/vehicle/bicycle.h), sensors mounted on B by their
 // configs. V the virtual world: p_P = X_physical_virtual * p_V.
 //
+// Physical obstacles. The ego's footprint (vehicle::FootprintOf: length_m x width_m) is checked
+// after every physics step against the physical world's standing objects — walls and curbs
+// (each polyline segment a rectangle of its thickness), boxes whose base is below the ego's
+// height_m, cylinders (as circles) — and against physical agents (AddAgent: a scenario's
+// obstacle vehicles, moved by their owner with SetAgentPoses and drawn in the scene, so the
+// camera and lidar see them). Meshes are not obstacles. The ego meeting one it did not touch
+// the step before is a ContactEvent (contacts(); a pair that keeps touching counts once, and
+// touching lasts until the ego is 1 cm clear).
+// With stop_on_contact (the default, as a wall stops a real robot) a step whose motion would
+// newly overlap an obstacle is blocked: the ego keeps its pose from before the step, speed
+// and acceleration 0, steering as commanded; it can back or steer away. Obstacles that move
+// onto the ego (an agent driving into it) are reported but neither push nor hold it. Sensor
+// samples between two physics steps may see the ego up to one step's travel into the
+// obstacle (0.5 m/s at 200 Hz: 2.5 mm).
+//
 // Determinism: the same world, configs (seeds included), initial state and command sequence
 // (set at the same simulated times) give the same samples bit for bit, whatever the number
 // of threads.
@@ -38,6 +53,8 @@
 #include <deque>
 #include <memory>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -46,6 +63,8 @@
 #include "svr/sim/lidar.h"
 #include "svr/sim/scene.h"
 #include "svr/vehicle/bicycle.h"
+#include "svr/vehicle/footprint.h"
+#include "svr/world/agent_appearance.h"
 #include "svr/vehicle/imu_model.h"
 #include "svr/vehicle/wheel_odometry.h"
 #include "svr/world/world.h"
@@ -78,6 +97,10 @@ struct PhysicalSimConfig {
 
   StreamConfig ground_truth{true, 100};
   StreamConfig clock{true, 100};  ///< /clock ticks
+
+  /// Contacts with physical obstacles block the ego's motion (see "Physical obstacles");
+  /// false: reported only, the ego drives through as a virtual one would.
+  bool stop_on_contact = true;
 
   /// sim::RobotLidar(): Spinning16 at 20 Hz on the robot (svr/sim/robot_sensors.h).
   static sim::LidarConfig DefaultLidar();
@@ -137,6 +160,17 @@ struct GroundTruthEvent {
   BaseTwist twist;
 };
 
+/// The ego's footprint met a physical obstacle (see "Physical obstacles" above).
+struct ContactEvent {
+  Nanoseconds stamp_ns = 0;  ///< end of the physics step that met it
+  double time_s = 0;         ///< the same in scenario seconds (since start_ns)
+  std::string other;         ///< the static object's id in the physical world, or the agent's id
+  bool with_agent = false;   ///< other is a physical agent (AddAgent)
+  double ego_speed_mps = 0;  ///< the ego's speed before the step (signed: < 0 reversing)
+  bool stopped = false;      ///< the step was blocked (stop_on_contact and the ego moved into it)
+  Eigen::Vector2d p_physical_base = Eigen::Vector2d::Zero();  ///< rear axle after the step, in P
+};
+
 /// Receives the simulator's samples. Every method has an empty default, so a sink overrides
 /// only the streams it wants. Called on the thread that calls PhysicalSim::Advance*.
 class SimSink {
@@ -159,6 +193,8 @@ struct PhysicalSimStats {
   std::uint64_t wheel_odometry = 0;
   std::uint64_t ground_truth = 0;
   std::uint64_t clock = 0;
+  std::uint64_t contacts = 0;        ///< ContactEvents so far
+  std::uint64_t blocked_steps = 0;   ///< physics steps whose motion a contact blocked
   double lidar_wall_s = 0;   ///< total wall time in LidarModel::Scan
   double camera_wall_s = 0;  ///< total wall time in CameraModel::Render
 };
@@ -191,6 +227,22 @@ class PhysicalSim {
   void AdvanceTo(Nanoseconds until_ns, SimSink& sink);
   /// AdvanceTo(now() + duration_ns, sink).
   void AdvanceBy(Nanoseconds duration_ns, SimSink& sink);
+
+  /// Adds a physical agent: a dynamic obstacle drawn in the scene as @p appearance's mesh
+  /// (Scene::AddAgent), reported as @p instance by camera and lidar, and checked for contacts
+  /// under @p id. Invisible and not an obstacle until its first SetAgentPoses.
+  /// @returns its index (0, 1, ...: the order of SetAgentPoses' poses).
+  /// @throws std::invalid_argument for an empty or repeated id, an instance the physical world
+  ///   uses or kNoInstance, and Scene::AddAgent's reasons.
+  std::size_t AddAgent(const std::string& id, const world::AgentAppearance& appearance, world::InstanceId instance);
+  /// Places every physical agent, X_physical_agent (its centre on the ground) in AddAgent
+  /// order; the next physics steps check contacts against these poses.
+  /// @throws std::invalid_argument unless there is one finite pose per agent.
+  void SetAgentPoses(const std::vector<world::Pose2>& X_physical_agent);
+  std::size_t agent_count() const { return agents_.size(); }
+
+  /// Every contact so far, in order (see "Physical obstacles").
+  const std::vector<ContactEvent>& contacts() const { return contacts_; }
 
   /// Current simulated time: everything before it has been delivered.
   Nanoseconds now() const { return now_ns_; }
@@ -229,6 +281,21 @@ class PhysicalSim {
   /// Integrates the latched step (if any) to its end, then latches the latest command.
   void ProcessPhysicsBoundary();
   void Deliver(Stream stream, Nanoseconds t_ns, SimSink& sink);
+  /// Checks @p next (the state after a step from state_) against the obstacles, records
+  /// contacts, and returns the state the step ends in (state_'s pose, at rest, if blocked).
+  vehicle::VehicleState ResolveContacts(vehicle::VehicleState next);
+
+  // An obstacle of the physical world: a standing static object or a physical agent.
+  struct Obstacle {
+    std::string id;
+    bool agent = false;
+    bool placed = true;                // agents: after the first SetAgentPoses
+    vehicle::Footprint footprint;      // rectangle; for a cylinder its bounding square
+    double radius_m = -1;              // > 0: a circle of this radius at footprint.center
+    bool touching = false;             // the ego met it at the last step
+  };
+  bool Overlaps(const Obstacle& obstacle, const vehicle::Footprint& ego) const;
+  double Gap(const Obstacle& obstacle, const vehicle::Footprint& ego) const;  // m, 0 when overlapping
 
   PhysicalSimConfig config_;
   vehicle::BicycleModel model_;
@@ -247,6 +314,15 @@ class PhysicalSim {
   vehicle::ActuatorCommand step_command_;  // held during the step from state_time_ns_
   vehicle::ActuatorCommand command_;       // latest SetCommand
   std::deque<StepRecord> history_;     // past steps, long enough for one lidar sweep
+  std::vector<Obstacle> obstacles_;    // static objects first, then agents
+  struct AgentSlot {
+    std::size_t obstacle;              // index into obstacles_
+    sim::AgentHandle handle;
+    Eigen::Vector3d size;
+  };
+  std::vector<AgentSlot> agents_;
+  std::vector<ContactEvent> contacts_;
+  std::vector<world::InstanceId> used_instances_;  // by the physical world's objects and agents
   std::uint64_t next_index_[static_cast<int>(Stream::kCount)] = {};
   PhysicalSimStats stats_;
 };
