@@ -64,8 +64,10 @@ struct CameraPipeline::Impl {
         route(loop.route(), config.announce_distance_m) {
     const std::vector<scenario::AgentState>& agents = loop.runner().agents();
     for (std::size_t i = 0; i < agents.size(); ++i) {
+      if (agents[i].physical) continue;  // in the physical world: the real camera sees it
       const world::Material& material = loop.twin().MaterialNamed(loop.scenario().agents[i].material);
       handles.push_back(scene.AddAgent(agents[i].size, material, agents[i].instance));
+      twin_agents.push_back(i);
       agent_instances.push_back(static_cast<std::uint16_t>(agents[i].instance));
     }
     if (config.synthesis) {
@@ -79,7 +81,7 @@ struct CameraPipeline::Impl {
   void PoseAgents() {
     std::vector<std::pair<sim::AgentHandle, Eigen::Isometry3d>> poses;
     for (std::size_t i = 0; i < handles.size(); ++i) {
-      poses.emplace_back(handles[i], AgentGroundPose(loop.runner().agents()[i]));
+      poses.emplace_back(handles[i], AgentGroundPose(loop.runner().agents()[twin_agents[i]]));
     }
     if (!poses.empty()) scene.SetAgentPoses(poses);
     scene.SetTime(loop.runner().time_s());
@@ -147,6 +149,7 @@ struct CameraPipeline::Impl {
   sim::Scene scene;  // the twin, with the agents as instances
   sim::CameraModel camera;
   std::vector<sim::AgentHandle> handles;
+  std::vector<std::size_t> twin_agents;  // per handle: its index in the runner's agents (virtual ones only)
   std::vector<std::uint16_t> agent_instances;
   policy::RouteProgress route;
   std::optional<synthesis::Synthesizer> synthesizer;

@@ -99,6 +99,7 @@ ClosedLoop::ClosedLoop(const LoopConfig& config, std::unique_ptr<policy::Policy>
   twin_ = world::LoadWorld(world_path);
   physical_ = PhysicalWorldOf(twin_, perturbation_path, config_.as_built, config_.edit_physical);
   scenario_ = scenario::LoadScenario(config_.scenario_path, twin_);
+  if (config_.agents_physical) scenario::MakeAgentsPhysical(scenario_);
   scenario::Scenario physical_scenario = scenario::LoadScenario(config_.scenario_path, physical_);
   if (config_.edit_scenario) {
     config_.edit_scenario(scenario_);
@@ -133,6 +134,14 @@ ClosedLoop::ClosedLoop(const LoopConfig& config, std::unique_ptr<policy::Policy>
     policy_ = std::move(noisy);
   }
   sim_ = std::make_unique<sim::PhysicalSim>(physical_, params_, start, config_.sim);
+  const world::InstanceId first_physical = scenario::FirstAgentInstance(physical_);
+  for (std::size_t i = 0; i < scenario_.agents.size(); ++i) {
+    const scenario::AgentSpec& agent = scenario_.agents[i];
+    if (!agent.physical) continue;
+    sim_->AddAgent(agent.id, scenario::AppearanceOf(agent, physical_), static_cast<world::InstanceId>(first_physical + i));
+    physical_agents_.push_back(i);
+  }
+  PlacePhysicalAgents();
   period_ns_ = static_cast<std::int64_t>(std::llround(1e9 / config_.control_rate_hz));
   end_s_ = config_.rest_s + (config_.duration_s > 0 ? config_.duration_s : scenario_.duration_s);
 }
@@ -171,7 +180,9 @@ bool ClosedLoop::Step(sim::SimSink* sink) {
   }
   const vehicle::VehicleState ego = ego_in_twin();
   runner_->Step(static_cast<double>(period_ns_) * 1e-9, ego);  // (3)
+  PlacePhysicalAgents();
   monitor_->Update(runner_->time_s(), ego, *runner_);            // (4)
+  ReportPhysicalContacts();
   policy::PolicyInput input = policy::PrivilegedInput(*runner_, twin_, ego);  // (5)
   route_progress_->Update(Eigen::Vector2d(ego.x, ego.y));
   input.command = route_progress_->command();
@@ -185,6 +196,27 @@ bool ClosedLoop::Step(sim::SimSink* sink) {
   label_ = noisy_ != nullptr ? noisy_->label() : decision_;
   sim_->SetCommand(decision_.actuators);
   return true;
+}
+
+void ClosedLoop::PlacePhysicalAgents() {
+  if (physical_agents_.empty()) return;
+  const Eigen::Isometry3d& X_physical_virtual = sim_->X_physical_virtual();
+  std::vector<world::Pose2> X_physical_agent;
+  for (const std::size_t i : physical_agents_) {
+    const Eigen::Isometry3d X = X_physical_virtual * runner_->agents()[i].pose.ToIsometry();
+    X_physical_agent.push_back({X.translation().x(), X.translation().y(), geometry::YawOf(X.linear())});
+  }
+  sim_->SetAgentPoses(X_physical_agent);
+}
+
+void ClosedLoop::ReportPhysicalContacts() {
+  const std::vector<sim::ContactEvent>& contacts = sim_->contacts();
+  if (contacts.size() == physical_contacts_.size()) return;
+  const double runner_minus_loop_s = runner_->time_s() - time_s();  // the rest, and the first period
+  for (std::size_t k = physical_contacts_.size(); k < contacts.size(); ++k) {
+    physical_contacts_.push_back({contacts[k].time_s + runner_minus_loop_s, contacts[k].other, contacts[k].ego_speed_mps});
+  }
+  monitor_->UpdatePhysicalContacts(physical_contacts_);
 }
 
 }  // namespace svr::eval

@@ -10,6 +10,7 @@ add_library(svr_gateway_core STATIC
   src/real_time_pacer.cpp
   src/replay_routes.cpp
   src/ros2_topic_map.cpp
+  src/sim_agents.cpp
   src/sim_source_config.cpp
 )
 add_library(svr::gateway_core ALIAS svr_gateway_core)

@@ -22,6 +22,7 @@
 #include "svr/base/time.h"
 #include "svr/dds/topics.h"
 #include "svr/gateway/real_time_pacer.h"
+#include "svr/gateway/sim_agents.h"
 #include "svr/msgs/geometry.h"
 #include "svr/msgs/header.h"
 #include "svr/msgs/image.h"
@@ -137,7 +138,9 @@ struct GatewayNode::Impl {
   std::unique_ptr<CommandIntake> intake;
 
   // sim source
+  SimWorldSetup sim_setup;  // the physical world the agents' runner keeps a reference to
   std::unique_ptr<sim::PhysicalSim> sim;
+  std::unique_ptr<SimAgents> sim_agents;
   std::unique_ptr<SimPublisher> sim_publisher;
   PacerStats pacer_stats;
   mutable std::mutex stats_mutex;
@@ -158,13 +161,15 @@ struct GatewayNode::Impl {
 
 void GatewayNode::Impl::CreateSim() {
   if (!config.sim) throw std::invalid_argument("sim source without a sim configuration");
-  SimWorldSetup setup = LoadSimWorld(*config.sim, params);
+  sim_setup = LoadSimWorld(*config.sim, params);
+  const SimWorldSetup& setup = sim_setup;
   sim = std::make_unique<sim::PhysicalSim>(setup.physical, params, setup.initial_state, config.sim->sim);
+  if (setup.scenario) sim_agents = std::make_unique<SimAgents>(*setup.scenario, setup.physical, params, *sim);
   sim_now_ns = sim->now();
   sim_publisher = std::make_unique<SimPublisher>(node, *sim);
-  spdlog::info("sim source: physical world '{}'{}, real-time factor {}", setup.physical.name,
+  spdlog::info("sim source: physical world '{}'{}, {} physical agents, real-time factor {}", setup.physical.name,
                setup.scenario ? ", scenario '" + setup.scenario->name + "'" : std::string(),
-               config.sim->pacer.real_time_factor);
+               sim_agents ? sim_agents->size() : 0, config.sim->pacer.real_time_factor);
 }
 
 void GatewayNode::Impl::RunSim(const std::atomic<bool>& stop) {
@@ -192,6 +197,9 @@ void GatewayNode::Impl::RunSim(const std::atomic<bool>& stop) {
   Nanoseconds next_status = sim->now();
   Nanoseconds next_report = sim->now();
   dds::Counter& overruns = node.GetCounter("sim pacer_overruns");
+  dds::Counter& contacts = node.GetCounter("sim contacts");
+  const double step_s = NsToSeconds(sim->physics_step_ns());
+  std::size_t contacts_logged = 0;
   node.SetHealth(dds::Health::kOk, "");
   while (!stop) {
     const Nanoseconds now = sim->now();
@@ -203,6 +211,13 @@ void GatewayNode::Impl::RunSim(const std::atomic<bool>& stop) {
       next_status += status_period;
     }
     sim->AdvanceBy(sim->physics_step_ns(), *sim_publisher);
+    if (sim_agents) sim_agents->Step(step_s);
+    for (; contacts_logged < sim->contacts().size(); ++contacts_logged) {
+      const sim::ContactEvent& contact = sim->contacts()[contacts_logged];
+      spdlog::warn("sim: the robot hit {} '{}' at t = {:.2f} s at {:.2f} m/s{}", contact.with_agent ? "agent" : "object",
+                   contact.other, contact.time_s, contact.ego_speed_mps, contact.stopped ? "; stopped" : "");
+    }
+    contacts.store(sim->stats().contacts);
     const PacerStats& stats = pacer.WaitUntil(sim->now());
     overruns.store(stats.overruns);
     if (now >= next_report) {

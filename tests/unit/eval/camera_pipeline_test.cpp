@@ -73,7 +73,7 @@ std::vector<CameraSample> Drive(const LoopConfig& loop_config, const CameraPipel
 
 // A scenario file of its own folder on mocam_city (absolute world path): a parked car
 // `gap_m` ahead of the ego's rear axle in its lane.
-std::string WriteParkedCarScenario(const std::string& name, double gap_m) {
+std::string WriteParkedCarScenario(const std::string& name, double gap_m, bool physical = false) {
   const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / ("svr_camera_pipeline_" + name);
   std::filesystem::create_directories(dir);
   const std::filesystem::path path = dir / "parked_car.yaml";
@@ -84,7 +84,8 @@ std::string WriteParkedCarScenario(const std::string& name, double gap_m) {
       << "duration_s: 5\n"
       << "ego:\n  start: {road: main_ew, lane: 0, s_m: 1.4}\n  speed_mps: 0\n"
       << "agents:\n  - id: parked\n    kind: vehicle\n"
-      << "    start: {road: main_ew, lane: 0, s_m: " << 1.4 + gap_m << "}\n    speed_mps: 0\n";
+      << "    start: {road: main_ew, lane: 0, s_m: " << 1.4 + gap_m << "}\n    speed_mps: 0\n"
+      << "    physical: " << (physical ? "true" : "false") << "\n";
   return path.string();
 }
 
@@ -213,6 +214,39 @@ TEST(CameraPipeline, TwinShowsTheAgentsInstanceWhereTheAgentStandsAheadOfTheEgo)
     // The physical world has no agents: the real image shows the road there.
     const int m = s.twin->overscan_px;
     EXPECT_NE(s.real.instances.at<std::uint16_t>(pixel->y - m, pixel->x - m), agent.instance);
+  }
+}
+
+// The same car made physical: the real camera sees it (its mesh in the physical world, with the
+// physical livery), the twin does not draw it and synthesis is given no object to paste.
+TEST(CameraPipeline, APhysicalAgentIsInTheRealImageAndNotInTheTwin) {
+  const std::string path = WriteParkedCarScenario("physical", 1.2, /*physical=*/true);
+  LoopConfig loop_config = CameraLoop(path, 0.5);
+  ClosedLoop loop(loop_config);
+  ASSERT_EQ(loop.runner().agents().size(), 1u);
+  ASSERT_EQ(loop.physical_sim().agent_count(), 1u);
+  const scenario::AgentState& agent = loop.runner().agents()[0];
+  ASSERT_TRUE(agent.physical);
+  // Its id in the physical world's instance buffers: the first after the physical world's objects.
+  const world::InstanceId physical_instance = scenario::FirstAgentInstance(loop.physical());
+  const Eigen::Vector3d p_virtual_agent(agent.pose.x, agent.pose.y, agent.size.z() / 2);
+  std::vector<CameraSample> samples;
+  CameraPipeline pipeline(loop, {}, [&](const CameraSample& s) { samples.push_back(s); });
+  while (loop.Step(&pipeline)) {
+  }
+  ASSERT_EQ(samples.size(), 8u);
+  for (const CameraSample& s : samples) {
+    ASSERT_TRUE(s.twin.has_value());
+    EXPECT_TRUE(s.agent_instances.empty());
+    const std::optional<cv::Point> pixel = PixelInTwin(*s.twin, pipeline.virtual_camera(), p_virtual_agent);
+    ASSERT_TRUE(pixel.has_value()) << "the agent's centre is not in the view";
+    EXPECT_EQ(cv::countNonZero(s.twin->frame.instances == agent.instance), 0);
+    EXPECT_NE(s.twin->frame.instances.at<std::uint16_t>(*pixel), agent.instance);
+    // The physical world is the twin moved by its calibration offset only (as_built false), and
+    // the agent stands at X_physical_virtual * its twin pose: the same pixel, less the overscan.
+    const int m = s.twin->overscan_px;
+    EXPECT_EQ(s.real.instances.at<std::uint16_t>(pixel->y - m, pixel->x - m), physical_instance);
+    EXPECT_GT(cv::countNonZero(s.real.instances == physical_instance), 500);
   }
 }
 

@@ -35,13 +35,17 @@ struct Episode {
   /// Time the ego stood still (< 1 cm/s) within 0.3 m before a stop line whose light was red.
   double stood_at_red_s = 0;
   std::vector<std::string> reasons;  // every distinct decision reason in order
+  std::vector<sim::ContactEvent> contacts;  // the physical world's
+  std::size_t physical_agents = 0;          // in the physical world
+  std::size_t events = 0;                   // scripted in the scenario
 };
 
 // Runs `file` in the harness with the policy `policy_name` to the scenario's end, the robot
 // starting at the scenario's ego speed.
 Episode RunEpisode(const std::string& file, const std::string& policy_name, double min_progress_m,
-                   const PolicyDelay& delay = {}) {
+                   const PolicyDelay& delay = {}, bool agents_physical = false) {
   LoopConfig config;
+  config.agents_physical = agents_physical;
   config.scenario_path = file;
   config.sim = LoopConfig::TruthOnly();
   config.start_at_rest = false;
@@ -81,6 +85,9 @@ Episode RunEpisode(const std::string& file, const std::string& policy_name, doub
   episode.outcome = loop.monitor().Outcome(min_progress_m);
   episode.collisions = loop.monitor().collisions();
   episode.fired = loop.runner().fired_events();
+  episode.contacts = loop.physical_sim().contacts();
+  episode.physical_agents = loop.physical_sim().agent_count();
+  for (const scenario::AgentSpec& agent : loop.scenario().agents) episode.events += agent.events.size();
   const scenario::Scenario& spec = loop.scenario();
   std::printf("%-24s %-7s passed=%d progress=%.2f m distance=%.2f m min_ttc=%.2f s min_gap=%.3f m collisions=%d "
               "exits=%d missed=%d %s\n",
@@ -190,6 +197,41 @@ INSTANTIATE_TEST_SUITE_P(CutIns, BlindCruise, ::testing::Values("cut_in.yaml", "
                            return name.substr(0, name.find('.'));
                          });
 
+// The paper's Table II protocol: the cut-in's car is a physical obstacle (in the physical
+// world, seen by its sensors, absent from the twin). The privileged expert still reads it and
+// must pass as with a virtual cutter; a blind cruise must hit it, and the physical world must
+// report and stop that.
+class PhysicalCutIn : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(PhysicalCutIn, ExpertAvoidsThePhysicalCutter) {
+  const Episode episode = RunEpisode(Shipped(GetParam()), "expert", 4.5, {}, /*agents_physical=*/true);
+  EXPECT_EQ(episode.physical_agents, 1U);
+  EXPECT_TRUE(episode.outcome.passed) << episode.outcome.reason;
+  EXPECT_EQ(episode.outcome.collisions, 0) << episode.outcome.reason;
+  EXPECT_TRUE(episode.contacts.empty());
+  EXPECT_GE(episode.outcome.min_ttc_s, 1.0);
+  EXPECT_EQ(episode.fired.size(), episode.events);  // the story was told
+}
+
+TEST_P(PhysicalCutIn, BlindCruiseHitsThePhysicalCutterAndIsStopped) {
+  const Episode episode = RunEpisode(Shipped(GetParam()), "cruise", 0.0, {}, /*agents_physical=*/true);
+  ASSERT_FALSE(episode.contacts.empty()) << "the blind cruise did not touch the physical cutter";
+  EXPECT_EQ(episode.contacts.front().other, "cutter");
+  EXPECT_TRUE(episode.contacts.front().with_agent);
+  EXPECT_TRUE(episode.contacts.front().stopped);
+  EXPECT_GT(episode.contacts.front().ego_speed_mps, 0.1);
+  ASSERT_FALSE(episode.collisions.empty());
+  EXPECT_EQ(episode.collisions.front().other, "cutter");
+  EXPECT_TRUE(episode.collisions.front().with_agent);
+  EXPECT_GE(episode.outcome.physical_collisions, 1);
+  EXPECT_FALSE(episode.outcome.passed);
+}
+
+INSTANTIATE_TEST_SUITE_P(CutIns, PhysicalCutIn, ::testing::Values("cut_in.yaml", "agx_cut_in.yaml"),
+                         [](const ::testing::TestParamInfo<const char*>& info) {
+                           std::string name = info.param;
+                           return name.substr(0, name.find('.'));
+                         });
 
 // Two loops of one config drive the same trajectory, bit for bit (with sensor noise on).
 TEST(ClosedLoop, SameConfigSameTrajectory) {

@@ -85,14 +85,15 @@ struct CameraSample {
 
   Eigen::Isometry3d X_physical_camera = Eigen::Isometry3d::Identity();
   /// The physical world's camera: rgb CV_8UC3 (R G B), and the simulator's depth and
-  /// instances (no agents: they are the twin's), of the camera's size.
+  /// instances (virtual agents are the twin's; physical agents are here), of the camera's size.
   sim::CameraFrame real;
 
   /// Where the twin should be at the frame: X_physical_virtual^-1 * X_physical_base.
   Eigen::Isometry3d X_virtual_base_true = Eigen::Isometry3d::Identity();
   /// None when the PoseSource gave no pose for this frame (then no AR either).
   std::optional<TwinView> twin;
-  /// Instance ids of the scenario's agents, in scenario order (what synthesis pastes).
+  /// Instance ids of the scenario's virtual agents, in scenario order (what synthesis pastes;
+  /// physical agents are in the real image already).
   std::vector<std::uint16_t> agent_instances;
 
   /// With CameraPipelineConfig::synthesis and a twin view: the AR image (CV_8UC3, the real

@@ -12,7 +12,10 @@
 //   2. while the robot rests (rest_s) it brakes and nothing else happens;
 //   3. otherwise the agents step by T against the ego's true pose in the twin
 //      (X_virtual_base of the latest ground truth: privileged, the same for every observer);
-//   4. the episode monitor scores the ego in the twin;
+//      physical agents (scenario::AgentSpec::physical) are then placed in the physical world
+//      at X_physical_virtual * their twin pose, where the next period's sensors see them;
+//   4. the episode monitor scores the ego in the twin, with the physical world's contacts
+//      (PhysicalSim::contacts(): walls, boxes, physical agents) merged in;
 //   5. the policy decides from the agents and lights (a privileged driver's only), the route
 //      planner's command at the ego (policy::RouteProgress, as the policy node's) and the
 //      newest camera image SetCameraImage gave; its actuators apply from the next physics step.
@@ -24,6 +27,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "svr/base/time.h"
 #include "svr/eval/delayed_policy.h"
@@ -63,6 +67,10 @@ struct LoopConfig {
   double announce_distance_m = 1.5;
   /// Lateness of the driver (DelayedPolicy), for testing it as on a loaded machine; none by default.
   PolicyDelay policy_delay;
+  /// Make every agent of the scenario physical (scenario::MakeAgentsPhysical): the paper's
+  /// Table II protocol, a physical obstacle the network never trained on, from the shipped
+  /// scenarios. Agents marked `physical: true` in the file are physical either way.
+  bool agents_physical = false;
   /// Steering perturbations for recovery data (NoisySteeringPolicy, applied after the delay);
   /// the driver's own decision stays available as ClosedLoop::label().
   std::optional<SteeringNoiseConfig> steering_noise;
@@ -141,6 +149,10 @@ class ClosedLoop {
 
  private:
   class TruthTap;
+  // Physical agents to their twin pose mapped into P; the physical world's new contacts to
+  // the monitor, in the runner's clock.
+  void PlacePhysicalAgents();
+  void ReportPhysicalContacts();
 
   LoopConfig config_;
   world::World twin_;
@@ -159,6 +171,8 @@ class ClosedLoop {
   policy::DriveDecision decision_;
   policy::DriveDecision label_;
   NoisySteeringPolicy* noisy_ = nullptr;  // inside policy_ when steering_noise is set
+  std::vector<std::size_t> physical_agents_;  // indices into runner_->agents(), in sim agent order
+  std::vector<scenario::PhysicalContact> physical_contacts_;
   std::int64_t period_ns_ = 0;
   double end_s_ = 0;
 };

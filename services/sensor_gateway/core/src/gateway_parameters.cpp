@@ -25,6 +25,9 @@ std::vector<ParameterDoc> MakeDocs() {
       {"sim.scenario",
        "scenario whose physical world (world and perturbation) and ego start the sim runs, relative to this file; "
        "give it or sim.world"},
+      {"sim.agents",
+       "with sim.scenario: which of its agents the sim drives in the physical world, seen by its camera and lidar "
+       "and stopping the robot on contact: physical (those marked physical: true), all, or none"},
       {"sim.world", "world file the sim runs instead of a scenario, relative to this file"},
       {"sim.physical", "with sim.world: its perturbation file (the physical world); \"\" = the world itself"},
       {"sim.initial_pose.x", "with sim.world: the robot's start in the physical world, x, m"},

@@ -42,7 +42,18 @@ SimSourceConfig SimSourceConfig::FromConfig(const ConfigNode& root) {
     c.scenario_path = ResolveRelativeTo(origin, root.Get<std::string>("scenario"));
     if (root.Has("physical")) throw root.Error("physical", "not allowed with 'scenario': the scenario names its perturbation");
     if (root.Has("initial_pose")) throw root.Error("initial_pose", "not allowed with 'scenario': the scenario gives the start");
+    const std::string agents = root.Get<std::string>("agents", "physical");
+    if (agents == "physical") {
+      c.agents = SimAgentSelection::kPhysical;
+    } else if (agents == "all") {
+      c.agents = SimAgentSelection::kAll;
+    } else if (agents == "none") {
+      c.agents = SimAgentSelection::kNone;
+    } else {
+      throw root.Error("agents", "must be 'physical', 'all' or 'none', got '" + agents + "'");
+    }
   } else {
+    if (root.Has("agents")) throw root.Error("agents", "only with 'scenario': a world file has no agents");
     c.world_path = ResolveRelativeTo(origin, root.Get<std::string>("world"));
     c.physical_path = ResolveRelativeTo(origin, root.Get<std::string>("physical", std::string()));
     if (const auto pose = root.OptionalChild("initial_pose")) {
@@ -128,6 +139,10 @@ SimWorldSetup LoadSimWorld(const SimSourceConfig& config, const vehicle::Vehicle
                                          : world::LoadPhysicalWorld(world_path, physical_path);
   if (!config.scenario_path.empty()) {
     setup.scenario = scenario::LoadScenario(config.scenario_path, setup.physical);
+    if (config.agents == SimAgentSelection::kAll) scenario::MakeAgentsPhysical(*setup.scenario);
+    if (config.agents == SimAgentSelection::kNone) {
+      for (scenario::AgentSpec& agent : setup.scenario->agents) agent.physical = false;
+    }
     setup.initial_state = scenario::ScenarioRunner::InitialEgoState(*setup.scenario, setup.physical, params);
     if (config.start_at_rest) setup.initial_state.speed = 0;
   } else {

@@ -98,7 +98,11 @@ struct VirtualWorld::Impl {
     if (config.camera_enabled) camera.emplace(config.VirtualCamera());
     for (std::size_t i = 0; i < runner.agents().size(); ++i) {
       const auto& agent = runner.agents()[i];
+      // A physical agent is in the physical world (the real sensors see it): the twin does not
+      // render it; it stays in the obstacle list for privileged drivers.
+      if (agent.physical) continue;
       handles.push_back(scene.AddAgent(scenario::AppearanceOf(scenario.agents[i], twin), agent.instance));
+      rendered_agents.push_back(i);
     }
     for (const world::TrafficLight& light : twin.traffic_lights) {
       TrafficLightStatus status;
@@ -144,7 +148,9 @@ struct VirtualWorld::Impl {
 
   void PoseAgents() {
     std::vector<std::pair<sim::AgentHandle, Eigen::Isometry3d>> poses;
-    for (std::size_t i = 0; i < handles.size(); ++i) poses.emplace_back(handles[i], AgentGroundPose(runner.agents()[i]));
+    for (std::size_t i = 0; i < handles.size(); ++i) {
+      poses.emplace_back(handles[i], AgentGroundPose(runner.agents()[rendered_agents[i]]));
+    }
     if (!poses.empty()) scene.SetAgentPoses(poses);
     scene.SetTime(runner.time_s());
   }
@@ -189,6 +195,7 @@ struct VirtualWorld::Impl {
   scenario::ScenarioRunner runner;
   sim::Scene scene;
   std::vector<sim::AgentHandle> handles;
+  std::vector<std::size_t> rendered_agents;  // per handle: its index in runner.agents() (virtual agents)
   std::optional<sim::LidarModel> lidar;
   std::optional<sim::CameraModel> camera;
   std::uint64_t camera_frames = 0;

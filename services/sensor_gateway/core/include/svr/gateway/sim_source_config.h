@@ -6,6 +6,7 @@
 // the configuration file.
 //
 //   scenario: ../scenarios/car_following.yaml   # or world: + physical:
+//   agents: physical           # only with `scenario`: physical | all | none (below)
 //   initial_pose: {x: 0, y: 0, yaw_deg: 0}       # only with `world`: the start in P
 //   start_time_ns: 0           # simulated time of the start
 //   real_time_factor: 1.0      # 0 = as fast as possible
@@ -35,11 +36,20 @@
 
 namespace svr::gateway {
 
+/// Which agents of the scenario the sim drives in the physical world, as obstacles its
+/// camera and lidar see and the robot can hit (sim::PhysicalSim::AddAgent).
+enum class SimAgentSelection {
+  kPhysical,  ///< `physical`: the agents the scenario marks `physical: true` (the default)
+  kAll,       ///< `all`: every agent (scenario::MakeAgentsPhysical), the paper's Table II protocol
+  kNone,      ///< `none`: no agent, whatever the scenario marks
+};
+
 struct SimSourceConfig {
   std::string scenario_path;  ///< absolute or relative to the working directory; "" if world_path
   std::string world_path;     ///< "" if scenario_path
   std::string physical_path;  ///< perturbation; "" = the twin itself is the physical world
   world::Pose2 initial_pose;  ///< start in P when there is no scenario
+  SimAgentSelection agents = SimAgentSelection::kPhysical;  ///< with a scenario only
   /// The robot starts standing (speed 0) instead of at the scenario's ego speed, as a real
   /// robot does; colocation needs it to initialise from a static IMU interval.
   bool start_at_rest = false;
@@ -52,7 +62,7 @@ struct SimSourceConfig {
   /// Reads the keys above from `root` and checks every value; rejects unknown keys.
   /// @throws svr::ConfigError naming the file, key and line for an unknown key, a value of
   ///   the wrong type or out of range, both or neither of scenario and world, or physical or
-  ///   initial_pose given with scenario.
+  ///   initial_pose given with scenario, or agents given without it.
   static SimSourceConfig FromConfig(const ConfigNode& root);
   /// FromConfig(ConfigNode::LoadFile(path)).
   static SimSourceConfig LoadFile(const std::string& path);
@@ -62,7 +72,8 @@ struct SimSourceConfig {
 struct SimWorldSetup {
   world::World physical;  ///< the physical world (X_physical_virtual set)
   vehicle::VehicleState initial_state;  ///< in P
-  std::optional<scenario::Scenario> scenario;  ///< loaded against the physical world
+  /// Loaded against the physical world; AgentSpec::physical set by config.agents.
+  std::optional<scenario::Scenario> scenario;
 };
 
 /// Loads the world (and perturbation, and scenario) the config names. With a scenario the
