@@ -104,6 +104,26 @@ TEST(SimSourceConfig, LoadSimWorldStartsOnTheScenariosLaneInThePhysicalWorld) {
   EXPECT_DOUBLE_EQ(setup.initial_state.speed, 0.5);  // ego speed_mps of the scenario
 }
 
+TEST(SimSourceConfig, AgentsSelectsWhichScenarioAgentsArePhysical) {
+  EXPECT_EQ(Parse("scenario: s.yaml\n").agents, SimAgentSelection::kPhysical);
+  EXPECT_EQ(Parse("scenario: s.yaml\nagents: all\n").agents, SimAgentSelection::kAll);
+  EXPECT_EQ(Parse("scenario: s.yaml\nagents: none\n").agents, SimAgentSelection::kNone);
+  EXPECT_THAT([] { Parse("scenario: s.yaml\nagents: some\n"); },
+              ThrowsMessage<ConfigError>(HasSubstr("key 'agents' (line 2): must be 'physical', 'all' or 'none', got 'some'")));
+  EXPECT_THAT([] { Parse("world: w.yaml\nagents: all\n"); },
+              ThrowsMessage<ConfigError>(HasSubstr("key 'agents' (line 2): only with 'scenario'")));
+}
+
+TEST(SimSourceConfig, LoadSimWorldMakesEveryAgentPhysicalWithAgentsAll) {
+  SimSourceConfig c;
+  c.scenario_path = std::string(SVR_SOURCE_DIR) + "/deploy/scenarios/cut_in.yaml";
+  const SimWorldSetup marked = LoadSimWorld(c, {});
+  ASSERT_EQ(marked.scenario->agents.size(), 1U);
+  EXPECT_FALSE(marked.scenario->agents[0].physical);  // the shipped file marks none
+  c.agents = SimAgentSelection::kAll;
+  EXPECT_TRUE(LoadSimWorld(c, {}).scenario->agents[0].physical);
+}
+
 constexpr Nanoseconds kSecondNs = 1'000'000'000;
 
 // Counts the sim's samples; keeps each scan's point count.
