@@ -243,11 +243,17 @@ int WorldScenario(const ScenarioOptions& options) {
   const scenario::Scenario& spec = loop.scenario();
   const vehicle::VehicleParams& params = loop.params();
 
+  // The twin draws the virtual agents only; physical ones are in the loop's physical world.
   sim::Scene scene(twin);
   std::vector<sim::AgentHandle> handles;
-  for (const auto& agent : loop.runner().agents()) {
-    handles.push_back(scene.AddAgent(scenario::AppearanceOf(spec.agents[handles.size()], twin), agent.instance));
+  std::vector<std::size_t> twin_agents;  // per handle: its index in the runner's agents
+  for (std::size_t i = 0; i < loop.runner().agents().size(); ++i) {
+    const auto& agent = loop.runner().agents()[i];
+    if (agent.physical) continue;
+    handles.push_back(scene.AddAgent(scenario::AppearanceOf(spec.agents[i], twin), agent.instance));
+    twin_agents.push_back(i);
   }
+  const bool physical_agents = scenario::HasPhysicalAgents(spec);
   const sim::CameraModel camera(PreviewCamera(320, 240));
 
   std::vector<Eigen::Vector2d> trajectory;
@@ -285,13 +291,20 @@ int WorldScenario(const ScenarioOptions& options) {
     Save(options.out_dir + name + "_top_down.png", map);
     if (options.camera) {
       for (std::size_t i = 0; i < handles.size(); ++i) {
-        const auto& pose = runner.agents()[i].pose;
+        const auto& pose = runner.agents()[twin_agents[i]].pose;
         Eigen::Isometry3d X = world::Pose2{pose.x, pose.y, pose.yaw}.ToIsometry();
         X.translation().z() = 0;
         scene.SetAgentPose(handles[i], X);
       }
       scene.SetTime(runner.time_s());
-      Save(options.out_dir + name + "_camera.png", RgbToBgr(camera.Render(scene, vehicle::Pose3(ego, 0)).rgb));
+      const cv::Mat twin_rgb = RgbToBgr(camera.Render(scene, vehicle::Pose3(ego, 0)).rgb);
+      Save(options.out_dir + name + "_camera.png", twin_rgb);
+      if (physical_agents) {
+        // The physical world's camera (its own look, with the physical agents) beside the twin's.
+        const cv::Mat physical_rgb =
+            RgbToBgr(camera.Render(loop.physical_sim().scene(), vehicle::Pose3(loop.physical_sim().state(), 0)).rgb);
+        Save(options.out_dir + name + "_physical_vs_twin.png", SideBySide(physical_rgb, twin_rgb));
+      }
     }
     if (frame % strip_every == 0 && static_cast<int>(strip.size()) < options.strip_frames) {
       // A 6 m x 3 m window around the ego, a little ahead of it, with the time on it.
@@ -320,6 +333,13 @@ int WorldScenario(const ScenarioOptions& options) {
   std::printf("\ncollisions: %zu\n", runner.collisions().size());
   for (const auto& collision : runner.collisions()) {
     std::printf("  t = %.2f s: %s with %s\n", collision.time_s, collision.first.c_str(), collision.other.c_str());
+  }
+  if (physical_agents || !loop.physical_sim().contacts().empty()) {
+    std::printf("physical world contacts: %zu\n", loop.physical_sim().contacts().size());
+    for (const auto& contact : loop.physical_sim().contacts()) {
+      std::printf("  t = %.2f s: ego with %s at %.2f m/s%s\n", contact.time_s, contact.other.c_str(),
+                  contact.ego_speed_mps, contact.stopped ? ", stopped" : "");
+    }
   }
   std::printf("trace: %s\n", trace_path.c_str());
   const scenario::EpisodeOutcome outcome = loop.monitor().Outcome(0.0);

@@ -38,7 +38,9 @@ int WorldRender(const RenderOptions& options);
 
 /// Runs a scenario in the loop harness (svr::eval::ClosedLoop) with the expert driver and saves
 /// a frame sequence, a strip, and a summary (events, collisions, the expert's outcome).
-/// Returns the exit code.
+/// With physical agents (`physical: true` in the file) each camera frame also comes as
+/// `frame_NNN_physical_vs_twin.png`: the physical world's camera beside the twin's, which
+/// does not draw them. Returns the exit code.
 int WorldScenario(const ScenarioOptions& options);
 
 }  // namespace svr::cli
