@@ -7,6 +7,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <opencv2/core.hpp>
+
 #include "svr/vehicle/footprint.h"
 #include "svr/world/world_loader.h"
 #include "virtual_world_test_support.h"
@@ -285,6 +287,26 @@ TEST(VirtualWorld, LoadsTheTwinNotThePhysicalWorld) {
   EXPECT_EQ(world.twin().name, "mocam_city");
   EXPECT_TRUE(world.twin().ObjectIdOf(world.first_agent_instance()).empty());
   EXPECT_FALSE(world.twin().ObjectIdOf(static_cast<world::InstanceId>(world.first_agent_instance() - 1)).empty());
+}
+
+// The cut-in with its cutter physical: the virtual world keeps it in the obstacle list (for
+// privileged drivers) but neither its camera nor its lidar draws it; the real sensors do.
+TEST(VirtualWorld, APhysicalAgentIsAnObstacleButNotRendered) {
+  world::World twin = world::LoadWorld(scenario::ScenarioWorldPaths(CutInPath()).first);
+  scenario::Scenario cut_in = scenario::LoadScenario(CutInPath(), twin);
+  scenario::MakeAgentsPhysical(cut_in);
+  VirtualWorld world(std::move(twin), std::move(cut_in), CutInConfig());
+  int ticks = 0;
+  Drive(world, ticks, 491);  // 9.8 s: the cutter stands in lane 0 ahead of the ego (CutInStanding)
+  ASSERT_EQ(world.obstacles().size(), 1U);
+  const Obstacle& cutter = world.obstacles()[0];
+  EXPECT_EQ(cutter.id, "cutter");
+  const Eigen::Isometry3d X_virtual_base = vehicle::Pose3(BlindEgo(world, world.status().time_s), 0);
+  const CameraRender frame = world.RenderCamera(kT0Ns + 490 * kTickNs, X_virtual_base);
+  EXPECT_EQ(cv::countNonZero(frame.instances == cutter.instance), 0);
+  const LidarRender scan = world.RenderLidar(kT0Ns + 490 * kTickNs, X_virtual_base);
+  EXPECT_EQ(std::count(scan.instances.begin(), scan.instances.end(), cutter.instance), 0);
+  EXPECT_FALSE(scan.points.empty());
 }
 
 }  // namespace
