@@ -108,6 +108,8 @@ TEST(SimSourceConfig, AgentsSelectsWhichScenarioAgentsArePhysical) {
   EXPECT_EQ(Parse("scenario: s.yaml\n").agents, SimAgentSelection::kPhysical);
   EXPECT_EQ(Parse("scenario: s.yaml\nagents: all\n").agents, SimAgentSelection::kAll);
   EXPECT_EQ(Parse("scenario: s.yaml\nagents: none\n").agents, SimAgentSelection::kNone);
+  EXPECT_TRUE(Parse("scenario: s.yaml\n").sim.stop_on_contact);
+  EXPECT_FALSE(Parse("scenario: s.yaml\nstop_on_contact: false\n").sim.stop_on_contact);
   EXPECT_THAT([] { Parse("scenario: s.yaml\nagents: some\n"); },
               ThrowsMessage<ConfigError>(HasSubstr("key 'agents' (line 2): must be 'physical', 'all' or 'none', got 'some'")));
   EXPECT_THAT([] { Parse("world: w.yaml\nagents: all\n"); },

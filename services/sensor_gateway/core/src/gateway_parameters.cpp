@@ -41,6 +41,8 @@ std::vector<ParameterDoc> MakeDocs() {
       {"sim.noise", "sensor noise: realistic or ideal (none)"},
       {"sim.physics_rate_hz", "fixed physics step rate, Hz"},
       {"sim.base_height_m", "height of the base frame above the ground, m"},
+      {"sim.stop_on_contact", "a contact with a wall, box, post or physical agent stops the robot (speed 0, motion into "
+                              "it blocked); false: contacts are only reported"},
       {"sim.threads", "ray-casting threads of the lidar and camera; 0 = all cores"},
   };
   AddStream(docs, "imu", "IMU");

@@ -79,6 +79,7 @@ SimSourceConfig SimSourceConfig::FromConfig(const ConfigNode& root) {
   }
   sim.physics_rate_hz = root.GetInRange<double>("physics_rate_hz", 10.0, kMaxRateHz, sim.physics_rate_hz);
   sim.base_height_m = root.GetInRange<double>("base_height_m", 0.0, 2.0, sim.base_height_m);
+  sim.stop_on_contact = root.Get<bool>("stop_on_contact", sim.stop_on_contact);
   const int threads = root.GetInRange<int>("threads", 0, 256, 0);
 
   sim.imu = ReadStream(root.OptionalChild("imu"), sim.imu);

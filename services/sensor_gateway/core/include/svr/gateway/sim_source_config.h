@@ -15,6 +15,7 @@
 //   noise: realistic           # realistic | ideal
 //   physics_rate_hz: 200
 //   base_height_m: 0
+//   stop_on_contact: true      # walls and physical agents stop the robot (PhysicalSimConfig)
 //   threads: 0                 # ray-casting threads, 0 = all cores
 //   imu:            {enabled: true, rate_hz: 200}
 //   lidar:          {enabled: true, rate_hz: 20, model: spinning16}   # spinning16 | planar2d
