@@ -297,10 +297,10 @@ int main(int argc, char** argv) {
       eval::DriverFactory factory;
       if (row.variant) {
         const std::string model = models.at(*row.variant);
-        factory = [model](double target_speed_mps) -> std::unique_ptr<svr::policy::Policy> {
+        factory = [model](const svr::policy::PolicyContext& context) -> std::unique_ptr<svr::policy::Policy> {
           svr::policy::CilPolicyConfig config;
           config.model_path = model;
-          config.target_speed_mps = target_speed_mps;
+          config.target_speed_mps = context.target_speed_mps;
           return std::make_unique<svr::policy::CilPolicy>(config);
         };
       }

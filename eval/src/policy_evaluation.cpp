@@ -57,15 +57,23 @@ EvaluationRun RunOnce(const std::string& path, EvaluationRun::Kind kind, int ind
   config.start_at_rest = true;
   const ScenarioVariation variation = protocol.variation;
   const std::uint64_t scenario_seed = Mix(seed, 2);
-  config.edit_scenario = [=](scenario::Scenario& s) { VaryScenario(s, variation, scenario_seed); };
+  const bool physical = protocol.physical_obstacles;
+  config.edit_scenario = [=](scenario::Scenario& s) {
+    VaryScenario(s, variation, scenario_seed);
+    if (physical) scenario::MakeAgentsPhysical(s);
+  };
 
-  // The driver needs the varied scenario's cruise speed: the same edit, applied to a copy.
+  // The driver is built from the varied scenario: the same edit, applied to a copy.
   std::unique_ptr<policy::Policy> driver;
   if (make_driver) {
     const world::World twin = world::LoadWorld(scenario::ScenarioWorldPaths(path).first);
     scenario::Scenario varied = scenario::LoadScenario(path, twin);
     config.edit_scenario(varied);
-    driver = make_driver(varied.ego.target_speed_mps);
+    const scenario::Route route(twin, varied.ego.route, varied.ego.start);
+    policy::PolicyContext context;
+    context.route = &route;
+    context.target_speed_mps = varied.ego.target_speed_mps;
+    driver = make_driver(context);
   }
   ClosedLoop loop(config, std::move(driver));
 

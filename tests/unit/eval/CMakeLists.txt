@@ -11,6 +11,7 @@ if(TARGET svr_eval_camera)
                LIBS svr_eval_camera svr_virtual_world_core opencv_imgproc)
   svr_add_test(eval_bag_datasets_test SOURCES bag_datasets_test.cpp
                LIBS svr_eval_bag svr_bag svr_dds svr_msgs svr_idl opencv_imgcodecs GTest::gmock)
+  svr_add_test(eval_policy_evaluation_test SOURCES policy_evaluation_test.cpp LIBS svr_eval_policy GTest::gmock)
   svr_add_test(eval_dataset_builder_test SOURCES dataset_builder_test.cpp
                LIBS svr_eval_camera opencv_imgcodecs yaml-cpp GTest::gmock)
 endif()

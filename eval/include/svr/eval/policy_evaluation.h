@@ -39,6 +39,10 @@ struct EvaluationProtocol {
   std::uint64_t seed = 1;
   ScenarioVariation variation;
   DriverView view = DriverView::kReal;
+  /// The scenarios' agents in the physical world (scenario::MakeAgentsPhysical): seen by the
+  /// real camera, looking unlike the virtual agents a network trained on, as the paper's
+  /// human-driven LIMO; false: virtual, seen only in the AR image.
+  bool physical_obstacles = true;
   double camera_rate_hz = 10;  ///< the camera the driver sees, (0, 30] Hz
   double rest_s = 0.5;         ///< the robot stands braked first, [0, 10]
   double max_run_s = 0;        ///< a run's drive, s; 0 = the scenario's duration
@@ -84,9 +88,9 @@ struct DriverEvaluation {
   std::vector<std::string> ScenarioNames() const;
 };
 
-/// Builds the driver of one run for a scenario whose ego cruises at @p target_speed_mps;
-/// nullptr: the loop's own expert (policy::MakePolicy("expert")).
-using DriverFactory = std::function<std::unique_ptr<policy::Policy>(double target_speed_mps)>;
+/// Builds the driver of one run from its varied scenario's context (route, vehicle, cruise
+/// speed; policy::MakePolicy takes the same); nullptr: the loop's own expert.
+using DriverFactory = std::function<std::unique_ptr<policy::Policy>(const policy::PolicyContext& context)>;
 
 /// Called after each run with it and the number of runs done and in all.
 using EvaluationProgress = std::function<void(const EvaluationRun& run, int done, int total)>;

@@ -1,0 +1,115 @@
+// The closed-loop protocol of Table II (svr/eval/policy_evaluation.h): the expert keeps every
+// run clean, a blind cruise hits the physical cut-in car, a driver that steers off the road
+// is put back on its lane and counted each time, and the figures are what the runs say.
+
+#include "svr/eval/policy_evaluation.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include "svr/policy/policy.h"
+
+namespace svr::eval {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string Shipped(const std::string& name) { return std::string(SVR_SOURCE_DIR) + "/deploy/scenarios/" + name; }
+
+// A steady left curve wider than the avenue: off the road within a few seconds, every time.
+class SteersOffTheRoad : public policy::Policy {
+ public:
+  policy::DriveDecision Decide(const policy::PolicyInput&) override {
+    policy::DriveDecision d;
+    d.actuators.steer = 0.3;
+    d.actuators.throttle = 0.6;
+    d.reason = "off the road";
+    return d;
+  }
+  std::string name() const override { return "steers_off"; }
+  bool privileged() const override { return false; }
+};
+
+EvaluationProtocol Short() {
+  EvaluationProtocol protocol;
+  protocol.routes = {Shipped("turns.yaml")};
+  protocol.route_runs = 1;
+  protocol.scenarios = {Shipped("cut_in.yaml")};
+  protocol.scenario_runs = 1;
+  protocol.max_run_s = 14;  // the cut-in's car has cut in and braked by then
+  return protocol;
+}
+
+TEST(EvaluateDriver, TheExpertDrivesEveryRunCleanly) {
+  const DriverEvaluation e = EvaluateDriver("expert", Short(), nullptr);
+  ASSERT_EQ(e.runs.size(), 2u);
+  EXPECT_EQ(e.InterventionsPerRoute(), 0.0);
+  EXPECT_EQ(e.MissedTurnRate(), 0.0) << "junctions reached " << e.runs[0].junctions;
+  EXPECT_GE(e.runs[0].junctions, 1) << "14 s of turns.yaml reach the right turn at x_west";
+  EXPECT_EQ(e.SuccessRate("cut_in"), 1.0);
+  EXPECT_EQ(e.AverageSuccessRate(), 1.0);
+  EXPECT_GT(e.runs[1].progress_m, 3.0);
+}
+
+TEST(EvaluateDriver, ABlindCruiseHitsThePhysicalCutInCarAndFailsTheScenario) {
+  EvaluationProtocol protocol = Short();
+  protocol.routes.clear();
+  protocol.max_run_s = 0;
+  const DriverEvaluation blind = EvaluateDriver("cruise", protocol, [](const policy::PolicyContext& context) {
+    return policy::MakePolicy("cruise", context);
+  });
+  ASSERT_EQ(blind.runs.size(), 1u);
+  EXPECT_TRUE(blind.runs[0].agent_collision) << "the cruise is blind to the cutter";
+  EXPECT_EQ(blind.SuccessRate("cut_in"), 0.0);
+  EXPECT_EQ(blind.AverageSuccessRate(), 0.0);
+}
+
+TEST(EvaluateDriver, ADriverThatLeavesTheRoadIsPutBackAndCountedEachTime) {
+  EvaluationProtocol protocol = Short();
+  protocol.scenarios.clear();
+  protocol.max_run_s = 12;
+  const DriverEvaluation e = EvaluateDriver("steers_off", protocol, [](const policy::PolicyContext&) -> std::unique_ptr<policy::Policy> {
+    return std::make_unique<SteersOffTheRoad>();
+  });
+  ASSERT_EQ(e.runs.size(), 1u);
+  // Put back standing, it leaves the road again a second or two later: several interventions
+  // in 12 s, each one counted, and the run goes on to its end.
+  EXPECT_GE(e.runs[0].interventions, 3);
+  EXPECT_NEAR(e.runs[0].drive_s, 12.0, 0.1);
+  EXPECT_EQ(e.InterventionsPerRoute(), e.runs[0].interventions);
+  EXPECT_TRUE(std::isnan(e.SuccessRate("cut_in"))) << "no scenario run";
+}
+
+TEST(EvaluateDriver, RunsAreSeededByScenarioAndRunNotByDriver) {
+  EvaluationProtocol protocol = Short();
+  protocol.routes.clear();
+  protocol.scenario_runs = 2;
+  protocol.max_run_s = 3;
+  const DriverEvaluation a = EvaluateDriver("a", protocol, nullptr);
+  const DriverEvaluation b = EvaluateDriver("b", protocol, nullptr);
+  ASSERT_EQ(a.runs.size(), 2u);
+  EXPECT_EQ(a.runs[0].seed, b.runs[0].seed);
+  EXPECT_NE(a.runs[0].seed, a.runs[1].seed);
+  EXPECT_EQ(a.runs[1].progress_m, b.runs[1].progress_m) << "deterministic";
+}
+
+TEST(EvaluationProtocol, RefusesBadValues) {
+  EvaluationProtocol protocol = Short();
+  protocol.camera_rate_hz = 0;
+  EXPECT_THAT([&] { protocol.Validate(); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("EvaluationProtocol.camera_rate_hz must be in (0, 30] Hz")));
+  protocol = Short();
+  protocol.routes.clear();
+  protocol.scenarios.clear();
+  EXPECT_THROW(protocol.Validate(), std::invalid_argument);
+  protocol = Short();
+  protocol.max_run_s = std::nan("");
+  EXPECT_THROW(protocol.Validate(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace svr::eval
