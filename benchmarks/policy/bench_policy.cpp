@@ -16,6 +16,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
+#include <functional>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -112,16 +114,28 @@ const char* RowName(DatasetVariant v) {
   return "";
 }
 
-// Runs @p work(i) for i in [0, n) on @p jobs threads.
+// Runs @p work(i) for i in [0, n) on @p jobs threads; the first exception stops the others
+// from taking new work and is rethrown here.
 void Parallel(int n, int jobs, const std::function<void(int)>& work) {
   std::atomic<int> next{0};
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
   std::vector<std::thread> threads;
   for (int t = 0; t < std::max(1, std::min(jobs, n)); ++t) {
     threads.emplace_back([&] {
-      for (int i = next++; i < n; i = next++) work(i);
+      for (int i = next++; i < n; i = next++) {
+        try {
+          work(i);
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(failure_mutex);
+          if (!failure) failure = std::current_exception();
+          next = n;
+        }
+      }
     });
   }
   for (std::thread& thread : threads) thread.join();
+  if (failure) std::rethrow_exception(failure);
 }
 
 struct Row {
@@ -153,7 +167,7 @@ std::string Table(const std::vector<Row>& rows) {
       for (const auto& r : e.runs) {
         if (r.kind == eval::EvaluationRun::Kind::kScenario && r.scenario == name) {
           ++n;
-          k += r.agent_collision ? 0 : 1;
+          k += r.success ? 1 : 0;
         }
       }
       os << " " << Fixed(e.SuccessRate(name), 2) << " " << Wilson(k, n) << " |";
@@ -239,6 +253,8 @@ int main(int argc, char** argv) {
       trainer.training.seed = static_cast<std::int64_t>(o.seed);
       trainer.training.threads = 1;
       trainer.training.validate_every = std::max<std::int64_t>(1, o.iterations / 5);
+      // Ten validation blocks in a dataset at least (100 frames each from 1000 frames on).
+      trainer.training.validation_block_frames = static_cast<int>(std::clamp<std::uint64_t>(o.samples / 10, 1, 100));
       trainer.training.checkpoint_every = o.iterations;
       trainer.training.progress_every = std::max<std::int64_t>(1, o.iterations / 10);
       std::printf("training %zu models (width %.3g, %lld iterations, %d at a time)\n", variants.size(), o.width,
@@ -308,7 +324,7 @@ int main(int argc, char** argv) {
         std::lock_guard<std::mutex> lock(print);
         std::printf("  %-38s %3d/%d %-14s run %2d: %d interventions, %d missed turns, %s, %.1f m\n", row.name.c_str(),
                     done, total, r.scenario.c_str(), r.run, r.interventions, r.missed_turns,
-                    r.agent_collision ? "COLLIDED with an agent" : "no agent collision", r.progress_m);
+                    r.agent_collision ? "COLLIDED with an agent" : r.success || r.kind == eval::EvaluationRun::Kind::kRoute ? "no agent collision" : "too little progress", r.progress_m);
         std::fflush(stdout);
       });
     });
@@ -330,7 +346,8 @@ int main(int argc, char** argv) {
          << " training iterations of batch 120 per model; " << protocol.routes.size() << " routes x " << o.route_runs
          << " runs, " << protocol.scenarios.size() << " scenarios x " << o.scenario_runs << " runs; seed " << o.seed
          << "; the learned driver sees the " << (o.view == "ar" ? "AR image" : "physical world's camera")
-         << ". Success rates with their 95 % Wilson intervals.\n\n"
+         << ". A scenario run succeeds with no agent touched and at least " << protocol.min_progress_m
+         << " m of its route driven (standing still is no success). Success rates with their 95 % Wilson intervals.\n\n"
          << table << "\n";
       md << "| model | training wall time | validation loss |\n| --- | --- | --- |\n";
       for (const Row& row : rows) {

@@ -130,6 +130,7 @@ EvaluationRun RunOnce(const std::string& path, EvaluationRun::Kind kind, int ind
   run.progress_m = monitor.progress().progress_m();
   run.drive_s = std::max(0.0, loop.time_s() - protocol.rest_s);
   run.min_ttc_s = monitor.min_ttc_s();
+  run.success = !run.agent_collision && run.progress_m >= protocol.min_progress_m;
   return run;
 }
 
@@ -144,6 +145,8 @@ void EvaluationProtocol::Validate() const {
           camera_rate_hz);
   Require(std::isfinite(rest_s) && rest_s >= 0 && rest_s <= 10, "rest_s", "in [0, 10] s", rest_s);
   Require(std::isfinite(max_run_s) && max_run_s >= 0 && max_run_s <= 3600, "max_run_s", "in [0, 3600] s", max_run_s);
+  Require(std::isfinite(min_progress_m) && min_progress_m >= 0 && min_progress_m <= 100, "min_progress_m",
+          "in [0, 100] m", min_progress_m);
   Require(std::isfinite(intervention_advance_m) && intervention_advance_m >= 0 && intervention_advance_m <= 5,
           "intervention_advance_m", "in [0, 5] m", intervention_advance_m);
   variation.Validate();
@@ -174,7 +177,7 @@ double DriverEvaluation::SuccessRate(const std::string& name) const {
   for (const EvaluationRun& r : runs) {
     if (r.kind != EvaluationRun::Kind::kScenario || r.scenario != name) continue;
     ++runs_n;
-    successes += r.agent_collision ? 0 : 1;
+    successes += r.success ? 1 : 0;
   }
   return runs_n > 0 ? static_cast<double>(successes) / runs_n : std::numeric_limits<double>::quiet_NaN();
 }

@@ -97,6 +97,31 @@ TEST(EvaluateDriver, RunsAreSeededByScenarioAndRunNotByDriver) {
   EXPECT_EQ(a.runs[1].progress_m, b.runs[1].progress_m) << "deterministic";
 }
 
+// Standing still touches nothing and is still no success.
+class StandsStill : public policy::Policy {
+ public:
+  policy::DriveDecision Decide(const policy::PolicyInput&) override {
+    policy::DriveDecision d;
+    d.actuators.brake = 1.0;
+    return d;
+  }
+  std::string name() const override { return "stands_still"; }
+  bool privileged() const override { return false; }
+};
+
+TEST(EvaluateDriver, StandingStillIsNoSuccess) {
+  EvaluationProtocol protocol = Short();
+  protocol.routes.clear();
+  protocol.max_run_s = 8;
+  const DriverEvaluation e = EvaluateDriver("still", protocol, [](const policy::PolicyContext&) -> std::unique_ptr<policy::Policy> {
+    return std::make_unique<StandsStill>();
+  });
+  ASSERT_EQ(e.runs.size(), 1u);
+  EXPECT_FALSE(e.runs[0].agent_collision);
+  EXPECT_FALSE(e.runs[0].success);
+  EXPECT_EQ(e.SuccessRate("cut_in"), 0.0);
+}
+
 TEST(EvaluationProtocol, RefusesBadValues) {
   EvaluationProtocol protocol = Short();
   protocol.camera_rate_hz = 0;

@@ -7,7 +7,8 @@
 //     put through the junction, on the route's lane after it, and drives on);
 //   - scenarios: cut-in, car-following and running the red light, scenario_runs times each
 //     (the paper: 10), the obstacle driven by the scenario script; a run succeeds when the ego
-//     touches no agent. Interventions and missed turns are counted there too.
+//     touches no agent and gets on with its route (min_progress_m: standing still is no
+//     success). Interventions and missed turns are counted there too.
 // Every run varies its scenario with its own seed (VaryScenario), so runs differ in timing,
 // speeds and starts as the paper's human challenger's runs do. The driver sees the physical
 // world's camera (the paper's test) or the AR image (CameraPipeline with NC + MAAF), fed to it
@@ -46,6 +47,10 @@ struct EvaluationProtocol {
   double camera_rate_hz = 10;  ///< the camera the driver sees, (0, 30] Hz
   double rest_s = 0.5;         ///< the robot stands braked first, [0, 10]
   double max_run_s = 0;        ///< a run's drive, s; 0 = the scenario's duration
+  /// A scenario run succeeds when the ego touches no agent and gets at least this far along
+  /// its route, m in [0, 100]: standing still avoids every collision and is no success. The
+  /// expert makes 6-7 m in each shipped scenario (eval_closed_loop_test).
+  double min_progress_m = 3.0;
   /// An intervention puts the ego this far further along its lane than where it left the
   /// road, m in [0, 5] (it would otherwise leave it again at once).
   double intervention_advance_m = 0.2;
@@ -65,6 +70,7 @@ struct EvaluationRun {
   int missed_turns = 0;
   int junctions = 0;             ///< junctions of the route the ego reached (passed or missed)
   bool agent_collision = false;  ///< it touched an agent (a scenario run fails)
+  bool success = false;          ///< no agent collision and min_progress_m made
   int collisions = 0;            ///< with agents and static objects
   double progress_m = 0;         ///< along the route
   double drive_s = 0;            ///< loop time driven (rest excluded)
@@ -80,7 +86,7 @@ struct DriverEvaluation {
   double InterventionsPerRoute() const;
   /// Missed turns over junctions reached, in route runs (the paper's "# missed-turn").
   double MissedTurnRate() const;
-  /// Runs of scenario @p name without an agent collision over its runs; NaN without runs.
+  /// Successful runs of scenario @p name over its runs; NaN without runs.
   double SuccessRate(const std::string& name) const;
   /// The mean of SuccessRate over the scenarios run.
   double AverageSuccessRate() const;
