@@ -27,7 +27,7 @@ if(TARGET svr_colocation_core AND TARGET svr_virtual_world_core)
 endif()
 
 if(TARGET svr_synthesis_core AND TARGET svr_virtual_world_core)
-  add_library(svr_eval_camera STATIC src/camera_pipeline.cpp src/dataset_builder.cpp)
+  add_library(svr_eval_camera STATIC src/camera_pipeline.cpp src/dataset_builder.cpp src/dataset_manifest.cpp)
   target_link_libraries(svr_eval_camera PUBLIC svr_eval svr_synthesis_core opencv_core
                         PRIVATE svr_virtual_world_core svr_dataset opencv_imgproc yaml-cpp)
   target_compile_options(svr_eval_camera PRIVATE ${SVR_WARNING_FLAGS})

@@ -16,6 +16,7 @@
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
 #include "sensor_msgs/msg/CameraInfoPubSubTypes.h"
 #include "sensor_msgs/msg/ImagePubSubTypes.h"
+#include "dataset_manifest.h"
 #include "svr/bag/bag_reader.h"
 #include "svr/dataset/dataset_writer.h"
 #include "svr/dds/cdr.h"
@@ -48,15 +49,8 @@ using Pairer = synthesis::ApproximateTimePairer<RealFrame, synthesis::VirtualFra
 
 bool Synthesized(V variant) { return variant == V::kNoRegistration || variant == V::kSvr; }
 
-synthesis::SynthesisConfig RegistrationOf(synthesis::SynthesisConfig config, V variant) {
-  if (variant == V::kNoRegistration) {
-    config.matcher.kind = synthesis::MatcherKind::kNone;
-    config.use_motion_filter = false;
-  } else {
-    config.matcher.kind = synthesis::MatcherKind::kNc;
-    config.use_motion_filter = true;
-  }
-  return config;
+synthesis::SynthesisConfig RegistrationOf(const synthesis::SynthesisConfig& config, V variant) {
+  return variant == V::kNoRegistration ? synthesis::WithoutRegistration(config) : synthesis::WithSvrRegistration(config);
 }
 
 void RequireTopics(const BagSynthesisOptions& options, const bag::BagInfo& info) {
@@ -290,21 +284,7 @@ class Synthesis {
     cv::Mat bgr;
     cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
     writers_.at(variant)->Write(bgr, row);
-    VariantCounts& counts = stats_.variants[variant];
-    ++counts.frames;
-    ++counts.per_command.at(std::min<std::size_t>(row.command, 3));
-    ++counts.per_scenario[row.scenario ? row.scenario->name : std::string()];
-  }
-
-  void Counts(YAML::Emitter& out, const VariantCounts& counts) const {
-    out << YAML::Key << "frames" << YAML::Value << counts.frames;
-    out << YAML::Key << "per_command" << YAML::Value << YAML::Flow << YAML::BeginMap;
-    for (int c = 0; c < 4; ++c) {
-      out << YAML::Key << dataset::CommandName(static_cast<std::uint8_t>(c)) << YAML::Value << counts.per_command[c];
-    }
-    out << YAML::EndMap;
-    out << YAML::Key << "per_scenario" << YAML::Value << YAML::Flow << counts.per_scenario;
-    out << YAML::Key << "content_hash" << YAML::Value << counts.content_hash;
+    CountRow(stats_.variants[variant], row);
   }
 
   void Source(YAML::Emitter& out) const {
@@ -336,7 +316,7 @@ class Synthesis {
         << (variant == V::kSvr ? "NC + MAAF" : variant == V::kNoRegistration ? "none (identity transform)" : "none");
     Source(out);
     if (Synthesized(variant)) out << YAML::Key << "synthesis_failed" << YAML::Value << stats_.synthesis_failed.at(variant);
-    Counts(out, stats_.variants.at(variant));
+    EmitCounts(out, stats_.variants.at(variant));
     out << YAML::Key << "columns" << YAML::Value << YAML::Flow << dataset::DatasetColumns();
     out << YAML::EndMap;
     return out.c_str();
@@ -351,16 +331,11 @@ class Synthesis {
     out << YAML::Key << "variants" << YAML::Value << YAML::BeginMap;
     for (const auto& [variant, counts] : stats_.variants) {
       out << YAML::Key << VariantName(variant) << YAML::Value << YAML::BeginMap;
-      Counts(out, counts);
+      EmitCounts(out, counts);
       out << YAML::EndMap;
     }
     out << YAML::EndMap << YAML::EndMap;
-    const std::string path = (fs::path(options_.output_dir) / "manifest.yaml").string();
-    std::FILE* file = std::fopen(path.c_str(), "wbe");
-    if (file == nullptr) throw std::runtime_error("dataset synthesize: cannot create '" + path + "'");
-    const std::string text = std::string(out.c_str()) + "\n";
-    const bool written = std::fwrite(text.data(), 1, text.size(), file) == text.size();
-    if (std::fclose(file) != 0 || !written) throw std::runtime_error("dataset synthesize: cannot write '" + path + "'");
+    WriteFileAtomically((fs::path(options_.output_dir) / "manifest.yaml").string(), std::string(out.c_str()) + "\n");
   }
 
   const BagSynthesisOptions& options_;

@@ -34,6 +34,13 @@ class Draw {
 
 }  // namespace
 
+std::uint64_t DeriveSeed(std::uint64_t a, std::uint64_t b) {
+  std::uint64_t z = a + 0x9E3779B97F4A7C15ULL * (b + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
 void ScenarioVariation::Validate() const {
   const char* what = "ScenarioVariation";
   Require(InRange(speed_jitter, 0, 0.9), what, "speed_jitter", "in [0, 0.9]", speed_jitter);

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "dataset_manifest.h"
 #include "svr/dataset/dataset_writer.h"
 #include "svr/eval/camera_pipeline.h"
 #include "svr/eval/closed_loop.h"
@@ -25,14 +26,6 @@ namespace fs = std::filesystem;
 
 constexpr std::uint8_t kSourceExpert = 2;  // svr_msgs DriveCommand SOURCE_EXPERT
 
-// SplitMix64 of a and b: independent-looking seeds for every episode and every use in it.
-std::uint64_t Mix(std::uint64_t a, std::uint64_t b) {
-  std::uint64_t z = a + 0x9E3779B97F4A7C15ULL * (b + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
-
 void Require(bool ok, const std::string& field, const std::string& rule, const std::string& value) {
   if (!ok) throw std::invalid_argument("DatasetBuildConfig." + field + " must be " + rule + " (got " + value + ")");
 }
@@ -41,20 +34,6 @@ std::string Text(double value) {
   std::ostringstream os;
   os << value;
   return os.str();
-}
-
-synthesis::SynthesisConfig NoRegistration() {
-  synthesis::SynthesisConfig config;
-  config.matcher.kind = synthesis::MatcherKind::kNone;
-  config.use_motion_filter = false;
-  return config;
-}
-
-synthesis::SynthesisConfig Svr() {
-  synthesis::SynthesisConfig config;
-  config.matcher.kind = synthesis::MatcherKind::kNc;
-  config.use_motion_filter = true;
-  return config;
 }
 
 const char* RegistrationOf(DatasetVariant variant) {
@@ -103,11 +82,11 @@ EpisodeRecord RunEpisode(const DatasetBuildConfig& config, const EpisodeSpec& sp
   loop_config.duration_s = config.max_episode_s;
   loop_config.start_at_rest = true;
   SteeringNoiseConfig noise = config.steering_noise;
-  noise.seed = Mix(spec.seed, 1);
+  noise.seed = DeriveSeed(spec.seed, 1);
   loop_config.steering_noise = noise;
   const bool drop_agents = spec.drop_agents;
   const ScenarioVariation variation = config.scenario_variation;
-  const std::uint64_t scenario_seed = Mix(spec.seed, 2);
+  const std::uint64_t scenario_seed = DeriveSeed(spec.seed, 2);
   loop_config.edit_scenario = [=](scenario::Scenario& scenario) {
     if (drop_agents) scenario.agents.clear();
     VaryScenario(scenario, variation, scenario_seed);
@@ -115,14 +94,14 @@ EpisodeRecord RunEpisode(const DatasetBuildConfig& config, const EpisodeSpec& sp
   if (spec.vary_appearance_of != nullptr) {
     const world::World* twin = spec.vary_appearance_of;
     const AppearanceVariation appearance = config.appearance_variation;
-    const std::uint64_t appearance_seed = Mix(spec.seed, 3);
+    const std::uint64_t appearance_seed = DeriveSeed(spec.seed, 3);
     loop_config.edit_physical = [=](world::Perturbation& perturbation) {
       VaryAppearance(perturbation, *twin, appearance, appearance_seed);
     };
   }
   ClosedLoop loop(loop_config);
 
-  TwinPoseError pose_error(config.twin_pose_error, Mix(spec.seed, 4));
+  TwinPoseError pose_error(config.twin_pose_error, DeriveSeed(spec.seed, 4));
   const std::size_t n = stages.synthesis.size();
   std::vector<std::optional<CameraSample>> latest(n);
   std::vector<std::unique_ptr<CameraPipeline>> pipelines(n);
@@ -202,10 +181,7 @@ class Output {
 
   void Write(DatasetVariant variant, const cv::Mat& rgb, const dataset::DatasetRow& row) {
     writers_.at(variant)->Write(Bgr(rgb), row);
-    VariantCounts& counts = counts_[variant];
-    ++counts.frames;
-    ++counts.per_command.at(std::min<std::size_t>(row.command, 3));
-    ++counts.per_scenario[row.scenario->name];
+    CountRow(counts_[variant], row);
   }
 
   void Commit(DatasetBuildReport& report) {
@@ -238,17 +214,6 @@ class Output {
         << error.yaw_std_deg << YAML::Key << "correlation_s" << YAML::Value << error.correlation_s << YAML::EndMap;
   }
 
-  static void Counts(YAML::Emitter& out, const VariantCounts& counts) {
-    out << YAML::Key << "frames" << YAML::Value << counts.frames;
-    out << YAML::Key << "per_command" << YAML::Value << YAML::Flow << YAML::BeginMap;
-    for (int c = 0; c < 4; ++c) {
-      out << YAML::Key << dataset::CommandName(static_cast<std::uint8_t>(c)) << YAML::Value << counts.per_command[c];
-    }
-    out << YAML::EndMap;
-    out << YAML::Key << "per_scenario" << YAML::Value << YAML::Flow << counts.per_scenario;
-    out << YAML::Key << "content_hash" << YAML::Value << counts.content_hash;
-  }
-
   std::string Manifest(DatasetVariant variant, const VariantCounts& counts, const DatasetBuildReport& report) const {
     YAML::Emitter out;
     out.SetDoublePrecision(9);
@@ -258,7 +223,7 @@ class Output {
     out << YAML::Key << "variant" << YAML::Value << VariantName(variant);
     out << YAML::Key << "registration" << YAML::Value << RegistrationOf(variant);
     Common(out);
-    Counts(out, counts);
+    EmitCounts(out, counts);
     const char* pass = variant == DatasetVariant::kReal ? "no_agents" : "obstacles";
     out << YAML::Key << "episodes" << YAML::Value << YAML::BeginSeq;
     for (const EpisodeRecord& e : report.episodes) {
@@ -287,22 +252,11 @@ class Output {
     for (const auto& [variant, counts] : report.variants) {
       out << YAML::Key << VariantName(variant) << YAML::Value << YAML::BeginMap;
       out << YAML::Key << "registration" << YAML::Value << RegistrationOf(variant);
-      Counts(out, counts);
+      EmitCounts(out, counts);
       out << YAML::EndMap;
     }
     out << YAML::EndMap << YAML::EndMap;
-    const fs::path path = fs::path(config_.output_dir) / "manifest.yaml";
-    const fs::path tmp = path.string() + ".tmp";
-    {
-      std::FILE* file = std::fopen(tmp.c_str(), "wbe");
-      if (file == nullptr) throw std::runtime_error("dataset build: cannot create '" + tmp.string() + "'");
-      const std::string text = std::string(out.c_str()) + "\n";
-      const bool written = std::fwrite(text.data(), 1, text.size(), file) == text.size();
-      if (std::fclose(file) != 0 || !written) throw std::runtime_error("dataset build: cannot write '" + tmp.string() + "'");
-    }
-    std::error_code ec;
-    fs::rename(tmp, path, ec);
-    if (ec) throw std::runtime_error("dataset build: cannot rename '" + tmp.string() + "': " + ec.message());
+    WriteFileAtomically((fs::path(config_.output_dir) / "manifest.yaml").string(), std::string(out.c_str()) + "\n");
   }
 
   const DatasetBuildConfig& config_;
@@ -400,7 +354,7 @@ DatasetBuildReport BuildDatasets(const DatasetBuildConfig& config, const Dataset
       spec.pass = pass;
       spec.scenario_path = config.scenarios[k % config.scenarios.size()];
       spec.index = report.episodes.size();
-      spec.seed = Mix(config.seed, pass_id * 1'000'003ULL + k);
+      spec.seed = DeriveSeed(config.seed, pass_id * 1'000'003ULL + k);
       spec.drop_agents = drop_agents;
       if (vary_appearance) spec.vary_appearance_of = &twin_of(spec.scenario_path);
       const std::uint64_t before = written();
@@ -427,11 +381,11 @@ DatasetBuildReport BuildDatasets(const DatasetBuildConfig& config, const Dataset
     int none_stage = -1, svr_stage = -1;
     if (none) {
       none_stage = static_cast<int>(stages.synthesis.size());
-      stages.synthesis.emplace_back(NoRegistration());
+      stages.synthesis.emplace_back(synthesis::WithoutRegistration());
     }
     if (svr || enhanced) {
       svr_stage = static_cast<int>(stages.synthesis.size());
-      stages.synthesis.emplace_back(Svr());
+      stages.synthesis.emplace_back(synthesis::WithSvrRegistration());
     }
     if (stages.synthesis.empty()) stages.synthesis.emplace_back(std::nullopt);
     const V counted = virtual_ ? V::kVirtual : none ? V::kNoRegistration : svr ? V::kSvr : V::kEnhancedSvr;
@@ -453,7 +407,7 @@ DatasetBuildReport BuildDatasets(const DatasetBuildConfig& config, const Dataset
   if (enhanced) {
     const auto extra = static_cast<std::uint64_t>(std::llround(static_cast<double>(config.samples) * config.enhanced_fraction));
     Stages stages;
-    stages.synthesis.emplace_back(Svr());
+    stages.synthesis.emplace_back(synthesis::WithSvrRegistration());
     const std::uint64_t base = output.frames(V::kEnhancedSvr);
     run_pass("appearance", 2, extra, stages, false, true, [&] { return output.frames(V::kEnhancedSvr) - base; },
              [&](const std::vector<const CameraSample*>& frame, const ClosedLoop& loop) {

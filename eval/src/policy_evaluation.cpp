@@ -18,25 +18,11 @@
 namespace svr::eval {
 namespace {
 
-std::uint64_t Mix(std::uint64_t a, std::uint64_t b) {
-  std::uint64_t z = a + 0x9E3779B97F4A7C15ULL * (b + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
-
 void Require(bool ok, const std::string& field, const std::string& rule, double value) {
   if (ok) return;
   std::ostringstream os;
   os << "EvaluationProtocol." << field << " must be " << rule << " (got " << value << ")";
   throw std::invalid_argument(os.str());
-}
-
-synthesis::SynthesisConfig Svr() {
-  synthesis::SynthesisConfig config;
-  config.matcher.kind = synthesis::MatcherKind::kNc;
-  config.use_motion_filter = true;
-  return config;
 }
 
 // The ego put on its route at arc length @p s_m, heading along it, standing.
@@ -56,7 +42,7 @@ EvaluationRun RunOnce(const std::string& path, EvaluationRun::Kind kind, int ind
   config.duration_s = protocol.max_run_s;
   config.start_at_rest = true;
   const ScenarioVariation variation = protocol.variation;
-  const std::uint64_t scenario_seed = Mix(seed, 2);
+  const std::uint64_t scenario_seed = DeriveSeed(seed, 2);
   const bool physical = protocol.physical_obstacles;
   config.edit_scenario = [=](scenario::Scenario& s) {
     VaryScenario(s, variation, scenario_seed);
@@ -78,7 +64,7 @@ EvaluationRun RunOnce(const std::string& path, EvaluationRun::Kind kind, int ind
   ClosedLoop loop(config, std::move(driver));
 
   CameraPipelineConfig camera;
-  if (protocol.view == DriverView::kAr) camera.synthesis = Svr();
+  if (protocol.view == DriverView::kAr) camera.synthesis = synthesis::WithSvrRegistration();
   const bool learned = !loop.policy().privileged();
   CameraPipeline pipeline(loop, camera, [&](const CameraSample& sample) {
     if (!learned) return;
@@ -215,7 +201,7 @@ DriverEvaluation EvaluateDriver(const std::string& name, const EvaluationProtoco
         // The seed depends on the scenario file's name and the run, not on the driver or the
         // folder: every driver meets the same varied runs.
         const std::string file = std::filesystem::path(path).filename().string();
-        const std::uint64_t seed = Mix(Mix(protocol.seed, Fnv1a64(file.data(), file.size())), static_cast<std::uint64_t>(i));
+        const std::uint64_t seed = DeriveSeed(DeriveSeed(protocol.seed, Fnv1a64(file.data(), file.size())), static_cast<std::uint64_t>(i));
         evaluation.runs.push_back(RunOnce(path, kind, i, seed, protocol, make_driver));
         ++k;
         if (progress) progress(evaluation.runs.back(), static_cast<int>(k), total);

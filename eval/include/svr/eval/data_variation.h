@@ -24,6 +24,10 @@
 
 namespace svr::eval {
 
+/// A seed for use @p b of something seeded with @p a (SplitMix64 of the pair): independent-
+/// looking seeds for every episode, run and purpose from one user seed.
+std::uint64_t DeriveSeed(std::uint64_t a, std::uint64_t b);
+
 /// Relative jitters are uniform in [1 - j, 1 + j] x the value; offsets uniform in [0, max] m.
 struct ScenarioVariation {
   double speed_jitter = 0.2;         ///< agents' initial and commanded speeds, [0, 0.9]

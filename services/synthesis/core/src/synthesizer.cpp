@@ -48,6 +48,18 @@ int OverscanOf(cv::Size virtual_image, cv::Size real_image) {
   return dx / 2;
 }
 
+SynthesisConfig WithoutRegistration(SynthesisConfig base) {
+  base.matcher.kind = MatcherKind::kNone;
+  base.use_motion_filter = false;
+  return base;
+}
+
+SynthesisConfig WithSvrRegistration(SynthesisConfig base) {
+  base.matcher.kind = MatcherKind::kNc;
+  base.use_motion_filter = true;
+  return base;
+}
+
 void SynthesisConfig::Validate() const {
   if (object_match_margin_px < 0 || object_match_margin_px > 64) {
     throw std::invalid_argument("SynthesisConfig.object_match_margin_px must be in [0, 64], got " +

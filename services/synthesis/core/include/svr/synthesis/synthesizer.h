@@ -51,6 +51,11 @@ struct SynthesisConfig {
   void Validate() const;
 };
 
+/// The paper's two registration settings on @p base's other settings: "no registration"
+/// (matcher none, no MAAF: the objects pasted with the identity transform) and SVR (NC + MAAF).
+SynthesisConfig WithoutRegistration(SynthesisConfig base = {});
+SynthesisConfig WithSvrRegistration(SynthesisConfig base = {});
+
 /// One paired frame. Images are R G B (sensor_msgs rgb8). The real ones are of the camera's
 /// size; the virtual ones all of one size, the camera's or larger by an overscan margin of m px
 /// on every side (the same intrinsics with the principal point moved by m).
