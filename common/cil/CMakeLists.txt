@@ -1,11 +1,12 @@
 # svr_cil: the conditional-imitation-learning network shared by the trainer and the policy
 # service: input crop, commands, configuration, the libtorch network and loss, save/load and
-# .npy export, single-thread inference, the training dataset, augmentation and the trainer.
+# .npy export, single-thread inference, Grad-CAM maps, the training dataset, augmentation and the trainer.
 # Only network.h, loss.h and model_io.h include torch; a user of inference.h or trainer.h
 # compiles without torch's headers but links libtorch.
 add_library(svr_cil STATIC
   src/augmentation.cpp
   src/command.cpp
+  src/grad_cam.cpp
   src/inference.cpp
   src/input.cpp
   src/json_writer.cpp

@@ -80,6 +80,22 @@ CilNetworkImpl::CilNetworkImpl(const NetworkConfig& config) : config_(config) {
 }
 
 CilOutput CilNetworkImpl::forward(const torch::Tensor& image, const torch::Tensor& speed) {
+  return Run(image, speed, 0, nullptr, nullptr);
+}
+
+CilActivationOutput CilNetworkImpl::forward_with_activation(const torch::Tensor& image, const torch::Tensor& speed,
+                                                            int conv_number) {
+  if (conv_number < 1 || conv_number > kConvCount) {
+    throw std::invalid_argument("CilNetwork: convolution " + std::to_string(conv_number) + " does not exist, expected 1.." +
+                                std::to_string(kConvCount));
+  }
+  CilActivationOutput result;
+  result.output = Run(image, speed, conv_number, &result.activation, &result.raw_actions);
+  return result;
+}
+
+CilOutput CilNetworkImpl::Run(const torch::Tensor& image, const torch::Tensor& speed, int leaf_conv,
+                              torch::Tensor* activation, torch::Tensor* raw_actions) {
   if (image.dim() != 4 || image.size(1) != kInputChannels || image.size(2) != kInputHeight ||
       image.size(3) != kInputWidth) {
     throw std::invalid_argument("CilNetwork: image batch has shape " + ShapeOf(image) + ", expected [B, " +
@@ -95,6 +111,10 @@ CilOutput CilNetworkImpl::forward(const torch::Tensor& image, const torch::Tenso
   torch::Tensor x = image;
   for (std::size_t i = 0; i < convs_.size(); ++i) {
     x = torch::relu(Dropout(norms_[i]->forward(convs_[i]->forward(x)), config_.conv_dropout, training));
+    if (static_cast<int>(i) + 1 == leaf_conv) {
+      x = x.detach().requires_grad_(true);
+      *activation = x;
+    }
   }
   x = x.flatten(1);
   x = torch::relu(Dropout(image_fc1_->forward(x), config_.image_fc_dropout, training));
@@ -105,15 +125,18 @@ CilOutput CilNetworkImpl::forward(const torch::Tensor& image, const torch::Tenso
       Dropout(join_fc_->forward(torch::cat({image_features, v}, 1)), config_.join_fc_dropout, training));
 
   std::vector<torch::Tensor> branches;
+  std::vector<torch::Tensor> raw_branches;
   branches.reserve(command_branches_.size());
   for (CilBranch& branch : command_branches_) {
     const torch::Tensor raw = branch->forward(joined);
+    if (raw_actions != nullptr) raw_branches.push_back(raw);
     branches.push_back(torch::cat({torch::tanh(raw.narrow(1, kSteer, 1)),
                                    torch::sigmoid(raw.narrow(1, kThrottle, kActionCount - kThrottle))},
                                   1));
   }
   CilOutput output;
   output.actions = torch::stack(branches, 1);
+  if (raw_actions != nullptr) *raw_actions = torch::stack(raw_branches, 1);
   output.speed = speed_branch_->forward(image_features);
   return output;
 }

@@ -50,6 +50,20 @@ struct CilOutput {
   torch::Tensor speed;
 };
 
+/// What CilNetworkImpl::forward_with_activation returns.
+struct CilActivationOutput {
+  /// [B, C, H, W]: convolution conv_number's output after its ReLU (LayerSizes has C; H x W is
+  /// ConvGridOf(conv_number) in svr/cil/grad_cam.h). A leaf tensor that requires grad.
+  torch::Tensor activation;
+  /// The outputs computed from that activation (as forward's).
+  CilOutput output;
+  /// [B, kCommandCount, kActionCount]: output.actions before the output activations (steer's
+  /// tanh, throttle's and brake's sigmoid). Grad-CAM differentiates these, as Selvaraju et al.
+  /// the class score before the softmax: a saturated sigmoid rounds to 1 in float and its
+  /// gradient to 0.
+  torch::Tensor raw_actions;
+};
+
 /// Two FCs (each -> dropout -> ReLU) and a linear output layer: one branch.
 class CilBranchImpl : public torch::nn::Module {
  public:
@@ -79,9 +93,24 @@ class CilNetworkImpl : public torch::nn::Module {
   /// @throws std::invalid_argument naming the shapes when they are not these.
   CilOutput forward(const torch::Tensor& image, const torch::Tensor& speed);
 
+  /// forward, also returning convolution @p conv_number's (1..kConvCount, the state dict's
+  /// conv1..conv8) activation after its ReLU, for Grad-CAM (svr/cil/grad_cam.h). The activation
+  /// is detached from the layers below it and made a leaf that requires grad, so
+  /// torch::autograd::grad(output, {activation}) gives d output / d activation whatever the
+  /// parameters' requires_grad (no gradient reaches the layers below it). Call outside
+  /// torch::NoGradGuard / InferenceMode. The outputs equal forward's.
+  /// @throws std::invalid_argument as forward, and naming @p conv_number outside 1..kConvCount.
+  CilActivationOutput forward_with_activation(const torch::Tensor& image, const torch::Tensor& speed, int conv_number);
+
   const NetworkConfig& config() const { return config_; }
 
  private:
+  /// forward's body; when @p leaf_conv is 1..kConvCount, that convolution's activation is made
+  /// a leaf that requires grad and written to @p activation, and the branches' outputs before
+  /// their activations to @p raw_actions.
+  CilOutput Run(const torch::Tensor& image, const torch::Tensor& speed, int leaf_conv, torch::Tensor* activation,
+                torch::Tensor* raw_actions);
+
   NetworkConfig config_;
   LayerSizes sizes_;
   std::vector<torch::nn::Conv2d> convs_;
