@@ -1,4 +1,4 @@
-# The `svr` CLI: topics, nodes, bags, worlds, datasets, training the CIL network. `svr world
+# The `svr` CLI: topics, nodes, bags, worlds, datasets, training the CIL network and its Grad-CAM. `svr world
 # scenario` drives with the expert in the loop harness (eval/), so the CLI needs the policy
 # service's core; `svr dataset build` its camera stage (synthesis and the virtual world's
 # renderer) too.
@@ -8,7 +8,7 @@ endif()
 if(NOT TARGET svr_eval_camera)
   message(FATAL_ERROR "`svr dataset build` needs eval's camera stage, which needs 'synthesis' and 'virtual_world' in SVR_SERVICES")
 endif()
-add_executable(svr main.cpp bag_commands.cpp bag_poses.cpp dataset_commands.cpp parameter_commands.cpp plot_commands.cpp
+add_executable(svr main.cpp bag_commands.cpp bag_poses.cpp cil_commands.cpp dataset_commands.cpp parameter_commands.cpp plot_commands.cpp
                    synthesis_commands.cpp topic_commands.cpp train_commands.cpp world_commands.cpp top_down_map.cpp)
 target_link_libraries(svr PRIVATE svr_eval svr_eval_camera svr_eval_bag svr_metrics svr_dds svr_base svr_msgs svr_bag
                                   svr_bag_dds svr_dataset svr_sim svr_scenario svr_world svr_vehicle svr_cil CLI11::CLI11

@@ -8,6 +8,7 @@
 #include "svr/base/shutdown.h"
 #include "svr/dds/topics.h"
 #include "bag_commands.h"
+#include "cil_commands.h"
 #include "dataset_commands.h"
 #include "parameter_commands.h"
 #include "plot_commands.h"
@@ -230,6 +231,24 @@ int main(int argc, char** argv) {
   train->add_flag("--resume", train_command.resume, "continue the run in --output from its checkpoint");
   train->add_option("--export-npy", train_command.export_npy, "also write the final weights as .npy into this new folder");
 
+  svr::cli::GradCamCommand grad_cam_command;
+  CLI::App* cil = app.add_subcommand("cil", "tools on a trained CIL network; common/cil/README.md");
+  cil->require_subcommand(1);
+  CLI::App* grad_cam = cil->add_subcommand("grad-cam", "Grad-CAM overlay: where in the camera image an output's evidence lies");
+  grad_cam->add_option("--model", grad_cam_command.model, "model.pt (with model.pt.json)")->required();
+  grad_cam->add_option("--image", grad_cam_command.image, "320 x 240 camera image (PNG)")->required();
+  grad_cam->add_option("--speed", grad_cam_command.speed_mps, "measured speed, m/s")->capture_default_str();
+  grad_cam->add_option("--command", grad_cam_command.command, "the branch")
+      ->check(CLI::IsMember(svr::cli::GradCamCommandNames()))
+      ->capture_default_str();
+  grad_cam->add_option("--target", grad_cam_command.target, "the output: brake, throttle or steer (|steer|)")
+      ->check(CLI::IsMember({"brake", "throttle", "steer"}))
+      ->capture_default_str();
+  grad_cam->add_option("--layer", grad_cam_command.layer, "convolution 1..8 (conv1..conv8)")
+      ->check(CLI::Range(1, 8))
+      ->capture_default_str();
+  grad_cam->add_option("--out", grad_cam_command.out, "PNG to write: the map in JET over the image")->required();
+
   CLI::App* docs = app.add_subcommand("docs", "print generated documentation");
   docs->require_subcommand(1);
   CLI::App* docs_topics = docs->add_subcommand("topics", "the topic table of docs/topics.md");
@@ -248,10 +267,10 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
     const int code = app.exit(error);
-    // `bag export`, `bag plot-trajectory`, `bag synthesis-deviation`, `dataset` and `train` promise exit 2 for bad
-    // arguments (dataset scripts test for it); the other commands keep CLI11's codes.
-    const bool exits_two =
-        bag_export->parsed() || bag_plot->parsed() || bag_deviation->parsed() || dataset->parsed() || train->parsed();
+    // `bag export`, `bag plot-trajectory`, `bag synthesis-deviation`, `dataset`, `train` and `cil` promise exit 2 for
+    // bad arguments (dataset scripts test for it); the other commands keep CLI11's codes.
+    const bool exits_two = bag_export->parsed() || bag_plot->parsed() || bag_deviation->parsed() || dataset->parsed() ||
+                           train->parsed() || cil->parsed();
     return code != 0 && exits_two ? 2 : code;
   }
   try {
@@ -272,6 +291,7 @@ int main(int argc, char** argv) {
     if (*dataset_build_app) return svr::cli::DatasetBuild(dataset_build);
     if (*dataset_synthesize_app) return svr::cli::DatasetSynthesize(dataset_synthesize);
     if (*train) return svr::cli::Train(train_command, shutdown);
+    if (*grad_cam) return svr::cli::CilGradCam(grad_cam_command);
     if (*bag_info) return svr::cli::BagInfo(bag_path);
     if (*bag_reindex) return svr::cli::BagReindex(bag_path);
     if (*bag_play) return svr::cli::BagPlay(play, shutdown);
