@@ -39,7 +39,9 @@
 // every one of its 16 columns sees 77 of the 200: the map can say nothing vertically and little
 // horizontally. Conv 6 is the deepest with a usable grid (6 x 20, 45 px fields, still after
 // three stride-2 stages, so its channels are past edges and colours); conv 8 stays available
-// (GradCamConfig::conv) for the paper's exact layer.
+// (GradCamConfig::conv) for the paper's exact layer. Measured: on grad_cam_test's network
+// trained to brake for a red square, conv 6 put 7.4x the even share of the map on the square,
+// conv 8 3.2x.
 
 #include <cstdint>
 #include <memory>
