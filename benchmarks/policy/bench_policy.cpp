@@ -342,16 +342,21 @@ int main(int argc, char** argv) {
          << "Command: `" << svr::bench::CommandLine(argc, argv) << "` (" << svr::bench::UtcMinuteNow() << ", "
          << svr::bench::CpuModel() << ", load " << svr::bench::LoadAverage1Min() << " at the end; wall time "
          << Fixed(wall_s / 60, 1) << " min, datasets " << Fixed(dataset_s / 60, 1) << " min).\n\n"
-         << "Sizes: " << o.samples << " frames per dataset; network width " << o.width << ", " << o.iterations
-         << " training iterations of batch 120 per model; " << protocol.routes.size() << " routes x " << o.route_runs
+         << "Sizes: "
+         << (o.datasets_dir.empty() ? std::to_string(o.samples) + " frames per dataset" : "datasets from " + o.datasets_dir)
+         << "; "
+         << (o.models_dir.empty() ? "network width " + Fixed(o.width, 3) + ", " + std::to_string(o.iterations) +
+                                        " training iterations of batch 120 per model"
+                                  : "models from " + o.models_dir + " (their side files give the training)")
+         << "; " << protocol.routes.size() << " routes x " << o.route_runs
          << " runs, " << protocol.scenarios.size() << " scenarios x " << o.scenario_runs << " runs; seed " << o.seed
          << "; the learned driver sees the " << (o.view == "ar" ? "AR image" : "physical world's camera")
          << ". A scenario run succeeds with no agent touched and at least " << protocol.min_progress_m
          << " m of its route driven (standing still is no success). Success rates with their 95 % Wilson intervals.\n\n"
          << table << "\n";
-      md << "| model | training wall time | validation loss |\n| --- | --- | --- |\n";
+      if (o.models_dir.empty()) md << "| model | training wall time | validation loss |\n| --- | --- | --- |\n";
       for (const Row& row : rows) {
-        if (!row.variant) continue;
+        if (!row.variant || !o.models_dir.empty()) continue;
         md << "| " << row.name << " | " << Fixed(row.train_s, 0) << " s | "
            << (row.validation_loss ? Fixed(*row.validation_loss, 4) : std::string("–")) << " |\n";
       }
