@@ -43,23 +43,9 @@ constexpr std::uint64_t kDropLogInterval = 100;
 /// Every this-many network decisions the cil driver's decide times are logged (about 20 s of
 /// the 15 Hz camera).
 constexpr std::uint64_t kDecideTimesLogEvery = 300;
-constexpr double kUsPerMs = 1e3;
 
 bool WorthALogLine(std::uint64_t dropped_so_far) {
   return dropped_so_far <= kDropsLoggedAtFirst || dropped_so_far % kDropLogInterval == 0;
-}
-
-/// The learned driver of @p config's cil section, its throttle cut at @p target_speed_mps.
-/// @throws std::invalid_argument without a model, or as CilPolicy's constructor.
-std::unique_ptr<CilPolicy> MakeCilDriver(const CilNodeConfig& config, double target_speed_mps) {
-  if (config.model_path.empty()) {
-    throw std::invalid_argument("driver cil needs a model: give --model FILE or cil.model in the config file");
-  }
-  CilPolicyConfig cil;
-  cil.model_path = config.model_path;
-  cil.max_image_age_s = config.max_image_age_s;
-  cil.target_speed_mps = target_speed_mps;
-  return std::make_unique<CilPolicy>(cil);
 }
 
 }  // namespace
@@ -107,7 +93,7 @@ struct PolicyNode::Impl {
     scenario = scenario::LoadScenario(config.scenario_path, twin);
     scenario::Route route(twin, scenario.ego.route, scenario.ego.start);
     if (config.driver == "cil") {
-      std::unique_ptr<CilPolicy> learned = MakeCilDriver(config.cil, scenario.ego.target_speed_mps);
+      std::unique_ptr<CilPolicy> learned = MakeCilPolicy(config.cil, scenario.ego.target_speed_mps);
       cil = learned.get();
       driver = std::move(learned);
     } else if (config.driver != "teleop") {
@@ -264,11 +250,7 @@ void PolicyNode::Impl::CheckCamera(std::int64_t now_ns) {
   bool stale = true;
   {
     std::lock_guard<std::mutex> lock(mutex);
-    if (const std::optional<CameraImage>& camera = state->camera()) {
-      const std::int64_t age_ns = now_ns - camera->stamp_ns;
-      const std::int64_t max_age_ns = cil->config().MaxImageAgeNs();
-      stale = age_ns > max_age_ns || age_ns < -max_age_ns;
-    }
+    if (const std::optional<CameraImage>& camera = state->camera()) stale = !cil->config().IsFresh(camera->stamp_ns, now_ns);
   }
   if (stale != camera_stale) {
     camera_stale = stale;
@@ -287,14 +269,7 @@ void PolicyNode::Impl::CheckCamera(std::int64_t now_ns) {
 
 void PolicyNode::Impl::UpdateCilCounters() {
   const CilPolicyStats stats = cil->stats();
-  node.GetCounter("cil decisions").store(stats.decisions);
-  node.GetCounter("cil braked_no_image").store(stats.braked_no_image);
-  node.GetCounter("cil braked_stale_image").store(stats.braked_stale_image);
-  node.GetCounter("cil rejected_images").store(stats.rejected_images());
-  node.GetCounter("cil non_finite").store(stats.non_finite_speed + stats.non_finite_output);
-  node.GetCounter("cil failed").store(stats.failed);
-  node.GetCounter("cil decide_p50_us").store(static_cast<std::uint64_t>(stats.decide_p50_ms * kUsPerMs));
-  node.GetCounter("cil decide_p99_us").store(static_cast<std::uint64_t>(stats.decide_p99_ms * kUsPerMs));
+  for (const auto& [name, value] : stats.Counters()) node.GetCounter(name).store(value);
   if (stats.decisions > 0 && stats.decisions % kDecideTimesLogEvery == 0 && stats.decisions != decide_times_logged_at) {
     decide_times_logged_at = stats.decisions;
     spdlog::info("cil: {} decisions; decide p50 {:.2f} ms, p99 {:.2f} ms, max {:.2f} ms (last {})", stats.decisions,

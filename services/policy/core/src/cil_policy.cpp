@@ -42,6 +42,12 @@ bool Finite(const cil::Action& action) {
 
 std::int64_t CilPolicyConfig::MaxImageAgeNs() const { return static_cast<std::int64_t>(max_image_age_s * kNsPerS); }
 
+bool CilPolicyConfig::IsFresh(std::int64_t stamp_ns, std::int64_t now_ns) const {
+  const std::int64_t age_ns = now_ns - stamp_ns;
+  const std::int64_t max_age_ns = MaxImageAgeNs();
+  return age_ns <= max_age_ns && age_ns >= -max_age_ns;
+}
+
 void CilPolicyConfig::Validate() const {
   auto fail = [](const std::string& field, const std::string& rule, double value) {
     std::ostringstream os;
@@ -104,9 +110,7 @@ DriveDecision CilPolicy::Decide(const PolicyInput& input) {
     ++stats_.braked_no_image;
     return Brake(command, kCilNoImageReason);
   }
-  const std::int64_t age_ns = input.now_ns - input.camera->stamp_ns;
-  const std::int64_t max_age_ns = config_.MaxImageAgeNs();
-  if (age_ns > max_age_ns || age_ns < -max_age_ns) {
+  if (!config_.IsFresh(input.camera->stamp_ns, input.now_ns)) {
     ++stats_.braked_stale_image;
     return Brake(command, kCilStaleImageReason);
   }
@@ -159,6 +163,29 @@ CilPolicyStats CilPolicy::stats() const {
     stats.decide_max_ms = *std::max_element(window.begin(), window.end());
   }
   return stats;
+}
+
+std::vector<std::pair<std::string, std::uint64_t>> CilPolicyStats::Counters() const {
+  constexpr double kUsPerMs = 1e3;
+  return {{"cil decisions", decisions},
+          {"cil braked_no_image", braked_no_image},
+          {"cil braked_stale_image", braked_stale_image},
+          {"cil rejected_images", rejected_images()},
+          {"cil non_finite", non_finite_speed + non_finite_output},
+          {"cil failed", failed},
+          {"cil decide_p50_us", static_cast<std::uint64_t>(decide_p50_ms * kUsPerMs)},
+          {"cil decide_p99_us", static_cast<std::uint64_t>(decide_p99_ms * kUsPerMs)}};
+}
+
+std::unique_ptr<CilPolicy> MakeCilPolicy(const CilNodeConfig& config, double target_speed_mps) {
+  if (config.model_path.empty()) {
+    throw std::invalid_argument("driver cil needs a model: give --model FILE or cil.model in the config file");
+  }
+  CilPolicyConfig cil;
+  cil.model_path = config.model_path;
+  cil.max_image_age_s = config.max_image_age_s;
+  cil.target_speed_mps = target_speed_mps;
+  return std::make_unique<CilPolicy>(cil);
 }
 
 }  // namespace svr::policy

@@ -23,6 +23,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
@@ -30,6 +31,7 @@
 #include "svr/cil/inference.h"
 #include "svr/cil/network_config.h"
 #include "svr/policy/policy.h"
+#include "svr/policy/policy_node_config.h"
 
 namespace svr::policy {
 
@@ -56,6 +58,9 @@ struct CilPolicyConfig {
 
   /// max_image_age_s in whole ns.
   std::int64_t MaxImageAgeNs() const;
+  /// Whether an image stamped @p stamp_ns may be driven on at @p now_ns: at most
+  /// max_image_age_s old, and not stamped that far ahead either.
+  bool IsFresh(std::int64_t stamp_ns, std::int64_t now_ns) const;
   /// @throws std::invalid_argument naming the field and the offending value.
   void Validate() const;
 };
@@ -97,6 +102,8 @@ struct CilPolicyStats {
   double decide_max_ms = 0;  ///< the largest in that window
 
   std::uint64_t rejected_images() const { return rejected_empty + rejected_type + rejected_size; }
+  /// The heartbeat counters: name ("cil decisions", ..., "cil decide_p99_us") and value.
+  std::vector<std::pair<std::string, std::uint64_t>> Counters() const;
 };
 
 /// Network decisions the timing percentiles of CilPolicyStats are taken over.
@@ -134,5 +141,10 @@ class CilPolicy : public Policy {
   std::vector<double> decide_ms_;  // ring of the last kCilTimingWindow
   std::size_t next_timing_ = 0;
 };
+
+/// The learned driver of the node's cil section @p config, its throttle cut at
+/// @p target_speed_mps (the scenario's cruise speed).
+/// @throws std::invalid_argument without a model, or as CilPolicy's constructor.
+std::unique_ptr<CilPolicy> MakeCilPolicy(const CilNodeConfig& config, double target_speed_mps);
 
 }  // namespace svr::policy
