@@ -25,6 +25,7 @@
 #include "svr/dds/node.h"
 #include "svr/msgs/time.h"
 #include "svr/bag/bag_reader.h"
+#include "hang_watchdog.h"
 #include "test_domain.h"
 #include "test_process.h"
 
@@ -173,9 +174,10 @@ std::string Percentiles(std::vector<std::int64_t> values) {
 
 TEST(RecorderCrash, SigkillUnderLoadKeepsEveryMessageOlderThanTheFlushIntervalAfterReindex) {
   UsePrivateDomain();
+  HangWatchdog watchdog(std::chrono::seconds(100));  // below the ctest timeout (120 s)
   unsigned seed = std::random_device{}();
   if (const char* fixed = std::getenv("SVR_CRASH_TEST_SEED")) seed = static_cast<unsigned>(std::stoul(fixed));
-  std::cout << "seed " << seed << " (set SVR_CRASH_TEST_SEED to repeat)\n";
+  std::cout << "seed " << seed << " (set SVR_CRASH_TEST_SEED to repeat)" << std::endl;
   std::mt19937 random(seed);
   std::uniform_int_distribution<int> record_ms(1000, 3000);
   const std::string profile = WriteUdpOnlyProfile(::testing::TempDir() + "/svr_recorder_crash_udp_only.xml");
@@ -188,6 +190,8 @@ TEST(RecorderCrash, SigkillUnderLoadKeepsEveryMessageOlderThanTheFlushIntervalAf
   std::uint64_t total_lost = 0;
   for (int run = 0; run < kRuns; ++run) {
     SCOPED_TRACE("run " + std::to_string(run) + ", seed " + std::to_string(seed));
+    const std::string run_name = "run " + std::to_string(run) + ": ";
+    watchdog.Phase(run_name + "creating the writers");
     const std::string bag = ::testing::TempDir() + "/svr_recorder_crash_bag_" + std::to_string(run);
     std::filesystem::remove_all(bag);
     // Fresh topics per run: the dead recorder of the previous run stays in this participant's
@@ -197,23 +201,27 @@ TEST(RecorderCrash, SigkillUnderLoadKeepsEveryMessageOlderThanTheFlushIntervalAf
     std::vector<std::string> args = {kRecorder, "-o", bag, "--log-level", "warn"};
     args.insert(args.end(), load.topics().begin(), load.topics().end());
     ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", profile.c_str(), 1);  // for the child only
+    watchdog.Phase(run_name + "starting the recorder, waiting for it to subscribe");
     ChildProcess recorder(args);
     ::unsetenv("FASTRTPS_DEFAULT_PROFILES_FILE");
     // The recorder creates its readers after discovering these writers, so once the writers
     // see them matched, the readers already know the writers: nothing published from here on
     // is missed for lack of discovery.
     ASSERT_TRUE(WaitUntil([&] { return load.AllMatched(); }, 15s)) << "the recorder never subscribed";
+    watchdog.Phase(run_name + "publishing");
     load.Start();
     const int record_for_ms = record_ms(random);
     std::this_thread::sleep_for(std::chrono::milliseconds(record_for_ms));
     const std::int64_t kill_ns = WallNowNs();  // just before: the recorder dies a little later
     ASSERT_EQ(::kill(recorder.pid(), SIGKILL), 0);
+    watchdog.Phase(run_name + "stopping the publisher thread");
     load.Stop();
     EXPECT_EQ(recorder.Wait(5s), -1) << "the recorder should have died of the signal";
     EXPECT_EQ(load.failed(), 0U);
     ASSERT_FALSE(std::filesystem::exists(bag + "/metadata.yaml")) << "a killed recorder cannot have written it";
 
-    const CommandResult reindex = RunCommand(kSvr + " bag reindex " + bag);
+    watchdog.Phase(run_name + "svr bag reindex");
+    const CommandResult reindex = RunCommand("timeout 60 " + kSvr + " bag reindex " + bag);
     ASSERT_EQ(reindex.exit_code, 0) << reindex.output;
     ASSERT_TRUE(std::filesystem::exists(bag + "/metadata.yaml"));
     std::smatch count;
@@ -221,6 +229,7 @@ TEST(RecorderCrash, SigkillUnderLoadKeepsEveryMessageOlderThanTheFlushIntervalAf
 
     // Every message in the bag, per stream: the next sequence number (in order, no gap), a
     // checksum that matches, the very bytes published and the publish time as its stamp.
+    watchdog.Phase(run_name + "reading the bag");
     svr::bag::BagReader reader(bag);
     std::vector<StreamCheck> checks(load.topics().size());
     sensor_msgs::msg::ImagePubSubType type;
@@ -271,9 +280,11 @@ TEST(RecorderCrash, SigkillUnderLoadKeepsEveryMessageOlderThanTheFlushIntervalAf
                 << ", newest kept published " << newest_ms << " ms before the kill, delivery p50/p99/max "
                 << Percentiles(checks[s].delivery_ns) << ");";
     }
-    std::cout << "\n";
+    std::cout << std::endl;
     std::filesystem::remove_all(bag);
+    watchdog.Phase(run_name + "deleting the writers");
   }
+  watchdog.Phase("deleting the participant");
   // The kills really cut the recording short: the uncommitted tail is gone.
   EXPECT_GT(total_lost, 0U);
 }
