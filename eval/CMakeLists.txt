@@ -15,7 +15,7 @@
 #   svr_eval_bag         bag_datasets.h: the same variants offline from one recorded bag
 #   svr_eval_policy      policy_evaluation.h: the paper's closed-loop protocol for a driver
 #                        (interventions, missed turns, collision-avoidance success)
-add_library(svr_eval STATIC src/closed_loop.cpp src/data_variation.cpp src/delayed_policy.cpp src/steering_noise.cpp)
+add_library(svr_eval STATIC src/closed_loop.cpp src/data_variation.cpp src/delayed_policy.cpp src/steering_noise.cpp src/stop_and_go.cpp)
 target_include_directories(svr_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(svr_eval PUBLIC svr_policy_core svr_scenario svr_sim svr_world svr_vehicle)
 target_compile_options(svr_eval PRIVATE ${SVR_WARNING_FLAGS})

@@ -12,6 +12,7 @@
 // faster on two threads than on one); runs are evaluated `--jobs` at a time.
 
 #include <algorithm>
+#include <fstream>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -59,7 +60,25 @@ struct Options {
   double max_run_s = 0;
   std::string view = "real";
   std::string write_docs;
+  std::vector<std::string> variants;  // empty: all five
+  std::string trace_dir;              // one CSV per run
 };
+
+/// Writes every run of @p evaluation to <dir>/<driver>_<scenario>_<run>.csv: the trace.
+void WriteTraces(const std::string& dir, const std::string& driver, const eval::DriverEvaluation& evaluation) {
+  fs::create_directories(dir);
+  for (const eval::EvaluationRun& run : evaluation.runs) {
+    const fs::path path = fs::path(dir) / (driver + "_" + run.scenario + "_" + std::to_string(run.run) + ".csv");
+    std::ofstream out(path);
+    out << "t_s,x_m,y_m,yaw_rad,speed_mps,progress_m,command,steer,throttle,brake,placed\n";
+    for (const eval::RunTracePoint& p : run.trace) {
+      out << p.t_s << ',' << p.x_m << ',' << p.y_m << ',' << p.yaw_rad << ',' << p.speed_mps << ',' << p.progress_m
+          << ',' << p.command << ',' << p.steer << ',' << p.throttle << ',' << p.brake << ',' << (p.placed ? 1 : 0)
+          << '\n';
+    }
+    if (!out) throw std::runtime_error("cannot write " + path.string());
+  }
+}
 
 const std::vector<std::string>& Routes() {
   static const std::vector<std::string> routes = {"deploy/scenarios/turns.yaml", "deploy/scenarios/turns_east.yaml"};
@@ -202,6 +221,11 @@ int main(int argc, char** argv) {
   app.add_option("--view", o.view, "what the learned driver sees: real (the paper's test) or ar")
       ->check(CLI::IsMember({"real", "ar"}))
       ->capture_default_str();
+  app.add_option("--variants", o.variants, "datasets to build, train and evaluate (default all five)")
+      ->check([](const std::string& name) {
+        return eval::VariantFromName(name) ? std::string() : "not a dataset variant: " + name;
+      });
+  app.add_option("--trace-dir", o.trace_dir, "write each run's trace (pose, speed, command, action at 2 Hz) as CSV here");
   app.add_option("--write-docs", o.write_docs, "replace the '## Policy' section of this markdown file");
   try {
     app.parse(argc, argv);
@@ -214,7 +238,13 @@ int main(int argc, char** argv) {
   std::mutex print;
   try {
     if (!o.write_docs.empty()) svr::bench::CheckDocsWritable(o.write_docs);
-    const std::vector<DatasetVariant> variants(eval::kDatasetVariants.begin(), eval::kDatasetVariants.end());
+    std::vector<DatasetVariant> variants(eval::kDatasetVariants.begin(), eval::kDatasetVariants.end());
+    if (!o.variants.empty()) {
+      variants.clear();
+      for (const DatasetVariant v : eval::kDatasetVariants) {
+        if (std::find(o.variants.begin(), o.variants.end(), eval::VariantName(v)) != o.variants.end()) variants.push_back(v);
+      }
+    }
 
     // 1. Datasets.
     std::string datasets = o.datasets_dir;
@@ -226,6 +256,7 @@ int main(int argc, char** argv) {
       build.scenarios = Routes();
       build.scenarios.insert(build.scenarios.end(), Scenarios().begin(), Scenarios().end());
       build.samples = o.samples;
+      build.variants = variants;
       build.seed = o.seed;
       std::printf("building the datasets (%llu frames each) in %s\n", static_cast<unsigned long long>(o.samples),
                   datasets.c_str());
@@ -329,6 +360,10 @@ int main(int argc, char** argv) {
       });
     });
 
+    if (!o.trace_dir.empty()) {
+      for (const Row& row : rows) WriteTraces(o.trace_dir, row.variant ? eval::VariantName(*row.variant) : "expert", row.evaluation);
+      std::printf("traces in %s\n", o.trace_dir.c_str());
+    }
     const std::string table = Table(rows);
     std::printf("\n%s\n", table.c_str());
     const double wall_s = elapsed();

@@ -1,5 +1,6 @@
 #include "svr/eval/closed_loop.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -52,6 +53,7 @@ void LoopConfig::Validate() const {
   Require(sim.ground_truth.enabled, "sim.ground_truth.enabled", "true (the loop drives from the truth)", 0);
   policy_delay.Validate();
   if (steering_noise) steering_noise->Validate();
+  if (stop_and_go) stop_and_go->Validate();
 }
 
 sim::PhysicalSimConfig LoopConfig::TruthOnly() {
@@ -133,6 +135,11 @@ ClosedLoop::ClosedLoop(const LoopConfig& config, std::unique_ptr<policy::Policy>
     noisy_ = noisy.get();
     policy_ = std::move(noisy);
   }
+  if (config_.stop_and_go) {
+    auto stops = std::make_unique<StopAndGoPolicy>(std::move(policy_), *config_.stop_and_go);
+    stop_and_go_ = stops.get();
+    policy_ = std::move(stops);
+  }
   sim_ = std::make_unique<sim::PhysicalSim>(physical_, params_, start, config_.sim);
   const world::InstanceId first_physical = scenario::FirstAgentInstance(physical_);
   for (std::size_t i = 0; i < scenario_.agents.size(); ++i) {
@@ -166,11 +173,19 @@ vehicle::VehicleState ClosedLoop::ego_in_twin() const {
   return ego;
 }
 
-void ClosedLoop::PlaceEgo(const world::Pose2& X_virtual_base) {
+void ClosedLoop::PlaceEgoOnRoute(double s_m) {
+  if (!std::isfinite(s_m)) throw std::invalid_argument("ClosedLoop::PlaceEgoOnRoute: non-finite s");
+  const double length = route_->Length();
+  if (route_->closed()) s_m = std::fmod(std::fmod(s_m, length) + length, length);  // s may be unwrapped
+  s_m = std::clamp(s_m, 0.0, length);
+  const Eigen::Vector2d p = route_->path().PointAt(s_m);
+  const world::Pose2 X_virtual_base{p.x(), p.y(), route_->path().HeadingAt(s_m)};
   const Eigen::Isometry3d X_physical_base = sim_->X_physical_virtual() * X_virtual_base.ToIsometry();
   const Eigen::Vector3d x_axis = X_physical_base.linear().col(0);
   sim_->PlaceVehicle(X_physical_base.translation().x(), X_physical_base.translation().y(),
                      std::atan2(x_axis.y(), x_axis.x()));
+  monitor_->RelocateEgo(s_m);
+  route_progress_->Relocate(s_m);
 }
 
 void ClosedLoop::SetCameraImage(cv::Mat rgb, Nanoseconds stamp_ns) {
@@ -200,7 +215,12 @@ bool ClosedLoop::Step(sim::SimSink* sink) {
     input.lights.clear();
   }
   decision_ = policy_->Decide(input);
-  label_ = noisy_ != nullptr ? noisy_->label() : decision_;
+  // The driver's own decision, beneath every perturbation.
+  if (noisy_ != nullptr) {
+    label_ = noisy_->label();
+  } else {
+    label_ = stop_and_go_ != nullptr ? stop_and_go_->label() : decision_;
+  }
   sim_->SetCommand(decision_.actuators);
   return true;
 }

@@ -84,6 +84,9 @@ EpisodeRecord RunEpisode(const DatasetBuildConfig& config, const EpisodeSpec& sp
   SteeringNoiseConfig noise = config.steering_noise;
   noise.seed = DeriveSeed(spec.seed, 1);
   loop_config.steering_noise = noise;
+  StopAndGoConfig stops = config.stop_and_go;
+  stops.seed = DeriveSeed(spec.seed, 5);
+  loop_config.stop_and_go = stops;
   const bool drop_agents = spec.drop_agents;
   const ScenarioVariation variation = config.scenario_variation;
   const std::uint64_t scenario_seed = DeriveSeed(spec.seed, 2);
@@ -208,6 +211,11 @@ class Output {
         << YAML::Value << noise.events_per_s << YAML::Key << "min_duration_s" << YAML::Value << noise.min_duration_s
         << YAML::Key << "max_duration_s" << YAML::Value << noise.max_duration_s << YAML::Key << "max_amplitude"
         << YAML::Value << noise.max_amplitude << YAML::EndMap;
+    const StopAndGoConfig& stops = config_.stop_and_go;
+    out << YAML::Key << "stop_and_go" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "events_per_s"
+        << YAML::Value << stops.events_per_s << YAML::Key << "min_stand_s" << YAML::Value << stops.min_stand_s
+        << YAML::Key << "max_stand_s" << YAML::Value << stops.max_stand_s << YAML::Key << "brake" << YAML::Value
+        << stops.brake << YAML::Key << "min_speed_mps" << YAML::Value << stops.min_speed_mps << YAML::EndMap;
     const TwinPoseErrorConfig& error = config_.twin_pose_error;
     out << YAML::Key << "twin_pose_error" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
         << "position_std_m" << YAML::Value << error.position_std_m << YAML::Key << "yaw_std_deg" << YAML::Value
@@ -314,6 +322,7 @@ void DatasetBuildConfig::Validate() const {
           "in [0, 3600] s (0 = the scenario's duration)", Text(max_episode_s));
   Require(png_compression >= 0 && png_compression <= 9, "png_compression", "in 0-9", std::to_string(png_compression));
   steering_noise.Validate();
+  stop_and_go.Validate();
   scenario_variation.Validate();
   appearance_variation.Validate();
   twin_pose_error.Validate();

@@ -25,12 +25,6 @@ void Require(bool ok, const std::string& field, const std::string& rule, double 
   throw std::invalid_argument(os.str());
 }
 
-// The ego put on its route at arc length @p s_m, heading along it, standing.
-world::Pose2 RoutePoseAt(const scenario::Route& route, double s_m) {
-  const Eigen::Vector2d p = route.path().PointAt(s_m);
-  return {p.x(), p.y(), route.path().HeadingAt(s_m)};
-}
-
 EvaluationRun RunOnce(const std::string& path, EvaluationRun::Kind kind, int index, std::uint64_t seed,
                       const EvaluationProtocol& protocol, const DriverFactory& make_driver) {
   LoopConfig config;
@@ -80,10 +74,22 @@ EvaluationRun RunOnce(const std::string& path, EvaluationRun::Kind kind, int ind
   run.scenario = loop.scenario().name;
   run.run = index;
   run.seed = seed;
-  std::size_t exits_handled = 0, missed_handled = 0;
+  std::size_t exits_handled = 0, missed_handled = 0, static_hits_handled = 0;
   const scenario::Route& route = loop.route();
+  double next_trace_s = 0;
+  auto trace = [&](bool placed) {
+    const vehicle::VehicleState ego = loop.ego_in_twin();
+    const policy::DriveDecision& applied = loop.decision();
+    run.trace.push_back({loop.time_s(), ego.x, ego.y, ego.yaw, ego.speed, loop.monitor().progress().progress_m(),
+                         static_cast<int>(loop.route_progress().command()), applied.actuators.steer,
+                         applied.actuators.throttle, applied.actuators.brake, placed});
+  };
   while (loop.Step(&pipeline)) {
     const scenario::EpisodeMonitor& monitor = loop.monitor();
+    if (!loop.resting() && loop.time_s() >= next_trace_s) {
+      trace(false);
+      next_trace_s = loop.time_s() + protocol.trace_period_s;
+    }
     // A missed turn: put through the junction, onto the route's lane after it.
     const auto& missed = monitor.progress().missed_turns();
     if (missed.size() > missed_handled) {
@@ -97,15 +103,23 @@ EvaluationRun RunOnce(const std::string& path, EvaluationRun::Kind kind, int ind
           break;
         }
       }
-      loop.PlaceEgo(RoutePoseAt(route, target));
+      loop.PlaceEgoOnRoute(target);
+      trace(true);
       exits_handled = monitor.road_exits().size();  // leaving the road while missing it is the same event
       continue;
     }
-    // Off the road: put back on its lane a little further along, standing.
-    if (monitor.road_exits().size() > exits_handled) {
+    // Off the road, or into a building, a wall or a parked car (where the physical world holds
+    // it): put back on its lane a little further along, standing. The paper's safety driver
+    // takes over in both cases.
+    const std::size_t static_hits = static_cast<std::size_t>(std::count_if(
+        monitor.collisions().begin(), monitor.collisions().end(),
+        [](const scenario::CollisionRecord& c) { return !c.with_agent; }));
+    if (monitor.road_exits().size() > exits_handled || static_hits > static_hits_handled) {
       exits_handled = monitor.road_exits().size();
+      static_hits_handled = static_hits;
       ++run.interventions;
-      loop.PlaceEgo(RoutePoseAt(route, monitor.progress().s() + protocol.intervention_advance_m));
+      loop.PlaceEgoOnRoute(monitor.progress().s() + protocol.intervention_advance_m);
+      trace(true);
     }
   }
   const scenario::EpisodeMonitor& monitor = loop.monitor();
@@ -133,6 +147,8 @@ void EvaluationProtocol::Validate() const {
   Require(std::isfinite(max_run_s) && max_run_s >= 0 && max_run_s <= 3600, "max_run_s", "in [0, 3600] s", max_run_s);
   Require(std::isfinite(min_progress_m) && min_progress_m >= 0 && min_progress_m <= 100, "min_progress_m",
           "in [0, 100] m", min_progress_m);
+  Require(std::isfinite(trace_period_s) && trace_period_s >= 0.05 && trace_period_s <= 10, "trace_period_s",
+          "in [0.05, 10] s", trace_period_s);
   Require(std::isfinite(intervention_advance_m) && intervention_advance_m >= 0 && intervention_advance_m <= 5,
           "intervention_advance_m", "in [0, 5] m", intervention_advance_m);
   variation.Validate();

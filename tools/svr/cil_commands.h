@@ -1,5 +1,6 @@
 // `svr cil ...`: tools on a trained CIL network (common/cil). `svr cil grad-cam`: the Grad-CAM
-// overlay of one camera image (svr/cil/grad_cam.h).
+// overlay of one camera image (svr/cil/grad_cam.h). `svr cil evaluate`: the network against the
+// labels of dataset folders, per command and at standstill, offline.
 #pragma once
 
 #include <string>
@@ -26,5 +27,17 @@ std::vector<std::string> GradCamCommandNames();
 ///   not decode or is not 320 x 240, or an unknown command, target or layer; 1 when the output
 ///   cannot be written.
 int CilGradCam(const GradCamCommand& command);
+
+struct EvaluateCommand {
+  std::string model;                 ///< model.pt (with its side file model.pt.json)
+  std::vector<std::string> datasets;  ///< folders as svr train takes them
+};
+
+/// Prints, per command and for the frames at standstill (speed < 0.05 m/s), the mean label
+/// against the network's mean output (before post-processing), the mean absolute errors, how
+/// often the post-processed action would press throttle where the expert did, and the speed
+/// branch's error.
+/// @return 0; 2 for a model or dataset that cannot be loaded.
+int CilEvaluate(const EvaluateCommand& command);
 
 }  // namespace svr::cli

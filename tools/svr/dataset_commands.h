@@ -18,6 +18,7 @@ struct DatasetBuildCommand {
   double pose_error_position_m = 0.03;
   double pose_error_yaw_deg = 1.5;
   bool steering_noise = true;
+  bool stop_and_go = true;
 };
 
 struct DatasetSynthesizeCommand {

@@ -130,6 +130,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   dataset_build_app->add_flag("!--no-steering-noise", dataset_build.steering_noise,
                               "drive without CIL's steering perturbations");
+  dataset_build_app->add_flag("!--no-stop-and-go", dataset_build.stop_and_go,
+                              "drive without the stops that teach starting from standstill");
 
   svr::cli::DatasetSynthesizeCommand dataset_synthesize;
   CLI::App* dataset_synthesize_app = dataset->add_subcommand(
@@ -249,6 +251,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   grad_cam->add_option("--out", grad_cam_command.out, "PNG to write: the map in JET over the image")->required();
 
+  svr::cli::EvaluateCommand evaluate_command;
+  CLI::App* evaluate = cil->add_subcommand("evaluate", "the network against dataset labels: per command and at standstill");
+  evaluate->add_option("--model", evaluate_command.model, "model.pt (with model.pt.json)")->required();
+  evaluate->add_option("datasets", evaluate_command.datasets, "dataset folders (index.csv + images/)")->required();
+
   CLI::App* docs = app.add_subcommand("docs", "print generated documentation");
   docs->require_subcommand(1);
   CLI::App* docs_topics = docs->add_subcommand("topics", "the topic table of docs/topics.md");
@@ -292,6 +299,7 @@ int main(int argc, char** argv) {
     if (*dataset_synthesize_app) return svr::cli::DatasetSynthesize(dataset_synthesize);
     if (*train) return svr::cli::Train(train_command, shutdown);
     if (*grad_cam) return svr::cli::CilGradCam(grad_cam_command);
+    if (*evaluate) return svr::cli::CilEvaluate(evaluate_command);
     if (*bag_info) return svr::cli::BagInfo(bag_path);
     if (*bag_reindex) return svr::cli::BagReindex(bag_path);
     if (*bag_play) return svr::cli::BagPlay(play, shutdown);

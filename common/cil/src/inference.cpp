@@ -35,7 +35,10 @@ CilInference::CilInference(CilInference&&) noexcept = default;
 CilInference& CilInference::operator=(CilInference&&) noexcept = default;
 
 Decision CilInference::Decide(const cv::Mat& rgb_camera, double speed_mps, Command command) {
-  const cv::Mat network_input = CropAndResize(rgb_camera);
+  return DecideOnNetworkInput(CropAndResize(rgb_camera), speed_mps, command);
+}
+
+Decision CilInference::DecideOnNetworkInput(const cv::Mat& network_input, double speed_mps, Command command) {
   ToChwUnitFloat(network_input, impl_->image.data_ptr<float>());
   impl_->speed.data_ptr<float>()[0] = static_cast<float>(speed_mps / impl_->network_config.speed_scale_mps);
   // Inference mode: no autograd records and no version counters, cheaper than NoGradGuard.

@@ -669,9 +669,31 @@ void RouteProgress::Update(double t_s, const Eigen::Vector2d& p_W, double yaw) {
   const bool off = std::abs(on.lateral_m) > config_.corridor_half_width_m;
   if (off && !off_route_) ++corridor_exits_;
   off_route_ = off;
-  if (!off) progress_m_ = std::max(progress_m_, s_unwrapped_ - route_.start_s());
+  if (!off) progress_m_ = std::max(progress_m_, s_unwrapped_ - route_.start_s() - jumped_m_);
   if (!route_.closed() && !off && s_local_ >= route_.Length() - 0.05) reached_end_ = true;
   EvaluateJunction(t_s, p_W, yaw);
+}
+
+void RouteProgress::Relocate(double s_m) {
+  if (!std::isfinite(s_m)) throw std::invalid_argument("RouteProgress::Relocate: non-finite s");
+  const double length = route_.Length();
+  const double to = route_.closed() ? std::fmod(std::fmod(s_m, length) + length, length) : std::clamp(s_m, 0.0, length);
+  const double jump = started_ ? route_.Ahead(s_local_, to) : 0.0;
+  const auto& junctions = route_.junctions();
+  // Junctions whose end lies within the jump are skipped (each checked once, in route order).
+  for (std::size_t checked = 0; started_ && checked < junctions.size() && next_junction_ < junctions.size(); ++checked) {
+    const double end = std::fmod(junctions[next_junction_].s_end_m, length);
+    if (route_.Ahead(s_local_, end) > jump) break;
+    ++next_junction_;
+    if (route_.closed() && next_junction_ >= junctions.size()) next_junction_ = 0;
+  }
+  s_unwrapped_ += jump;
+  // From here progress grows by what is driven: the jump and any stretch driven off the
+  // corridor before it (where s moved on but progress did not) are left out.
+  jumped_m_ = s_unwrapped_ - route_.start_s() - progress_m_;
+  s_local_ = to;
+  started_ = true;
+  inside_square_ = false;
 }
 
 void RouteProgress::EvaluateJunction(double t_s, const Eigen::Vector2d& p_W, double yaw) {

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "svr/dds/topics.h"
+#include "svr/policy/cil_policy.h"
 #include "svr/msgs/geometry.h"
 #include "svr/msgs/image.h"
 #include "svr/msgs/time.h"
@@ -70,6 +71,42 @@ CameraImage ToCameraImage(const sensor_msgs::msg::Image& image) {
   camera.rgb = msgs::RgbFromImage(image, "camera image");
   camera.stamp_ns = msgs::ToNanoseconds(image.header().stamp());
   return camera;
+}
+
+const char* ToString(CameraDrop drop) {
+  switch (drop) {
+    case CameraDrop::kWrongEncoding:
+      return "wrong_encoding";
+    case CameraDrop::kMalformed:
+      return "malformed";
+    case CameraDrop::kWrongSize:
+      return "wrong_size";
+  }
+  return "unknown";
+}
+
+CameraIntake TakeCameraImage(const sensor_msgs::msg::Image& message) {
+  CameraIntake intake;
+  if (!IsCameraEncoding(message.encoding())) {
+    intake.drop = CameraDrop::kWrongEncoding;
+    intake.why = "encoding '" + message.encoding() + "' is not rgb8 or bgr8";
+    return intake;
+  }
+  CameraImage image;
+  try {
+    image = ToCameraImage(message);
+  } catch (const std::exception& error) {
+    intake.drop = CameraDrop::kMalformed;
+    intake.why = error.what();
+    return intake;
+  }
+  if (const ImageProblem problem = CheckCameraImage(image.rgb); problem != ImageProblem::kNone) {
+    intake.drop = CameraDrop::kWrongSize;
+    intake.why = std::string(ToString(problem)) + ": " + DescribeCameraImage(image.rgb);
+    return intake;
+  }
+  intake.image = std::move(image);
+  return intake;
 }
 
 std::uint8_t DriveSourceOf(const std::string& driver) {

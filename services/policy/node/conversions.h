@@ -6,6 +6,7 @@
 // and drive-mode messages it sends.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,25 @@ bool IsCameraEncoding(const std::string& encoding);
 /// @throws std::invalid_argument "camera image encoding '<e>' is not rgb8 or bgr8";
 ///   svr::msgs::ConversionError for a malformed image (sizes, step, data) or stamp.
 CameraImage ToCameraImage(const sensor_msgs::msg::Image& image);
+
+/// Why a camera message was not taken; the heartbeat counts each kind.
+enum class CameraDrop { kWrongEncoding, kMalformed, kWrongSize };
+inline constexpr int kCameraDropKinds = 3;
+
+/// "wrong_encoding", "malformed" or "wrong_size": the counter's name.
+const char* ToString(CameraDrop drop);
+
+/// A camera message, taken or dropped.
+struct CameraIntake {
+  std::optional<CameraImage> image;              ///< the image, when taken
+  CameraDrop drop = CameraDrop::kWrongEncoding;  ///< otherwise, why not
+  std::string why;                               ///< and what was wrong, for the log
+};
+
+/// The cil driver's intake: @p message's image if it is rgb8 or bgr8, well formed (sizes,
+/// step, data, stamp) and of a size the network's crop takes (CheckCameraImage); otherwise
+/// why not. Never throws for a bad message.
+CameraIntake TakeCameraImage(const sensor_msgs::msg::Image& message);
 
 /// DriveCommand_Constants::SOURCE_HUMAN for the "teleop" driver, SOURCE_POLICY for "cil" (the
 /// learned policy), SOURCE_EXPERT for any other.

@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <array>
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
@@ -10,6 +12,7 @@
 #include <vector>
 
 #include "conversions.h"
+#include "svr/base/log_throttle.h"
 #include "nav_msgs/msg/Odometry.h"
 #include "sensor_msgs/msg/Image.h"
 #include "svr/dds/timer.h"
@@ -36,17 +39,9 @@ namespace {
 
 constexpr auto kStopPollPeriod = std::chrono::milliseconds(20);
 
-/// The first few dropped images are each logged, then every hundredth: a camera stuck on a
-/// wrong encoding at 30 Hz must not flood the log, but stays visible while it lasts.
-constexpr std::uint64_t kDropsLoggedAtFirst = 5;
-constexpr std::uint64_t kDropLogInterval = 100;
 /// Every this-many network decisions the cil driver's decide times are logged (about 20 s of
 /// the 15 Hz camera).
 constexpr std::uint64_t kDecideTimesLogEvery = 300;
-
-bool WorthALogLine(std::uint64_t dropped_so_far) {
-  return dropped_so_far <= kDropsLoggedAtFirst || dropped_so_far % kDropLogInterval == 0;
-}
 
 }  // namespace
 
@@ -71,9 +66,7 @@ struct PolicyNode::Impl {
 
   // Driver cil: images in, and the worker that decides on each (the DDS callback only stores).
   std::atomic<std::uint64_t> images_accepted{0};
-  std::atomic<std::uint64_t> images_wrong_encoding{0};
-  std::atomic<std::uint64_t> images_malformed{0};
-  std::atomic<std::uint64_t> images_wrong_size{0};
+  std::array<std::atomic<std::uint64_t>, kCameraDropKinds> images_dropped{};  // by CameraDrop
   std::mutex image_mutex;
   std::condition_variable image_ready;
   bool image_pending = false;  // guarded by image_mutex
@@ -120,7 +113,6 @@ struct PolicyNode::Impl {
   void PublishRouteCommand(std::int64_t now_ns);
 
   void OnImage(const sensor_msgs::msg::Image& message);
-  void DropImage(std::atomic<std::uint64_t>& count, const char* what, const std::string& why);
   /// Driver cil, on its own thread: one decision per accepted image, until @p stop.
   void DecideOnImages(const std::atomic<bool>& stop);
   /// Driver cil, at the control rate: brake (the driver's own stale-image decision) while
@@ -199,34 +191,22 @@ void PolicyNode::Impl::Control(std::int64_t now_ns) {
   }
 }
 
-void PolicyNode::Impl::DropImage(std::atomic<std::uint64_t>& count, const char* what, const std::string& why) {
-  const std::uint64_t dropped = count.fetch_add(1) + 1;
-  node.GetCounter(std::string("camera image ") + what).fetch_add(1);
-  if (WorthALogLine(dropped)) spdlog::warn("camera image on {} dropped ({} {} so far): {}", config.cil.image_topic, dropped, what, why);
-}
-
 void PolicyNode::Impl::OnImage(const sensor_msgs::msg::Image& message) {
-  if (!IsCameraEncoding(message.encoding())) {
-    DropImage(images_wrong_encoding, "wrong_encoding", "encoding '" + message.encoding() + "' is not rgb8 or bgr8");
-    return;
-  }
-  CameraImage image;
-  try {
-    image = ToCameraImage(message);
-  } catch (const std::exception& error) {
-    DropImage(images_malformed, "malformed", error.what());
-    return;
-  }
-  const ImageProblem problem = CheckCameraImage(image.rgb);
-  if (problem != ImageProblem::kNone) {
-    DropImage(images_wrong_size, "wrong_size", std::string(ToString(problem)) + ": " + DescribeCameraImage(image.rgb));
+  CameraIntake intake = TakeCameraImage(message);
+  if (!intake.image) {
+    const char* what = ToString(intake.drop);
+    const std::uint64_t dropped = images_dropped[static_cast<std::size_t>(intake.drop)].fetch_add(1) + 1;
+    node.GetCounter(std::string("camera image ") + what).fetch_add(1);
+    if (base::WorthALogLine(dropped)) {
+      spdlog::warn("camera image on {} dropped ({} {} so far): {}", config.cil.image_topic, dropped, what, intake.why);
+    }
     return;
   }
   images_accepted.fetch_add(1);
   node.GetCounter("camera image accepted").fetch_add(1);
   {
     std::lock_guard<std::mutex> lock(mutex);
-    state->SetCamera(std::move(image));
+    state->SetCamera(std::move(*intake.image));
   }
   {
     std::lock_guard<std::mutex> lock(image_mutex);
@@ -272,9 +252,7 @@ void PolicyNode::Impl::UpdateCilCounters() {
   for (const auto& [name, value] : stats.Counters()) node.GetCounter(name).store(value);
   if (stats.decisions > 0 && stats.decisions % kDecideTimesLogEvery == 0 && stats.decisions != decide_times_logged_at) {
     decide_times_logged_at = stats.decisions;
-    spdlog::info("cil: {} decisions; decide p50 {:.2f} ms, p99 {:.2f} ms, max {:.2f} ms (last {})", stats.decisions,
-                 stats.decide_p50_ms, stats.decide_p99_ms, stats.decide_max_ms,
-                 std::min<std::uint64_t>(stats.decisions, kCilTimingWindow));
+    spdlog::info("cil: {}", stats.DecideTimes());
   }
 }
 
@@ -319,12 +297,7 @@ PolicyNode::PolicyNode(dds::Node& node, const PolicyNodeConfig& config) : impl_(
   const scenario::Route& route = impl_->state->progress().route();
   spdlog::info("policy: driver '{}' on scenario '{}' ({} junctions on the route, {:.1f} m)", impl_->DriverName(),
                impl_->scenario.name, route.junctions().size(), route.Length());
-  if (impl_->cil != nullptr) {
-    const cil::NetworkConfig& network = impl_->cil->network_config();
-    spdlog::info("cil: model {} (width x{}), camera {}, images older than {} s braked, throttle cut above {} m/s",
-                 impl_->config.cil.model_path, network.width_multiplier, impl_->config.cil.image_topic,
-                 impl_->config.cil.max_image_age_s, impl_->cil->config().target_speed_mps);
-  }
+  if (impl_->cil != nullptr) spdlog::info("cil: camera {}, {}", impl_->config.cil.image_topic, impl_->cil->Describe());
 }
 
 PolicyNode::~PolicyNode() = default;
@@ -358,9 +331,10 @@ PolicyRunStats PolicyNode::Stats() const {
   stats.commands_sent = impl_->commands_sent.load();
   stats.ticks_without_pose = impl_->ticks_without_pose.load();
   stats.images_accepted = impl_->images_accepted.load();
-  stats.images_wrong_encoding = impl_->images_wrong_encoding.load();
-  stats.images_malformed = impl_->images_malformed.load();
-  stats.images_wrong_size = impl_->images_wrong_size.load();
+  const auto& dropped = impl_->images_dropped;
+  stats.images_wrong_encoding = dropped[static_cast<std::size_t>(CameraDrop::kWrongEncoding)].load();
+  stats.images_malformed = dropped[static_cast<std::size_t>(CameraDrop::kMalformed)].load();
+  stats.images_wrong_size = dropped[static_cast<std::size_t>(CameraDrop::kWrongSize)].load();
   if (impl_->cil != nullptr) {
     std::lock_guard<std::mutex> control_lock(impl_->control_mutex);
     stats.cil = impl_->cil->stats();

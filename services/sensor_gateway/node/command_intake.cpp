@@ -8,7 +8,7 @@
 
 #include "conversions.h"
 #include "svr/dds/topics.h"
-#include "svr/gateway/rejection_log.h"
+#include "svr/base/log_throttle.h"
 #include "svr/msgs/header.h"
 #include "svr_msgs/msg/DriveMode.h"
 #include "svr_msgs/msg/EmergencyStop.h"
@@ -68,7 +68,7 @@ void CommandIntake::OnDriveCommand(const svr_msgs::msg::DriveCommand& message) {
   }
   const std::uint64_t count = rejected_counter_.fetch_add(1) + 1;
   node_.GetCounter(std::string("drive_cmd rejected_") + ToString(result)).fetch_add(1);
-  if (ShouldLogRejection(count)) {
+  if (base::WorthALogLine(count)) {
     spdlog::warn(
         "drive command from {} rejected ({}): stamp {:.3f} s at {:.3f} s, steer {:.3f} throttle {:.3f} brake "
         "{:.3f} [{} rejected so far]",

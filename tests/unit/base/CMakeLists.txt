@@ -7,3 +7,4 @@ svr_add_test(base_shutdown_test SOURCES shutdown_test.cpp LIBS svr_base GTest::g
 svr_add_test(base_time_test SOURCES time_test.cpp LIBS svr_base GTest::gmock)
 svr_add_test(base_cli_test SOURCES cli_test.cpp LIBS svr_base GTest::gmock)
 svr_add_test(base_systemd_notify_test SOURCES systemd_notify_test.cpp LIBS svr_base GTest::gmock)
+svr_add_test(base_log_throttle_test SOURCES log_throttle_test.cpp LIBS svr_base)

@@ -5,6 +5,7 @@ endif()
 svr_add_test(eval_closed_loop_test SOURCES closed_loop_test.cpp LIBS svr_eval GTest::gmock)
 svr_add_test(eval_delayed_policy_test SOURCES delayed_policy_test.cpp LIBS svr_eval)
 svr_add_test(eval_steering_noise_test SOURCES steering_noise_test.cpp LIBS svr_eval)
+svr_add_test(eval_stop_and_go_test SOURCES stop_and_go_test.cpp LIBS svr_eval)
 svr_add_test(eval_data_variation_test SOURCES data_variation_test.cpp LIBS svr_eval GTest::gmock)
 if(TARGET svr_eval_camera)
   svr_add_test(eval_camera_pipeline_test SOURCES camera_pipeline_test.cpp

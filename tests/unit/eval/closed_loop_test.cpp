@@ -338,6 +338,33 @@ TEST(ClosedLoop, SteeringNoisePushesTheRobotOffCentreAndTheLabelIsTheCorrection)
   }
 }
 
+// Stop-and-go stops the robot where nothing asks for it, and the label stays the expert's:
+// frames at standstill on an open road labelled with throttle (stop_and_go.h says why).
+TEST(ClosedLoop, StopAndGoStandsTheRobotWhileTheLabelIsTheExpertsThrottle) {
+  LoopConfig config;
+  config.scenario_path = Shipped("turns.yaml");
+  config.sim = LoopConfig::TruthOnly();
+  config.steering_noise = SteeringNoiseConfig{};
+  StopAndGoConfig stops;
+  stops.events_per_s = 0.3;
+  stops.seed = 3;
+  config.stop_and_go = stops;
+  ClosedLoop loop(config);
+  double standing_with_throttle_label_s = 0;
+  bool moved_after = false;
+  while (loop.Step()) {
+    if (loop.resting()) continue;
+    const bool standing = std::abs(loop.ego_in_twin().speed) < 0.02;
+    if (standing && loop.decision().actuators.brake > 0 && loop.label().actuators.throttle > 0.2) {
+      standing_with_throttle_label_s += 1.0 / config.control_rate_hz;
+    }
+    if (standing_with_throttle_label_s > 0 && loop.ego_in_twin().speed > 0.3) moved_after = true;
+  }
+  EXPECT_GT(standing_with_throttle_label_s, 1.0);
+  EXPECT_TRUE(moved_after) << "the expert starts again after a stop";
+  EXPECT_TRUE(loop.monitor().Outcome(0.0).passed);
+}
+
 TEST(LoopConfig, RejectsBadValuesNamingTheField) {
   using ::testing::HasSubstr;
   using ::testing::ThrowsMessage;

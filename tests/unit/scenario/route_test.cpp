@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <functional>
 #include <stdexcept>
 #include <string>
@@ -214,6 +215,31 @@ TEST(RouteProgress, GoingStraightInsteadOfTurningRightIsAMissedTurn) {
   EXPECT_TRUE(progress.off_route());
   // Progress stops where the ego left the corridor: about the start of the turn plus a bit.
   EXPECT_LT(progress.progress_m(), 3.6 - 1.4 + 1.0);
+}
+
+// An evaluation's put-back after a missed turn: carried through the junction, the ego is
+// tracked again from there and what it drives next counts, the jump does not.
+TEST(RouteProgress, RelocatedPastAMissedJunctionTrackingAndProgressGoOn) {
+  const Route route = TurnRoute();
+  RouteProgress progress(Mocam(), route);
+  double t = 0;
+  Drive(progress, {{-5.6, -0.225}, {0.0, -0.225}}, t);  // straight on: x_west missed
+  ASSERT_EQ(progress.missed_turns().size(), 1U);
+  const double before = progress.progress_m();
+  // Beyond Update's 2 m search window ahead of where the tracker is, and past the junction.
+  const double put_at = std::max(progress.s() + 2.5, route.junctions().front().s_end_m + 0.2);
+  ASSERT_LT(put_at + 1.0, route.Length());
+  progress.Relocate(put_at);
+  std::vector<Eigen::Vector2d> along;
+  for (double s = put_at; s <= put_at + 1.0; s += 0.05) along.push_back(route.path().PointAt(s));
+  Drive(progress, along, t);
+  EXPECT_FALSE(progress.off_route());
+  EXPECT_NEAR(progress.s(), put_at + 1.0, 0.06);
+  // 1 m more driven; the jump from where it left the corridor to put_at is not progress.
+  EXPECT_NEAR(progress.progress_m(), before + 1.0, 0.1);
+  EXPECT_EQ(progress.missed_turns().size(), 1U);  // the missed junction is not judged again
+
+  EXPECT_THROW(progress.Relocate(std::numeric_limits<double>::quiet_NaN()), std::invalid_argument);
 }
 
 TEST(RouteProgress, TurningTheWrongWayIsAMissedTurnOnTheOtherRoad) {

@@ -7,6 +7,5 @@ svr_add_test(gateway_ros2_topic_map_test SOURCES ros2_topic_map_test.cpp LIBS sv
 svr_add_test(gateway_config_test SOURCES gateway_config_test.cpp LIBS svr_gateway_core)
 svr_add_test(gateway_parameters_test SOURCES gateway_parameters_test.cpp LIBS svr_gateway_core)
 svr_add_test(gateway_replay_routes_test SOURCES replay_routes_test.cpp LIBS svr_gateway_core)
-svr_add_test(gateway_rejection_log_test SOURCES rejection_log_test.cpp LIBS svr_gateway_core)
 # The node's message conversions (svr_gateway_node, with DDS types).
 svr_add_test(gateway_conversions_test SOURCES conversions_test.cpp LIBS svr_gateway_node)

@@ -28,15 +28,15 @@ TEST(RunStatsRecorder, NumbersArFramesFromOneAndAveragesTheirTime) {
   EXPECT_DOUBLE_EQ(stats.mean_total_ms, 25.0);  // (10 + 20 + 30 + 40) / 4
 }
 
-TEST(RunStatsRecorder, LogsTheFirstRejectionThenEveryHundredth) {
+TEST(RunStatsRecorder, LogsTheFirstFiveRejectionsThenEveryHundredth) {
   RunStatsRecorder recorder;
   int logged = 0;
   for (int i = 1; i <= 250; ++i) {
     const bool log = recorder.AddRejected();
-    EXPECT_EQ(log, i == 1 || i == 100 || i == 200) << "rejection " << i;
+    EXPECT_EQ(log, i <= 5 || i == 100 || i == 200) << "rejection " << i;
     logged += log ? 1 : 0;
   }
-  EXPECT_EQ(logged, 3);
+  EXPECT_EQ(logged, 7);
   EXPECT_EQ(recorder.rejected_input(), 250U);
 }
 

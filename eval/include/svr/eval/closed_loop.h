@@ -32,6 +32,7 @@
 #include "svr/base/time.h"
 #include "svr/eval/delayed_policy.h"
 #include "svr/eval/steering_noise.h"
+#include "svr/eval/stop_and_go.h"
 #include "svr/policy/control_state.h"
 #include "svr/policy/policy.h"
 #include "svr/scenario/episode_monitor.h"
@@ -74,6 +75,9 @@ struct LoopConfig {
   /// Steering perturbations for recovery data (NoisySteeringPolicy, applied after the delay);
   /// the driver's own decision stays available as ClosedLoop::label().
   std::optional<SteeringNoiseConfig> steering_noise;
+  /// Stops for longitudinal recovery data (StopAndGoPolicy, outside the steering noise); the
+  /// label stays the driver's own decision.
+  std::optional<StopAndGoConfig> stop_and_go;
   /// Applied to the scenario after it is loaded, to the twin's and the physical world's copy
   /// alike (seeded variation of timing, speeds and starts for data collection). It must keep
   /// the scenario valid: the loader has checked it already.
@@ -109,10 +113,12 @@ class ClosedLoop {
   /// driver judges its age against the decision's time (PolicyInput::now_ns = sim time).
   void SetCameraImage(cv::Mat rgb, Nanoseconds stamp_ns);
 
-  /// Puts the ego at @p X_virtual_base (the rear axle in the twin: where an evaluation's
-  /// intervention carries it), standing (PhysicalSim::PlaceVehicle at X_physical_virtual *
-  /// X_virtual_base). @throws std::invalid_argument for a non-finite pose.
-  void PlaceEgo(const world::Pose2& X_virtual_base);
+  /// Puts the ego on its route at arc length @p s_m (where an evaluation's intervention
+  /// carries it), heading along it, standing (PhysicalSim::PlaceVehicle), and tells the route
+  /// trackers (the episode monitor's and the route planner's) so they follow. A driver's own
+  /// tracker is not told: the expert is never carried, the learned driver has none.
+  /// @throws std::invalid_argument for a non-finite @p s_m.
+  void PlaceEgoOnRoute(double s_m);
 
   /// One control period (the recipe above); samples go to @p sink when given.
   /// @returns false, doing nothing, once the end time has been reached.
@@ -176,6 +182,7 @@ class ClosedLoop {
   policy::DriveDecision decision_;
   policy::DriveDecision label_;
   NoisySteeringPolicy* noisy_ = nullptr;  // inside policy_ when steering_noise is set
+  StopAndGoPolicy* stop_and_go_ = nullptr;  // inside policy_ when stop_and_go is set
   std::vector<std::size_t> physical_agents_;  // indices into runner_->agents(), in sim agent order
   std::vector<scenario::PhysicalContact> physical_contacts_;
   std::int64_t period_ns_ = 0;

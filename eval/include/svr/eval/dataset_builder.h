@@ -34,6 +34,7 @@
 
 #include "svr/eval/data_variation.h"
 #include "svr/eval/steering_noise.h"
+#include "svr/eval/stop_and_go.h"
 
 namespace svr::eval {
 
@@ -59,6 +60,7 @@ struct DatasetBuildConfig {
   double max_episode_s = 0;         ///< an episode's drive, s; 0 = the scenario's duration
   std::uint64_t seed = 1;
   SteeringNoiseConfig steering_noise;  ///< its seed is replaced by each episode's
+  StopAndGoConfig stop_and_go;         ///< its seed is replaced by each episode's
   ScenarioVariation scenario_variation;
   AppearanceVariation appearance_variation;
   TwinPoseErrorConfig twin_pose_error;

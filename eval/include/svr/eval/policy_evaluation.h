@@ -2,8 +2,9 @@
 
 // The paper's closed-loop protocol for a driver (Experiment 3, Table II), in the loop harness:
 //   - routes: each target route with turns driven route_runs times (the paper: two routes,
-//     6 runs each), counting interventions (the ego left the road: it is put back on its
-//     lane, stopped, and drives on) and missed turns (it left the route at a junction: it is
+//     6 runs each), counting interventions (the ego left the road or hit a static object such
+//     as a building, where the physical world would hold it: it is put back on its lane,
+//     stopped, and drives on) and missed turns (it left the route at a junction: it is
 //     put through the junction, on the route's lane after it, and drives on);
 //   - scenarios: cut-in, car-following and running the red light, scenario_runs times each
 //     (the paper: 10), the obstacle driven by the scenario script; a run succeeds when the ego
@@ -54,9 +55,22 @@ struct EvaluationProtocol {
   /// An intervention puts the ego this far further along its lane than where it left the
   /// road, m in [0, 5] (it would otherwise leave it again at once).
   double intervention_advance_m = 0.2;
+  /// Period of EvaluationRun::trace, s in [0.05, 10].
+  double trace_period_s = 0.5;
 
   /// @throws std::invalid_argument naming the field and its value.
   void Validate() const;
+};
+
+/// Where a run's ego was and what it did, sampled every EvaluationProtocol::trace_period_s.
+struct RunTracePoint {
+  double t_s = 0;  ///< loop time
+  double x_m = 0, y_m = 0, yaw_rad = 0;  ///< rear axle in the twin's world frame
+  double speed_mps = 0;
+  double progress_m = 0;  ///< along the route (EpisodeMonitor)
+  int command = 0;        ///< HighLevelCommand the driver got
+  double steer = 0, throttle = 0, brake = 0;  ///< what the vehicle received
+  bool placed = false;    ///< an intervention or missed turn put the ego here
 };
 
 /// One run of a driver.
@@ -75,6 +89,7 @@ struct EvaluationRun {
   double progress_m = 0;         ///< along the route
   double drive_s = 0;            ///< loop time driven (rest excluded)
   double min_ttc_s = 0;          ///< smallest time to collision with an agent (inf: never closing)
+  std::vector<RunTracePoint> trace;
 };
 
 struct DriverEvaluation {

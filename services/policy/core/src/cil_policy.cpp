@@ -1,6 +1,7 @@
 #include "svr/policy/cil_policy.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -104,6 +105,13 @@ CilPolicy::~CilPolicy() = default;
 
 const cil::NetworkConfig& CilPolicy::network_config() const { return inference_->network_config(); }
 
+std::string CilPolicy::Describe() const {
+  std::ostringstream text;
+  text << "model " << config_.model_path << " (width x" << network_config().width_multiplier << "), images older than "
+       << config_.max_image_age_s << " s braked, throttle cut above " << config_.target_speed_mps << " m/s";
+  return text.str();
+}
+
 DriveDecision CilPolicy::Decide(const PolicyInput& input) {
   const HighLevelCommand command = input.command;
   if (!input.camera) {  // (1)
@@ -175,6 +183,14 @@ std::vector<std::pair<std::string, std::uint64_t>> CilPolicyStats::Counters() co
           {"cil failed", failed},
           {"cil decide_p50_us", static_cast<std::uint64_t>(decide_p50_ms * kUsPerMs)},
           {"cil decide_p99_us", static_cast<std::uint64_t>(decide_p99_ms * kUsPerMs)}};
+}
+
+std::string CilPolicyStats::DecideTimes() const {
+  char text[160];
+  std::snprintf(text, sizeof text, "%llu decisions; decide p50 %.2f ms, p99 %.2f ms, max %.2f ms (last %llu)",
+                static_cast<unsigned long long>(decisions), decide_p50_ms, decide_p99_ms, decide_max_ms,
+                static_cast<unsigned long long>(std::min<std::uint64_t>(decisions, kCilTimingWindow)));
+  return text;
 }
 
 std::unique_ptr<CilPolicy> MakeCilPolicy(const CilNodeConfig& config, double target_speed_mps) {

@@ -28,6 +28,13 @@ void RouteProgress::Update(const Eigen::Vector2d& p_W_ego) {
   command_ = route_.CommandAt(s_, announce_distance_m_);
 }
 
+void RouteProgress::Relocate(double s_m) {
+  if (!std::isfinite(s_m)) throw std::invalid_argument("RouteProgress::Relocate: non-finite s");
+  s_ = s_m;
+  valid_ = true;
+  command_ = route_.CommandAt(s_, announce_distance_m_);
+}
+
 std::optional<RouteReport> RouteProgress::Report() const {
   if (!valid_) return std::nullopt;
   RouteReport report;

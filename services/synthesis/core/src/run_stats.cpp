@@ -1,5 +1,7 @@
 #include "svr/synthesis/run_stats.h"
 
+#include "svr/base/log_throttle.h"
+
 #include <iomanip>
 #include <sstream>
 
@@ -7,7 +9,7 @@ namespace svr::synthesis {
 
 bool RunStatsRecorder::AddRejected() {
   ++stats_.rejected_input;
-  return stats_.rejected_input == 1 || stats_.rejected_input % kRejectionLogEvery == 0;
+  return base::WorthALogLine(stats_.rejected_input);
 }
 
 std::uint64_t RunStatsRecorder::AddComposited(const SynthesisReport& report) {

@@ -53,6 +53,9 @@ class CilInference {
   /// speed @p speed_mps and route command @p command.
   /// @throws std::invalid_argument as CropAndResize for an image of another size or type.
   Decision Decide(const cv::Mat& rgb_camera, double speed_mps, Command command);
+  /// Decide on an image already cropped and resized (CropAndResize's 88 x 200 CV_8UC3 RGB), as
+  /// a training dataset holds it. @throws std::invalid_argument as ToChwUnitFloat otherwise.
+  Decision DecideOnNetworkInput(const cv::Mat& network_input, double speed_mps, Command command);
 
   /// The loaded network's configuration (from its side file).
   const NetworkConfig& network_config() const;

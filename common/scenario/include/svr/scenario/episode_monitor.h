@@ -132,6 +132,9 @@ class EpisodeMonitor {
   /// misses it when the physical world stops the ego just short of the overlap.
   void UpdatePhysicalContacts(const std::vector<PhysicalContact>& contacts);
 
+  /// The ego was carried to route arc length @p s_m (RouteProgress::Relocate).
+  void RelocateEgo(double s_m) { progress_.Relocate(s_m); }
+
   double distance_m() const { return distance_m_; }
   const RouteProgress& progress() const { return progress_; }
   const std::vector<CollisionRecord>& collisions() const { return collisions_; }

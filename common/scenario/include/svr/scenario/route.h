@@ -186,12 +186,18 @@ class RouteProgress {
 
   /// Feeds the ego's rear-axle pose at time @p t_s (times non-decreasing).
   void Update(double t_s, const Eigen::Vector2d& p_W, double yaw);
+  /// The ego was carried (an evaluation's put-back) to route arc length @p s_m, at most one
+  /// route length ahead: tracking goes on from there (Update's search window would not find
+  /// it), the junctions jumped over are neither passed nor missed, and the distance jumped
+  /// does not count as progress. @throws std::invalid_argument for a non-finite @p s_m.
+  void Relocate(double s_m);
 
   const Route& route() const { return route_; }
   /// Current arc length along the route, unwrapped on a closed route (grows past Length()
   /// lap after lap), m.
   double s() const { return s_unwrapped_; }
-  /// Largest s() - start_s() reached so far, m.
+  /// Largest distance driven along the route so far (s() - start_s() less what Relocate
+  /// carried the ego), m.
   double progress_m() const { return progress_m_; }
   /// Signed distance to the path at the last update, m (positive left).
   double lateral_m() const { return lateral_m_; }
@@ -215,6 +221,7 @@ class RouteProgress {
   double s_local_ = 0;
   double s_unwrapped_ = 0;
   double progress_m_ = 0;
+  double jumped_m_ = 0;  // s carried by Relocate (and moved off the corridor before it), not driven
   double lateral_m_ = 0;
   bool off_route_ = false;
   int corridor_exits_ = 0;

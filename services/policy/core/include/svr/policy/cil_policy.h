@@ -104,6 +104,8 @@ struct CilPolicyStats {
   std::uint64_t rejected_images() const { return rejected_empty + rejected_type + rejected_size; }
   /// The heartbeat counters: name ("cil decisions", ..., "cil decide_p99_us") and value.
   std::vector<std::pair<std::string, std::uint64_t>> Counters() const;
+  /// "<n> decisions; decide p50 <a> ms, p99 <b> ms, max <c> ms (last <w>)", for the log.
+  std::string DecideTimes() const;
 };
 
 /// Network decisions the timing percentiles of CilPolicyStats are taken over.
@@ -132,6 +134,8 @@ class CilPolicy : public Policy {
   /// The loaded network's configuration.
   const cil::NetworkConfig& network_config() const;
   const CilPolicyConfig& config() const { return config_; }
+  /// "model <file> (width x<w>), images older than <s> s braked, throttle cut above <v> m/s".
+  std::string Describe() const;
 
  private:
   CilPolicyConfig config_;

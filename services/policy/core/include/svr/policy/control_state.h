@@ -62,6 +62,9 @@ class RouteProgress {
   /// of the last s (around the route's start the first time) and takes the command there.
   void Update(const Eigen::Vector2d& p_W_ego);
 
+  /// The ego was carried to route arc length @p s_m: the next Update searches around it.
+  void Relocate(double s_m);
+
   /// Whether Update has run.
   bool valid() const { return valid_; }
   /// Route s of the ego at the last Update, m (0 before one).

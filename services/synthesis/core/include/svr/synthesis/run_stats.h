@@ -26,12 +26,8 @@ struct SynthesisRunStats {
 /// Keeps a SynthesisRunStats as events come; not thread-safe (the node guards it).
 class RunStatsRecorder {
  public:
-  /// After the first rejected input, only every this-many-th is worth a log line: a steady
-  /// stream of them would drown the log.
-  static constexpr std::uint64_t kRejectionLogEvery = 100;
-
-  /// Counts one dropped input. @returns true if this one should be logged: the first and then
-  /// every kRejectionLogEvery-th.
+  /// Counts one dropped input. @returns true if this one should be logged (base::WorthALogLine:
+  /// a steady stream of them would drown the log).
   bool AddRejected();
   /// Counts @p pairs pairs superseded before the worker took them.
   void AddSkippedBusy(std::uint64_t pairs) { stats_.skipped_busy += pairs; }
