@@ -5,7 +5,14 @@
 // against wall time), achieved rate of every stream, and per-stage latency from the
 // writers' source timestamps (one machine, one clock).
 //
-//   svr_bench_closed_loop [--seconds 15] [--write-docs docs/benchmarks.md]
+//   svr_bench_closed_loop [--seconds 15] [--cil-model FILE] [--write-docs docs/benchmarks.md]
+//
+// With --cil-model the policy is the learned driver on the real camera image
+// (deploy/config/policy.cil.yaml, --image-topic /svr/real/camera/image): the stage "real camera
+// frame -> drive command" is then the learned policy's reaction time over DDS (issue target
+// p99 <= 40 ms): per frame, the first command written after it (the cil node decides once per
+// image; a frame it merged with the next counts up to that next decision, so the figure errs
+// long).
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -15,6 +22,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -57,7 +65,7 @@ struct RunResult {
 };
 
 RunResult RunOnce(const std::string& source_dir, const std::string& binary_dir, const std::string& scenario,
-                  double seconds) {
+                  double seconds, const std::string& cil_model) {
   RunResult result;
   result.scenario = scenario;
   const std::string scenario_path = source_dir + "/deploy/scenarios/" + scenario + ".yaml";
@@ -118,9 +126,13 @@ RunResult RunOnce(const std::string& source_dir, const std::string& binary_dir, 
   children.push_back(svr::bench::SpawnLogged({binary_dir + "/services/virtual_world/node/svr_virtual_world", "-c",
                             source_dir + "/deploy/config/virtual_world.yaml", "--scenario", scenario_path},
                            logs + "_virtual_world.log"));
-  children.push_back(svr::bench::SpawnLogged({binary_dir + "/services/policy/node/svr_policy", "-c",
-                            source_dir + "/deploy/config/policy.yaml", "--scenario", scenario_path},
-                           logs + "_policy.log"));
+  std::vector<std::string> policy = {binary_dir + "/services/policy/node/svr_policy", "-c",
+                                     source_dir + "/deploy/config/policy.yaml", "--scenario", scenario_path};
+  if (!cil_model.empty()) {
+    policy = {binary_dir + "/services/policy/node/svr_policy", "-c", source_dir + "/deploy/config/policy.cil.yaml",
+              "--scenario", scenario_path, "--model", cil_model, "--image-topic", topics::kRealCameraImage};
+  }
+  children.push_back(svr::bench::SpawnLogged(policy, logs + "_policy.log"));
   std::cerr << "closed loop " << scenario << ": running " << seconds << " s of sim time (logs " << logs << "_*.log)\n";
   // Measure from the first commands on (the gateway holds its start until then).
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(static_cast<int>(seconds * 3 + 60));
@@ -147,6 +159,16 @@ RunResult RunOnce(const std::string& source_dir, const std::string& binary_dir, 
   stage("ground truth -> virtual pose (passthrough)", 4, 5);
   stage("real scan -> virtual scan rendered", 1, 6);
   stage("real frame -> virtual frame rendered", 2, 7);
+  if (!cil_model.empty()) {
+    std::vector<std::int64_t> commands_sent;
+    for (const auto& [stamp, sent] : streams[9].sent_by_stamp) commands_sent.push_back(sent);
+    std::sort(commands_sent.begin(), commands_sent.end());
+    for (const auto& [stamp, frame_sent] : streams[2].sent_by_stamp) {
+      const auto next = std::upper_bound(commands_sent.begin(), commands_sent.end(), frame_sent);
+      if (next == commands_sent.end()) continue;
+      result.latencies_ms["real camera frame -> drive command (cil)"].push_back(static_cast<double>(*next - frame_sent) * 1e-6);
+    }
+  }
   // A drive command is stamped at the policy's tick; its pose is the newest before it.
   for (const auto& [stamp, sent] : streams[9].sent_by_stamp) {
     auto pose = streams[5].sent_by_stamp.upper_bound(stamp);
@@ -157,14 +179,18 @@ RunResult RunOnce(const std::string& source_dir, const std::string& binary_dir, 
   return result;
 }
 
-std::string Render(const std::vector<RunResult>& runs, const std::string& command) {
+std::string Render(const std::vector<RunResult>& runs, const std::string& command, const std::string& cil_model) {
   std::ostringstream out;
   out << std::fixed << std::setprecision(2);
-  out << "## Closed loop\n\n";
+  out << (cil_model.empty() ? "## Closed loop\n\n" : "## Closed loop, learned policy\n\n");
   out << "The sensor gateway (sim source: lidar Spinning16 at 20 Hz, IMU 200 Hz, camera 320x240 at 15 Hz, "
          "wheel odometry 50 Hz, ground truth 100 Hz), the virtual world (passthrough colocation, virtual lidar "
          "and camera rendered at every real stamp) and the expert policy as three processes on one machine, "
-         "at real-time factor 1, observed by a fourth participant. Rates are messages per simulated second; "
+         "at real-time factor 1, observed by a fourth participant. "
+      << (cil_model.empty() ? std::string()
+                            : "The policy is the learned driver (" + cil_model +
+                                  ") on the real camera image, one decision per frame. ")
+      << "Rates are messages per simulated second; "
          "latencies are wall-clock differences of the writers' source timestamps for the same header stamp.\n\n";
   out << "Command: `" << command << "`\n\n";
   out << "| scenario | sim time | wall time | achieved real-time factor |\n|---|---|---|---|\n";
@@ -218,7 +244,10 @@ int main(int argc, char** argv) {
   std::vector<std::string> scenarios = {"cut_in", "agx_cut_in"};
   app.add_option("--seconds", seconds, "simulated seconds per run")->check(CLI::Range(2.0, 600.0));
   app.add_option("--scenarios", scenarios, "scenario names under deploy/scenarios");
-  app.add_option("--write-docs", docs, "rewrite the '## Closed loop' section of this markdown file");
+  std::string cil_model;
+  app.add_option("--cil-model", cil_model, "drive with the learned policy (a model.pt) on the real camera image")
+      ->check(CLI::ExistingFile);
+  app.add_option("--write-docs", docs, "rewrite the '## Closed loop' section (with --cil-model: '## Closed loop, learned policy') of this markdown file");
   CLI11_PARSE(app, argc, argv);
   try {
     if (!docs.empty()) svr::bench::CheckDocsWritable(docs);
@@ -226,9 +255,10 @@ int main(int argc, char** argv) {
     ::setenv("SVR_DOMAIN_ID", std::to_string(100 + random() % 100).c_str(), 1);
     std::vector<RunResult> runs;
     for (const std::string& scenario : scenarios) {
-      runs.push_back(RunOnce(SVR_SOURCE_DIR, SVR_BINARY_DIR, scenario, seconds));
+      runs.push_back(RunOnce(SVR_SOURCE_DIR, SVR_BINARY_DIR, scenario, seconds,
+                             cil_model.empty() ? "" : std::filesystem::absolute(cil_model).string()));
     }
-    const std::string table = Render(runs, svr::bench::CommandLine(argc, argv));
+    const std::string table = Render(runs, svr::bench::CommandLine(argc, argv), cil_model);
     std::cout << table;
     if (!docs.empty()) svr::bench::WriteDocsSection(docs, table);
   } catch (const std::exception& error) {

@@ -77,17 +77,19 @@ EvaluationRun RunOnce(const std::string& path, EvaluationRun::Kind kind, int ind
   std::size_t exits_handled = 0, missed_handled = 0, static_hits_handled = 0;
   const scenario::Route& route = loop.route();
   double next_trace_s = 0;
-  auto trace = [&](bool placed) {
+  bool placed = false;  // the ego was put back; its new pose shows after the next step
+  auto trace = [&] {
     const vehicle::VehicleState ego = loop.ego_in_twin();
     const policy::DriveDecision& applied = loop.decision();
     run.trace.push_back({loop.time_s(), ego.x, ego.y, ego.yaw, ego.speed, loop.monitor().progress().progress_m(),
                          static_cast<int>(loop.route_progress().command()), applied.actuators.steer,
                          applied.actuators.throttle, applied.actuators.brake, placed});
+    placed = false;
   };
   while (loop.Step(&pipeline)) {
     const scenario::EpisodeMonitor& monitor = loop.monitor();
-    if (!loop.resting() && loop.time_s() >= next_trace_s) {
-      trace(false);
+    if (!loop.resting() && (loop.time_s() >= next_trace_s || placed)) {
+      trace();
       next_trace_s = loop.time_s() + protocol.trace_period_s;
     }
     // A missed turn: put through the junction, onto the route's lane after it.
@@ -104,7 +106,7 @@ EvaluationRun RunOnce(const std::string& path, EvaluationRun::Kind kind, int ind
         }
       }
       loop.PlaceEgoOnRoute(target);
-      trace(true);
+      placed = true;
       exits_handled = monitor.road_exits().size();  // leaving the road while missing it is the same event
       continue;
     }
@@ -119,7 +121,7 @@ EvaluationRun RunOnce(const std::string& path, EvaluationRun::Kind kind, int ind
       static_hits_handled = static_hits;
       ++run.interventions;
       loop.PlaceEgoOnRoute(monitor.progress().s() + protocol.intervention_advance_m);
-      trace(true);
+      placed = true;
     }
   }
   const scenario::EpisodeMonitor& monitor = loop.monitor();

@@ -36,6 +36,8 @@ endif()
 if(TARGET svr_policy_node)
   # The cil driver in process on a small seeded model the test saves (links libtorch).
   svr_add_test(integration_policy_cil_test SOURCES policy_cil_test.cpp LIBS svr_policy_node svr_cil svr_msgs)
+  svr_add_test(integration_policy_cil_trained_test SOURCES policy_cil_trained_test.cpp
+               LIBS svr_policy_node svr_cil svr_dataset svr_msgs)
 endif()
 if(TARGET svr_sensor_gateway AND TARGET svr_virtual_world AND TARGET svr_policy)
   svr_add_test(integration_run_scenario_test SOURCES run_scenario_test.cpp LIBS GTest::gmock)

@@ -233,6 +233,14 @@ int main(int argc, char** argv) {
   train->add_flag("--resume", train_command.resume, "continue the run in --output from its checkpoint");
   train->add_option("--export-npy", train_command.export_npy, "also write the final weights as .npy into this new folder");
 
+  svr::cli::PlotRunsCommand plot_runs;
+  CLI::App* plot_runs_app =
+      app.add_subcommand("plot-runs", "closed-loop evaluation runs (svr_bench_policy --trace-dir CSVs) seen from above");
+  plot_runs_app->add_option("traces", plot_runs.traces, "trace CSV files")->required();
+  plot_runs_app->add_option("--world", plot_runs.world, "the virtual world file the runs drove in")->required();
+  plot_runs_app->add_option("--out", plot_runs.out, "PNG file to write")->required();
+  plot_runs_app->add_option("--pixels-per-metre", plot_runs.pixels_per_metre, "resolution")->capture_default_str();
+
   svr::cli::GradCamCommand grad_cam_command;
   CLI::App* cil = app.add_subcommand("cil", "tools on a trained CIL network; common/cil/README.md");
   cil->require_subcommand(1);
@@ -277,7 +285,7 @@ int main(int argc, char** argv) {
     // `bag export`, `bag plot-trajectory`, `bag synthesis-deviation`, `dataset`, `train` and `cil` promise exit 2 for
     // bad arguments (dataset scripts test for it); the other commands keep CLI11's codes.
     const bool exits_two = bag_export->parsed() || bag_plot->parsed() || bag_deviation->parsed() || dataset->parsed() ||
-                           train->parsed() || cil->parsed();
+                           train->parsed() || cil->parsed() || plot_runs_app->parsed();
     return code != 0 && exits_two ? 2 : code;
   }
   try {
@@ -300,6 +308,7 @@ int main(int argc, char** argv) {
     if (*train) return svr::cli::Train(train_command, shutdown);
     if (*grad_cam) return svr::cli::CilGradCam(grad_cam_command);
     if (*evaluate) return svr::cli::CilEvaluate(evaluate_command);
+    if (*plot_runs_app) return svr::cli::PlotRuns(plot_runs);
     if (*bag_info) return svr::cli::BagInfo(bag_path);
     if (*bag_reindex) return svr::cli::BagReindex(bag_path);
     if (*bag_play) return svr::cli::BagPlay(play, shutdown);

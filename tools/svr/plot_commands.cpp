@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <limits>
 #include <map>
 #include <optional>
@@ -211,7 +213,124 @@ void Validate(const PlotTrajectoryCommand& command) {
   }
 }
 
+/// One trace file: its pieces of path between put-backs.
+struct Trace {
+  std::string name;
+  std::vector<std::vector<Eigen::Vector2d>> pieces;
+  std::vector<Eigen::Vector2d> put_backs;
+  double progress_m = 0;
+};
+
+constexpr const char* kTraceHeader = "t_s,x_m,y_m,yaw_rad,speed_mps,progress_m,command,steer,throttle,brake,placed";
+constexpr int kTraceFields = 11;
+
+Trace ReadTrace(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument("trace '" + path + "' cannot be read");
+  std::string line;
+  if (!std::getline(in, line) || line != kTraceHeader) {
+    throw std::invalid_argument("'" + path + "' is not a run trace: its first line is not " + kTraceHeader);
+  }
+  Trace trace;
+  trace.name = fs::path(path).stem().string();
+  trace.pieces.emplace_back();
+  for (int row = 2; std::getline(in, line); ++row) {
+    std::vector<double> v;
+    std::stringstream fields(line);
+    for (std::string field; std::getline(fields, field, ',');) {
+      char* end = nullptr;
+      const double value = std::strtod(field.c_str(), &end);
+      if (end == field.c_str() || *end != '\0' || !std::isfinite(value)) {
+        throw std::invalid_argument(path + " line " + std::to_string(row) + ": '" + field + "' is not a finite number");
+      }
+      v.push_back(value);
+    }
+    if (static_cast<int>(v.size()) != kTraceFields) {
+      throw std::invalid_argument(path + " line " + std::to_string(row) + ": " + std::to_string(v.size()) +
+                                  " fields, expected " + std::to_string(kTraceFields));
+    }
+    const Eigen::Vector2d p(v[1], v[2]);
+    if (v[10] != 0) {
+      trace.put_backs.push_back(p);
+      trace.pieces.emplace_back();
+    }
+    trace.pieces.back().push_back(p);
+    trace.progress_m = std::max(trace.progress_m, v[5]);
+  }
+  return trace;
+}
+
 }  // namespace
+
+int PlotRuns(const PlotRunsCommand& command) {
+  world::World world;
+  std::vector<Trace> traces;
+  try {
+    if (!fs::is_regular_file(command.world)) throw std::invalid_argument("world '" + command.world + "' is not a file");
+    if (!(command.pixels_per_metre > 0 && command.pixels_per_metre <= 400)) {
+      throw std::invalid_argument("--pixels-per-metre must be in (0, 400], got " + std::to_string(command.pixels_per_metre));
+    }
+    if (fs::path(command.out).extension() != ".png") throw std::invalid_argument("--out '" + command.out + "' must name a .png file");
+    world = world::LoadWorld(command.world);
+    for (const std::string& path : command.traces) traces.push_back(ReadTrace(path));
+  } catch (const std::invalid_argument& error) {
+    std::fprintf(stderr, "svr plot-runs: %s\n", error.what());
+    return 2;
+  } catch (const ConfigError& error) {
+    std::fprintf(stderr, "svr plot-runs: %s\n", error.what());
+    return 2;
+  }
+  // Distinct hues, BGR.
+  const cv::Scalar palette[] = {{200, 110, 30}, {40, 40, 210}, {60, 170, 60}, {30, 150, 230}, {170, 60, 170},
+                                {150, 150, 40}, {90, 90, 90},  {20, 90, 160}};
+  MapOverlay overlay;
+  std::vector<std::pair<cv::Scalar, std::string>> legend;
+  std::vector<Eigen::Vector2d> all;
+  for (std::size_t i = 0; i < traces.size(); ++i) {
+    const cv::Scalar colour = palette[i % std::size(palette)];
+    for (const auto& piece : traces[i].pieces) {
+      if (piece.empty()) continue;
+      overlay.paths.push_back({piece, colour, 0.03});
+      all.insert(all.end(), piece.begin(), piece.end());
+    }
+    for (const Eigen::Vector2d& p : traces[i].put_backs) {  // a cross, 0.15 m
+      overlay.paths.push_back({{p + Eigen::Vector2d(-0.1, -0.1), p + Eigen::Vector2d(0.1, 0.1)}, colour, 0.03});
+      overlay.paths.push_back({{p + Eigen::Vector2d(-0.1, 0.1), p + Eigen::Vector2d(0.1, -0.1)}, colour, 0.03});
+    }
+    char text[200];
+    std::snprintf(text, sizeof text, "%s: %.1f m, %zu put-back%s (x)", traces[i].name.c_str(), traces[i].progress_m,
+                  traces[i].put_backs.size(), traces[i].put_backs.size() == 1 ? "" : "s");
+    legend.push_back({colour, text});
+  }
+  // The window: around every run with a metre to spare, or the whole world for traces without points.
+  auto [low, high] = ContentBounds(world);
+  if (!all.empty()) {
+    low = high = all.front();
+    for (const Eigen::Vector2d& p : all) {
+      low = low.cwiseMin(p);
+      high = high.cwiseMax(p);
+    }
+    low -= Eigen::Vector2d::Constant(1.0);
+    high += Eigen::Vector2d::Constant(1.0);
+  }
+  const Eigen::Vector2d size = (high - low).cwiseMax(Eigen::Vector2d::Constant(kMinWindowM));
+  const double ppm = command.pixels_per_metre;
+  cv::Mat map = CropTopDown(DrawTopDown(world, overlay, ppm), world, (low + high) / 2, size.x(), size.y(), ppm);
+  if (map.empty()) {
+    std::fprintf(stderr, "svr plot-runs: the runs lie outside the world's ground square\n");
+    return 1;
+  }
+  DrawScaleBar(map, ppm);
+  const cv::Mat picture =
+      WithLegend(map, std::to_string(traces.size()) + " runs on " + world.name + " (x right, y up)", legend);
+  if (fs::path(command.out).has_parent_path()) fs::create_directories(fs::path(command.out).parent_path());
+  if (!cv::imwrite(command.out, picture)) {
+    std::fprintf(stderr, "svr plot-runs: cannot write %s\n", command.out.c_str());
+    return 1;
+  }
+  std::printf("wrote %s (%d x %d px, %zu runs)\n", command.out.c_str(), picture.cols, picture.rows, traces.size());
+  return 0;
+}
 
 int BagPlotTrajectory(const PlotTrajectoryCommand& command) {
   world::World world;

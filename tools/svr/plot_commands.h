@@ -1,7 +1,9 @@
-// `svr bag plot-trajectory`: a recorded closed-loop run seen from above.
+// `svr bag plot-trajectory`: a recorded closed-loop run seen from above. `svr plot-runs`: the
+// traces of closed-loop evaluation runs (svr_bench_policy --trace-dir) seen from above.
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace svr::cli {
 
@@ -26,5 +28,19 @@ struct PlotTrajectoryCommand {
 ///         range, or a world other than the one the bag's scenario ran on (each with a message
 ///         on stderr).
 int BagPlotTrajectory(const PlotTrajectoryCommand& command);
+
+struct PlotRunsCommand {
+  std::vector<std::string> traces;  ///< CSV files (svr_bench_policy --trace-dir)
+  std::string world;                ///< the virtual world file the runs drove in
+  std::string out;                  ///< PNG to write
+  double pixels_per_metre = 60;     ///< (0, 400]
+};
+
+/// Draws the world from above with one path per trace file, each in its own colour, broken
+/// where an intervention or missed turn put the ego elsewhere (a cross marks the put-back);
+/// the legend names each file with its progress and put-backs.
+/// @return 0 when written; 2 for a missing world, a trace that is missing or not a trace CSV
+///   (header, field count, numbers), or an option out of range; 1 when the PNG cannot be written.
+int PlotRuns(const PlotRunsCommand& command);
 
 }  // namespace svr::cli

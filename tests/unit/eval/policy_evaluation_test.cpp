@@ -84,6 +84,48 @@ TEST(EvaluateDriver, ADriverThatLeavesTheRoadIsPutBackAndCountedEachTime) {
   EXPECT_TRUE(std::isnan(e.SuccessRate("cut_in"))) << "no scenario run";
 }
 
+// Never turns: at turns.yaml's first junction (a right turn) it goes straight on, is put
+// through the junction onto the route's lane after it and drives on from there; the trace
+// shows the put-back on the route and the progress made after it.
+class NeverTurns : public policy::Policy {
+ public:
+  policy::DriveDecision Decide(const policy::PolicyInput& input) override {
+    policy::DriveDecision d;
+    d.actuators.throttle = input.ego_speed_mps < 0.4 ? 0.5 : 0.25;
+    d.reason = "straight on";
+    return d;
+  }
+  std::string name() const override { return "never_turns"; }
+  bool privileged() const override { return false; }
+};
+
+TEST(EvaluateDriver, AMissedTurnIsPutThroughTheJunctionAndTheRunDrivesOnFromThere) {
+  EvaluationProtocol protocol = Short();
+  protocol.scenarios.clear();
+  protocol.max_run_s = 16;
+  protocol.trace_period_s = 0.25;
+  const DriverEvaluation e = EvaluateDriver("never_turns", protocol, [](const policy::PolicyContext&) -> std::unique_ptr<policy::Policy> {
+    return std::make_unique<NeverTurns>();
+  });
+  ASSERT_EQ(e.runs.size(), 1u);
+  const EvaluationRun& run = e.runs[0];
+  ASSERT_GE(run.missed_turns, 1);
+  ASSERT_FALSE(run.trace.empty());
+  int placed = 0;
+  double progress_at_first_placement = -1;
+  for (std::size_t i = 1; i < run.trace.size(); ++i) {
+    EXPECT_GT(run.trace[i].t_s, run.trace[i - 1].t_s);
+    if (!run.trace[i].placed) continue;
+    ++placed;
+    if (progress_at_first_placement < 0) progress_at_first_placement = run.trace[i].progress_m;
+    EXPECT_LT(run.trace[i].speed_mps, 0.05) << "put back standing";
+  }
+  EXPECT_EQ(placed, run.missed_turns + run.interventions);
+  // Driven on after the put-back: progress grew by more than a metre.
+  EXPECT_GT(run.progress_m, progress_at_first_placement + 1.0)
+      << "progress " << run.progress_m << " m, at the put-back " << progress_at_first_placement << " m";
+}
+
 TEST(EvaluateDriver, RunsAreSeededByScenarioAndRunNotByDriver) {
   EvaluationProtocol protocol = Short();
   protocol.routes.clear();
