@@ -32,6 +32,7 @@
 #include "svr/msgs/time.h"
 #include "svr_msgs/msg/DriveCommand.h"
 #include "svr_msgs/msg/Heartbeat.h"
+#include "ego_pose_stream.h"
 #include "test_domain.h"
 
 namespace svr::testing {
@@ -72,8 +73,6 @@ TEST(PolicyCil, CommandsPerImageDropsBadImagesAndBrakesWhenImagesStop) {
   dds::NodeOptions peer_options;
   peer_options.name = "camera_and_observer";
   dds::Node peer(peer_options);
-  auto odom = peer.CreatePublisher<nav_msgs::msg::Odometry>(dds::topics::kVirtualOdom,
-                                                            dds::QosOf(dds::topics::kVirtualOdom));
   auto camera = peer.CreatePublisher<sensor_msgs::msg::Image>(dds::topics::kArCameraImage,
                                                               dds::QosOf(dds::topics::kArCameraImage));
   std::mutex mutex;
@@ -96,17 +95,7 @@ TEST(PolicyCil, CommandsPerImageDropsBadImagesAndBrakesWhenImagesStop) {
   std::atomic<bool> stop{false};
   std::thread runner([&] { policy.Run(stop); });
   // The pose at 50 Hz all along until told to stop (the route command needs it).
-  std::atomic<bool> send_pose{true};
-  std::thread pose([&] {
-    while (!stop && send_pose) {
-      nav_msgs::msg::Odometry message;
-      message.header(msgs::MakeHeader(SystemNowNs(), dds::frames::kVirtualWorld));
-      message.pose().pose().orientation().w(1.0);
-      message.twist().twist().linear().x(0.3);
-      odom->Publish(message);
-      std::this_thread::sleep_for(20ms);
-    }
-  });
+  EgoPoseStream pose(peer, 0.3);
   ASSERT_TRUE(WaitUntil([&] { return camera->MatchedReaders() > 0 && commands->MatchedWriters() > 0; }, 10s));
 
   cv::Mat pixels(240, 320, CV_8UC3);
@@ -136,8 +125,7 @@ TEST(PolicyCil, CommandsPerImageDropsBadImagesAndBrakesWhenImagesStop) {
   std::this_thread::sleep_for(1000ms);
   const Nanoseconds brakes_until_ns = SystemNowNs();
   // 4. No pose either: nothing at all.
-  send_pose = false;
-  pose.join();
+  pose.Stop();
   std::this_thread::sleep_for(1000ms);
   const Nanoseconds silent_from_ns = SystemNowNs() - 400'000'000;  // the pose is 0.5 s stale by then
 

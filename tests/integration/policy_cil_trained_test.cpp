@@ -31,6 +31,7 @@
 #include "svr/msgs/image.h"
 #include "svr/msgs/time.h"
 #include "svr_msgs/msg/DriveCommand.h"
+#include "ego_pose_stream.h"
 #include "scratch_dir.h"
 #include "test_domain.h"
 
@@ -125,7 +126,6 @@ TEST(PolicyCilTrained, ANetworkTrainedOnADatasetBrakesForTheObstacleOverDds) {
   dds::NodeOptions peer_options;
   peer_options.name = "camera_and_observer";
   dds::Node peer(peer_options);
-  auto odom = peer.CreatePublisher<nav_msgs::msg::Odometry>(dds::topics::kVirtualOdom, dds::QosOf(dds::topics::kVirtualOdom));
   auto camera = peer.CreatePublisher<sensor_msgs::msg::Image>(config.cil.image_topic, dds::QosOf(config.cil.image_topic));
   std::mutex mutex;
   std::vector<svr_msgs::msg::DriveCommand> received;
@@ -138,16 +138,7 @@ TEST(PolicyCilTrained, ANetworkTrainedOnADatasetBrakesForTheObstacleOverDds) {
 
   std::atomic<bool> stop{false};
   std::thread runner([&] { policy.Run(stop); });
-  std::thread pose([&] {  // the ego pose at 50 Hz: the route command needs it
-    while (!stop) {
-      nav_msgs::msg::Odometry message;
-      message.header(msgs::MakeHeader(SystemNowNs(), dds::frames::kVirtualWorld));
-      message.pose().pose().orientation().w(1.0);
-      message.twist().twist().linear().x(0.3);
-      odom->Publish(message);
-      std::this_thread::sleep_for(20ms);
-    }
-  });
+  EgoPoseStream pose(peer, 0.3);  // the route command needs a fresh pose
   ASSERT_TRUE(WaitUntil([&] { return camera->MatchedReaders() > 0 && commands->MatchedWriters() > 0; }, 10s));
 
   // Fresh scenes (another seed than the dataset's), alternating; the command after each.
@@ -182,7 +173,7 @@ TEST(PolicyCilTrained, ANetworkTrainedOnADatasetBrakesForTheObstacleOverDds) {
   }
   stop = true;
   runner.join();
-  pose.join();
+  pose.Stop();
   // All but one of each kind right: the network decides on what the image shows.
   EXPECT_GE(braked_for_obstacle, kScenes / 2 - 1);
   EXPECT_GE(drove_on_clear, kScenes / 2 - 1);
