@@ -56,6 +56,19 @@ void LoopConfig::Validate() const {
   if (stop_and_go) stop_and_go->Validate();
 }
 
+LoopConfig LoopConfig::CameraDrive(const std::string& scenario_path, double camera_rate_hz, double rest_s,
+                                   double duration_s) {
+  LoopConfig config;
+  config.scenario_path = scenario_path;
+  config.sim = TruthOnly();
+  config.sim.camera.enabled = true;
+  config.sim.camera.rate_hz = camera_rate_hz;
+  config.rest_s = rest_s;
+  config.duration_s = duration_s;
+  config.start_at_rest = true;
+  return config;
+}
+
 sim::PhysicalSimConfig LoopConfig::TruthOnly() {
   sim::PhysicalSimConfig config;
   config.imu.enabled = false;

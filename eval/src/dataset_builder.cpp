@@ -72,15 +72,9 @@ using FrameSink = std::function<void(const std::vector<const CameraSample*>& sta
 
 EpisodeRecord RunEpisode(const DatasetBuildConfig& config, const EpisodeSpec& spec, const Stages& stages,
                          const FrameSink& on_frame, const std::function<bool()>& done) {
-  LoopConfig loop_config;
-  loop_config.scenario_path = spec.scenario_path;
+  LoopConfig loop_config =
+      LoopConfig::CameraDrive(spec.scenario_path, config.frame_rate_hz, config.rest_s, config.max_episode_s);
   loop_config.as_built = true;
-  loop_config.sim = LoopConfig::TruthOnly();
-  loop_config.sim.camera.enabled = true;
-  loop_config.sim.camera.rate_hz = config.frame_rate_hz;
-  loop_config.rest_s = config.rest_s;
-  loop_config.duration_s = config.max_episode_s;
-  loop_config.start_at_rest = true;
   SteeringNoiseConfig noise = config.steering_noise;
   noise.seed = DeriveSeed(spec.seed, 1);
   loop_config.steering_noise = noise;

@@ -27,14 +27,7 @@ void Require(bool ok, const std::string& field, const std::string& rule, double 
 
 EvaluationRun RunOnce(const std::string& path, EvaluationRun::Kind kind, int index, std::uint64_t seed,
                       const EvaluationProtocol& protocol, const DriverFactory& make_driver) {
-  LoopConfig config;
-  config.scenario_path = path;
-  config.sim = LoopConfig::TruthOnly();
-  config.sim.camera.enabled = true;
-  config.sim.camera.rate_hz = protocol.camera_rate_hz;
-  config.rest_s = protocol.rest_s;
-  config.duration_s = protocol.max_run_s;
-  config.start_at_rest = true;
+  LoopConfig config = LoopConfig::CameraDrive(path, protocol.camera_rate_hz, protocol.rest_s, protocol.max_run_s);
   const ScenarioVariation variation = protocol.variation;
   const std::uint64_t scenario_seed = DeriveSeed(seed, 2);
   const bool physical = protocol.physical_obstacles;
@@ -77,20 +70,22 @@ EvaluationRun RunOnce(const std::string& path, EvaluationRun::Kind kind, int ind
   std::size_t exits_handled = 0, missed_handled = 0, static_hits_handled = 0;
   const scenario::Route& route = loop.route();
   double next_trace_s = 0;
-  bool placed = false;  // the ego was put back; its new pose shows after the next step
-  auto trace = [&] {
+  // A row where an intervention or missed turn picks the ego up (placed); the row after it,
+  // one step later, shows where it was set down.
+  auto trace = [&](bool placed) {
     const vehicle::VehicleState ego = loop.ego_in_twin();
     const policy::DriveDecision& applied = loop.decision();
     run.trace.push_back({loop.time_s(), ego.x, ego.y, ego.yaw, ego.speed, loop.monitor().progress().progress_m(),
                          static_cast<int>(loop.route_progress().command()), applied.actuators.steer,
                          applied.actuators.throttle, applied.actuators.brake, placed});
-    placed = false;
   };
+  bool set_down = false;  // the ego was just put back: trace its new pose after the next step
   while (loop.Step(&pipeline)) {
     const scenario::EpisodeMonitor& monitor = loop.monitor();
-    if (!loop.resting() && (loop.time_s() >= next_trace_s || placed)) {
-      trace();
+    if (!loop.resting() && (loop.time_s() >= next_trace_s || set_down)) {
+      trace(false);
       next_trace_s = loop.time_s() + protocol.trace_period_s;
+      set_down = false;
     }
     // A missed turn: put through the junction, onto the route's lane after it.
     const auto& missed = monitor.progress().missed_turns();
@@ -105,8 +100,9 @@ EvaluationRun RunOnce(const std::string& path, EvaluationRun::Kind kind, int ind
           break;
         }
       }
+      trace(true);
       loop.PlaceEgoOnRoute(target);
-      placed = true;
+      set_down = true;
       exits_handled = monitor.road_exits().size();  // leaving the road while missing it is the same event
       continue;
     }
@@ -120,8 +116,9 @@ EvaluationRun RunOnce(const std::string& path, EvaluationRun::Kind kind, int ind
       exits_handled = monitor.road_exits().size();
       static_hits_handled = static_hits;
       ++run.interventions;
+      trace(true);
       loop.PlaceEgoOnRoute(monitor.progress().s() + protocol.intervention_advance_m);
-      placed = true;
+      set_down = true;
     }
   }
   const scenario::EpisodeMonitor& monitor = loop.monitor();

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <dirent.h>
 #include <fstream>
@@ -168,10 +169,20 @@ TEST_F(CliTest, SigtermStopsCleanlyWithoutLeakingSharedMemory) {
   EXPECT_EQ(hz.exit_code, 0) << hz.output;
   EXPECT_EQ(demo.StopWith(SIGTERM), 0);
   // New segment files that no process maps are leaks; ones mapped by other tests running in
-  // parallel are in use.
-  std::set<std::string> leaked;
+  // parallel are in use. A parallel process creates its file a moment before it maps it and
+  // removes it a moment after unmapping it, so a candidate is a leak only if it is still there,
+  // unmapped, a second later: a real leak stays forever.
+  std::set<std::string> candidates;
   for (const auto& name : SharedMemoryFiles()) {
-    if (before.count(name) == 0 && !IsMappedByAnyProcess(name)) leaked.insert(name);
+    if (before.count(name) == 0 && !IsMappedByAnyProcess(name)) candidates.insert(name);
+  }
+  std::set<std::string> leaked;
+  if (!candidates.empty()) {
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+    const std::set<std::string> now = SharedMemoryFiles();
+    for (const auto& name : candidates) {
+      if (now.count(name) > 0 && !IsMappedByAnyProcess(name)) leaked.insert(name);
+    }
   }
   EXPECT_TRUE(leaked.empty()) << "left in /dev/shm: " << *leaked.begin();
 }

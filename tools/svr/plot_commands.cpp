@@ -250,11 +250,11 @@ Trace ReadTrace(const std::string& path) {
                                   " fields, expected " + std::to_string(kTraceFields));
     }
     const Eigen::Vector2d p(v[1], v[2]);
-    if (v[10] != 0) {
+    trace.pieces.back().push_back(p);
+    if (v[10] != 0) {  // picked up here: the path goes on where it was set down
       trace.put_backs.push_back(p);
       trace.pieces.emplace_back();
     }
-    trace.pieces.back().push_back(p);
     trace.progress_m = std::max(trace.progress_m, v[5]);
   }
   return trace;

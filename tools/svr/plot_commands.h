@@ -37,7 +37,8 @@ struct PlotRunsCommand {
 };
 
 /// Draws the world from above with one path per trace file, each in its own colour, broken
-/// where an intervention or missed turn put the ego elsewhere (a cross marks the put-back);
+/// where an intervention or missed turn put the ego elsewhere (a cross marks where it was
+/// picked up);
 /// the legend names each file with its progress and put-backs.
 /// @return 0 when written; 2 for a missing world, a trace that is missing or not a trace CSV
 ///   (header, field count, numbers), or an option out of range; 1 when the PNG cannot be written.

@@ -114,11 +114,14 @@ TEST(EvaluateDriver, AMissedTurnIsPutThroughTheJunctionAndTheRunDrivesOnFromTher
   int placed = 0;
   double progress_at_first_placement = -1;
   for (std::size_t i = 1; i < run.trace.size(); ++i) {
-    EXPECT_GT(run.trace[i].t_s, run.trace[i - 1].t_s);
+    EXPECT_GE(run.trace[i].t_s, run.trace[i - 1].t_s);
     if (!run.trace[i].placed) continue;
     ++placed;
     if (progress_at_first_placement < 0) progress_at_first_placement = run.trace[i].progress_m;
-    EXPECT_LT(run.trace[i].speed_mps, 0.05) << "put back standing";
+    EXPECT_GT(run.trace[i].speed_mps, 0.2) << "picked up while driving";
+    ASSERT_LT(i + 1, run.trace.size());
+    EXPECT_LT(run.trace[i + 1].speed_mps, 0.05) << "set down standing, one step later";
+    EXPECT_NEAR(run.trace[i + 1].t_s, run.trace[i].t_s + 0.05, 1e-6);
   }
   EXPECT_EQ(placed, run.missed_turns + run.interventions);
   // Driven on after the put-back: progress grew by more than a metre.

@@ -93,6 +93,12 @@ struct LoopConfig {
   /// A physical world that simulates only the ground truth (no lidar, IMU, camera, odometry
   /// or clock): a loop of agents and driver alone, for tests and pictures.
   static sim::PhysicalSimConfig TruthOnly();
+
+  /// A drive of @p scenario_path seen through the camera alone: TruthOnly() plus the camera at
+  /// @p camera_rate_hz, the robot first standing braked for @p rest_s, at most @p duration_s
+  /// (0: the scenario's), started at rest. What datasets and evaluations drive.
+  static LoopConfig CameraDrive(const std::string& scenario_path, double camera_rate_hz, double rest_s,
+                                double duration_s);
 };
 
 class ClosedLoop {

@@ -70,7 +70,9 @@ struct RunTracePoint {
   double progress_m = 0;  ///< along the route (EpisodeMonitor)
   int command = 0;        ///< HighLevelCommand the driver got
   double steer = 0, throttle = 0, brake = 0;  ///< what the vehicle received
-  bool placed = false;    ///< an intervention or missed turn put the ego here
+  /// An intervention or missed turn picked the ego up here; the next point, one control
+  /// period later, is where it was set down (on the route, standing).
+  bool placed = false;
 };
 
 /// One run of a driver.
