@@ -227,6 +227,7 @@ bool ClosedLoop::Step(sim::SimSink* sink) {
     input.obstacles.clear();
     input.lights.clear();
   }
+  if (!config_.driver_sees_lights) input.lights.clear();
   decision_ = policy_->Decide(input);
   // The driver's own decision, beneath every perturbation.
   if (noisy_ != nullptr) {

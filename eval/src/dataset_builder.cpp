@@ -81,6 +81,7 @@ EpisodeRecord RunEpisode(const DatasetBuildConfig& config, const EpisodeSpec& sp
   StopAndGoConfig stops = config.stop_and_go;
   stops.seed = DeriveSeed(spec.seed, 5);
   loop_config.stop_and_go = stops;
+  loop_config.driver_sees_lights = config.expert_obeys_lights;
   const bool drop_agents = spec.drop_agents;
   const ScenarioVariation variation = config.scenario_variation;
   const std::uint64_t scenario_seed = DeriveSeed(spec.seed, 2);
@@ -210,6 +211,7 @@ class Output {
         << YAML::Value << stops.events_per_s << YAML::Key << "min_stand_s" << YAML::Value << stops.min_stand_s
         << YAML::Key << "max_stand_s" << YAML::Value << stops.max_stand_s << YAML::Key << "brake" << YAML::Value
         << stops.brake << YAML::Key << "min_speed_mps" << YAML::Value << stops.min_speed_mps << YAML::EndMap;
+    out << YAML::Key << "expert_obeys_lights" << YAML::Value << config_.expert_obeys_lights;
     const TwinPoseErrorConfig& error = config_.twin_pose_error;
     out << YAML::Key << "twin_pose_error" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
         << "position_std_m" << YAML::Value << error.position_std_m << YAML::Key << "yaw_std_deg" << YAML::Value

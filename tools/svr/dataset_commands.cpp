@@ -115,6 +115,7 @@ int DatasetBuild(const DatasetBuildCommand& command) {
   config.twin_pose_error.yaw_std_deg = command.pose_error_yaw_deg;
   if (!command.steering_noise) config.steering_noise.events_per_s = 0;
   if (!command.stop_and_go) config.stop_and_go.events_per_s = 0;
+  config.expert_obeys_lights = command.expert_obeys_lights;
   eval::DatasetBuildReport report;
   try {
     if (!command.variants.empty()) config.variants = VariantsNamed(command.variants);

@@ -19,6 +19,7 @@ struct DatasetBuildCommand {
   double pose_error_yaw_deg = 1.5;
   bool steering_noise = true;
   bool stop_and_go = true;
+  bool expert_obeys_lights = false;
 };
 
 struct DatasetSynthesizeCommand {

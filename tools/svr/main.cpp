@@ -132,6 +132,9 @@ int main(int argc, char** argv) {
                               "drive without CIL's steering perturbations");
   dataset_build_app->add_flag("!--no-stop-and-go", dataset_build.stop_and_go,
                               "drive without the stops that teach starting from standstill");
+  dataset_build_app->add_flag("--expert-obeys-lights", dataset_build.expert_obeys_lights,
+                              "the expert stops for red lights (off: a near-side light is out of the camera's view "
+                              "at the stop line)");
 
   svr::cli::DatasetSynthesizeCommand dataset_synthesize;
   CLI::App* dataset_synthesize_app = dataset->add_subcommand(

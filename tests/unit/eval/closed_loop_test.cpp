@@ -7,6 +7,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -363,6 +364,36 @@ TEST(ClosedLoop, StopAndGoStandsTheRobotWhileTheLabelIsTheExpertsThrottle) {
   EXPECT_GT(standing_with_throttle_label_s, 1.0);
   EXPECT_TRUE(moved_after) << "the expert starts again after a stop";
   EXPECT_TRUE(loop.monitor().Outcome(0.0).passed);
+}
+
+// The labels of a camera-only learner: told no light, the expert drives through the red it
+// stops at otherwise (a near-side light is out of the camera's view at the stop line).
+TEST(ClosedLoop, ExpertToldNoLightsDrivesThroughTheRed) {
+  for (const bool sees_lights : {true, false}) {
+    LoopConfig config;
+    config.scenario_path = Shipped("turns.yaml");
+    config.sim = LoopConfig::TruthOnly();
+    config.duration_s = 14;
+    config.driver_sees_lights = sees_lights;
+    // Half the route's speed brings the ego to light_w_eb's stop line (x = -3.5) in its red
+    // (7 to 16 s after the start, world file).
+    config.edit_scenario = [](scenario::Scenario& scenario) { scenario.ego.target_speed_mps = 0.25; };
+    ClosedLoop loop(config);
+    double stood_s = 0, max_x = -1e9;
+    while (loop.Step()) {
+      if (loop.resting()) continue;
+      if (loop.runner().time_s() > 2.0 && std::abs(loop.ego_in_twin().speed) < 0.01) stood_s += 1.0 / config.control_rate_hz;
+      max_x = std::max(max_x, loop.ego_in_twin().x);
+    }
+    if (sees_lights) {
+      EXPECT_GT(stood_s, 3.0) << "stops at the red";
+      EXPECT_LT(max_x, -3.5) << "and stays before the stop line";
+    } else {
+      EXPECT_LT(stood_s, 0.5);
+      EXPECT_GT(max_x, -3.2) << "drives into the junction";
+    }
+    EXPECT_TRUE(loop.monitor().Outcome(0.0).passed) << "sees lights " << sees_lights;
+  }
 }
 
 TEST(LoopConfig, RejectsBadValuesNamingTheField) {

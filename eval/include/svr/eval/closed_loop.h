@@ -66,6 +66,10 @@ struct LoopConfig {
   /// m, >= 0: a junction's route command is given this far before it
   /// (PolicyNodeConfig::announce_distance_m, same default).
   double announce_distance_m = 1.5;
+  /// Whether a privileged driver is told the traffic lights' states. Off for the labels of a
+  /// camera-only learner (DatasetBuildConfig::expert_obeys_lights): a label must follow from
+  /// what the camera shows, and a near-side light is out of its view at the stop line.
+  bool driver_sees_lights = true;
   /// Lateness of the driver (DelayedPolicy), for testing it as on a loaded machine; none by default.
   PolicyDelay policy_delay;
   /// Make every agent of the scenario physical (scenario::MakeAgentsPhysical): the paper's

@@ -61,6 +61,12 @@ struct DatasetBuildConfig {
   std::uint64_t seed = 1;
   SteeringNoiseConfig steering_noise;  ///< its seed is replaced by each episode's
   StopAndGoConfig stop_and_go;         ///< its seed is replaced by each episode's
+  /// Whether the expert stops for traffic lights. Off by default, as in CIL (Codevilla et al.
+  /// 2018 leave lights out): at the stop line the near-side light is out of the camera's view,
+  /// so the label "stand braked" would follow from nothing the network sees, and it learns to
+  /// stop at that junction whatever the light (LoopConfig::driver_sees_lights). The expert
+  /// still yields to every road user, lights or not.
+  bool expert_obeys_lights = false;
   ScenarioVariation scenario_variation;
   AppearanceVariation appearance_variation;
   TwinPoseErrorConfig twin_pose_error;
