@@ -28,6 +28,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "svr/base/cli.h"
 #include "dds_latency_process.h"
 #include "dds_latency_report.h"
 #include "dds_latency_transport.h"
@@ -466,7 +467,7 @@ int main(int argc, char** argv) {
   app.add_option("--role", options.role, "internal: 'subscriber' for the re-executed child")->group("");
   app.add_option("--impl", options.impl, "internal: wrapper or bare")->group("");
   app.add_option("--topic", options.topic, "internal: the benchmark topic")->group("");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = svr::ParseCommandLine(app, argc, argv)) return *code;
 
   try {
     svr::bench::IgnoreXmlProfiles();

@@ -33,6 +33,7 @@
 #include <thread>
 #include <vector>
 
+#include "svr/base/cli.h"
 #include "child_process.h"
 #include "docs_section.h"
 #include "latency.h"
@@ -248,7 +249,7 @@ int main(int argc, char** argv) {
   app.add_option("--cil-model", cil_model, "drive with the learned policy (a model.pt) on the real camera image")
       ->check(CLI::ExistingFile);
   app.add_option("--write-docs", docs, "rewrite the '## Closed loop' section (with --cil-model: '## Closed loop, learned policy') of this markdown file");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = svr::ParseCommandLine(app, argc, argv)) return *code;
   try {
     if (!docs.empty()) svr::bench::CheckDocsWritable(docs);
     std::mt19937 random(static_cast<unsigned>(::getpid()));

@@ -21,6 +21,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "svr/base/cli.h"
 #include "docs_section.h"
 #include "svr/eval/colocation_evaluation.h"
 
@@ -166,7 +167,7 @@ int main(int argc, char** argv) {
   app.add_option("--collision-sequences", collision_sequences,
                  "scenarios driven blind (the cruise driver) to compare each method's contacts with the truth's; "
                  "none: skip");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = svr::ParseCommandLine(app, argc, argv)) return *code;
   if (collision_sequences.size() == 1 && collision_sequences.front() == "none") collision_sequences.clear();
   try {
     if (!docs.empty()) svr::bench::CheckDocsWritable(docs);

@@ -27,6 +27,7 @@
 #include <CLI/CLI.hpp>
 #include <opencv2/core.hpp>
 
+#include "svr/base/cli.h"
 #include "docs_section.h"
 #include "latency.h"
 #include "machine.h"
@@ -148,7 +149,7 @@ int main(int argc, char** argv) {
   app.add_option("--write-docs", docs, "replace the '## CIL inference' section of this file");
   app.add_option("--frames", frames, "timed frames per network")->check(CLI::PositiveNumber);
   app.add_option("--warmup", warmup, "untimed frames before them")->check(CLI::NonNegativeNumber);
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = svr::ParseCommandLine(app, argc, argv)) return *code;
   if (!docs.empty()) svr::bench::CheckDocsWritable(docs);
 
   const std::string command = svr::bench::CommandLine(argc, argv);

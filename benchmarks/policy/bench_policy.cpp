@@ -33,6 +33,7 @@
 #include <CLI/CLI.hpp>
 
 #include "docs_section.h"
+#include "svr/base/cli.h"
 #include "machine.h"
 #include "svr/cil/trainer.h"
 #include "svr/cil/training_dataset.h"
@@ -377,12 +378,7 @@ int main(int argc, char** argv) {
       });
   app.add_option("--trace-dir", o.trace_dir, "write each run's trace (pose, speed, command, action at 2 Hz) as CSV here");
   app.add_option("--write-docs", o.write_docs, "replace the '## Policy' section of this markdown file");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& error) {
-    const int code = app.exit(error);
-    return code == 0 ? 0 : 2;
-  }
+  if (const auto code = svr::ParseCommandLine(app, argc, argv)) return *code;
   if (o.seeds.size() > 1 && (!o.datasets_dir.empty() || !o.models_dir.empty())) {
     std::fprintf(stderr, "svr_bench_policy: --datasets and --models reuse one seed's data: give one seed\n");
     return 2;

@@ -37,6 +37,7 @@
 #include <tuple>
 #include <vector>
 
+#include "svr/base/cli.h"
 #include "child_process.h"
 #include "docs_section.h"
 #include "nav_msgs/msg/Odometry.h"
@@ -828,7 +829,7 @@ int main(int argc, char** argv) {
   std::string lateness_csv;
   app.add_option("--lateness-csv", lateness_csv,
                  "write every played message's lateness here (mode, run, index, topic, bag time ms, lateness us, sink call us)");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = svr::ParseCommandLine(app, argc, argv)) return *code;
   const std::string stem = scratch + "/svr_bench_recorder_" + std::to_string(::getpid());
   try {
     if (!docs.empty()) svr::bench::CheckDocsWritable(docs);

@@ -32,6 +32,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "svr/base/cli.h"
 #include "docs_section.h"
 #include "svr/sim/camera.h"
 #include "svr/sim/robot_sensors.h"
@@ -852,7 +853,7 @@ int main(int argc, char** argv) {
   std::string frames_csv;
   app.add_option("--frames-csv", frames_csv,
                  "write one row per frame and method (world, frame, object, OD, IoU, transform, ms)");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = svr::ParseCommandLine(app, argc, argv)) return *code;
   if (!method_keys.empty()) {
     SelectedMethods().clear();
     for (const Method& m : AllMethods()) {

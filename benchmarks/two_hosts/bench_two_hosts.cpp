@@ -30,6 +30,7 @@
 #include <thread>
 #include <vector>
 
+#include "svr/base/cli.h"
 #include "child_process.h"
 #include "docs_section.h"
 #include "latency.h"
@@ -421,7 +422,7 @@ int main(int argc, char** argv) {
   app.add_option("--seconds", seconds, "simulated seconds per layout")->check(CLI::Range(2.0, 600.0));
   app.add_option("--write-docs", docs, "rewrite the '## Two hosts' section of this markdown file");
   app.add_option("--probe", probe, "(internal) run as the probe, writing this CSV");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = svr::ParseCommandLine(app, argc, argv)) return *code;
   if (!probe.empty()) return Probe(probe, seconds);
   try {
     if (::geteuid() != 0) throw std::runtime_error("needs root (ip netns)");

@@ -6,6 +6,7 @@
 //
 // Worlds are built in code (no world file), seeded, so every run traces the same rays.
 
+#include "svr/base/cli.h"
 #include "docs_section.h"
 #include "latency.h"
 #include "machine.h"
@@ -366,7 +367,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> world_names = {"agx_indoor", "mocam_city"};
   app.add_option("--worlds-dir", worlds_dir, "directory of the deployed world files");
   app.add_option("--worlds", world_names, "world files (<name>.yaml, <name>.physical.yaml) to time");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = svr::ParseCommandLine(app, argc, argv)) return *code;
 
   const std::string command = svr::bench::CommandLine(argc, argv);
   const unsigned nproc = std::thread::hardware_concurrency();

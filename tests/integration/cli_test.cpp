@@ -14,6 +14,7 @@
 #include <set>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "generated_block.h"
 #include "test_domain.h"
@@ -144,6 +145,35 @@ TEST_F(CliTest, BadConfigExitsNonZeroNamingFileKeyAndExpectedType) {
   const Result unknown = RunCommand(kDemo + " --config " + path + " --duration 1");
   EXPECT_EQ(unknown.exit_code, 2) << unknown.output;
   EXPECT_THAT(unknown.output, HasSubstr("unknown key 'imu.rat_hz' (line 3)"));
+}
+
+// A usage error exits 2 in every program: the units' RestartPreventExitStatus=2 stops a
+// restart loop only then (CLI11's own codes are 105-109), and scripts test for it.
+TEST(ExitCodes, EveryProgramExitsTwoForAUsageError) {
+  const std::string services = std::string(SVR_BINARY_DIR) + "/services/";
+  const std::vector<std::string> programs = {
+      services + "sensor_gateway/node/svr_sensor_gateway", services + "colocation/node/svr_colocation",
+      services + "virtual_world/node/svr_virtual_world",   services + "synthesis/node/svr_synthesis",
+      services + "policy/node/svr_policy",                 services + "recorder/node/svr_recorder",
+      kDemo};
+  for (const std::string& program : programs) {
+    for (const std::string& arguments :
+         {std::string("--no-such-option"), std::string("--config /nonexistent/svr.yaml"),
+          "--config " + ::testing::TempDir(), std::string("--log-level loud")}) {
+      const Result result = RunCommand("timeout 20 " + program + " " + arguments);
+      EXPECT_EQ(result.exit_code, 2) << program << " " << arguments << ":\n" << result.output;
+    }
+    EXPECT_EQ(RunCommand("timeout 20 " + program + " --help").exit_code, 0) << program;
+  }
+  const std::string world = std::string(SVR_SOURCE_DIR) + "/deploy/worlds/agx_indoor.yaml";
+  for (const std::string& arguments :
+       {std::string("topic list --no-such-option"), std::string("no-such-command"), "world render " + world + " --x nan",
+        "world render " + world + " --yaw 1e30", "world render " + world + " --y inf", std::string("world render")}) {
+    const Result result = RunCommand("timeout 20 " + kSvr + " " + arguments);
+    EXPECT_EQ(result.exit_code, 2) << "svr " << arguments << ":\n" << result.output;
+  }
+  const Result nan = RunCommand("timeout 20 " + kSvr + " world render " + world + " --x nan");
+  EXPECT_THAT(nan.output, HasSubstr("--x: must be a finite number in"));
 }
 
 TEST_F(CliTest, DocsParametersPrintsEachReadmesTable) {

@@ -110,7 +110,7 @@ int main(int argc, char** argv) {
   svr::AddCommonOptions(app, common);
   std::optional<double> duration_s;
   app.add_option("--duration", duration_s, "stop after this many seconds (default: until SIGINT/SIGTERM)");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = svr::ParseCommandLine(app, argc, argv)) return *code;
 
   try {
     svr::InitLogging("svr_demo_sensors", common.log_level);

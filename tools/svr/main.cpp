@@ -4,6 +4,7 @@
 #include <iostream>
 #include <limits>
 
+#include "svr/base/cli.h"
 #include "svr/base/logging.h"
 #include "svr/base/shutdown.h"
 #include "svr/dds/topics.h"
@@ -75,9 +76,9 @@ int main(int argc, char** argv) {
   world_render->add_option("world", render.world_path, "world file (deploy/worlds/...)")->required()->check(CLI::ExistingFile);
   world_render->add_option("--physical", render.physical_path, "perturbation file: also render the physical world")
       ->check(CLI::ExistingFile);
-  world_render->add_option("--x", render.x, "base x in the twin frame (m)");
-  world_render->add_option("--y", render.y, "base y in the twin frame (m)");
-  world_render->add_option("--yaw", render.yaw_deg, "base yaw (deg)");
+  svr::FiniteIn(world_render->add_option("--x", render.x, "base x in the twin frame (m)"), -1e6, 1e6);
+  svr::FiniteIn(world_render->add_option("--y", render.y, "base y in the twin frame (m)"), -1e6, 1e6);
+  svr::FiniteIn(world_render->add_option("--yaw", render.yaw_deg, "base yaw (deg)"), -3600, 3600);
   world_render->add_option("--width", render.width, "image width (px)")->check(CLI::Range(16, 4096));
   world_render->add_option("--height", render.height, "image height (px)")->check(CLI::Range(16, 4096));
   world_render->add_option("--out", render.out_dir, "output folder (default out/world)");
@@ -281,16 +282,7 @@ int main(int argc, char** argv) {
                               "the source tree whose deploy/config files are read (default: the current folder)")
       ->check(CLI::ExistingDirectory);
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& error) {
-    const int code = app.exit(error);
-    // `bag export`, `bag plot-trajectory`, `bag synthesis-deviation`, `dataset`, `train` and `cil` promise exit 2 for
-    // bad arguments (dataset scripts test for it); the other commands keep CLI11's codes.
-    const bool exits_two = bag_export->parsed() || bag_plot->parsed() || bag_deviation->parsed() || dataset->parsed() ||
-                           train->parsed() || cil->parsed() || plot_runs_app->parsed();
-    return code != 0 && exits_two ? 2 : code;
-  }
+  if (const auto code = svr::ParseCommandLine(app, argc, argv)) return *code;
   try {
     // A CLI is quiet by default; --log-level or SVR_LOG_LEVEL make it talk.
     if (log_level.empty() && std::getenv("SVR_LOG_LEVEL") == nullptr) log_level = "warn";

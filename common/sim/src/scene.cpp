@@ -51,6 +51,14 @@ void CheckDirection(const Eigen::Vector3d& direction, double max_range, const ch
   }
 }
 
+// Embree asserts on a ray it cannot trace (a coordinate beyond about 1.8e18 or not a number,
+// a NaN interval); such a ray, from a pose gone wild outside, is a miss instead.
+bool Traceable(const Ray& ray) {
+  constexpr float kLargest = 1e18F;
+  return (ray.origin.array().abs() <= kLargest).all() && (ray.direction.array().abs() <= kLargest).all() &&
+         !std::isnan(ray.t_near) && !std::isnan(ray.t_far);
+}
+
 void CheckPatternScale(const world::Material& material) {
   if (!(material.pattern_scale_m > 0) || !std::isfinite(material.pattern_scale_m)) {
     throw std::invalid_argument("Scene::AddAgent: material '" + material.name +
@@ -471,6 +479,10 @@ void Scene::IntersectBatch(const Ray* rays, std::size_t count, RayHit* hits) con
       // A lone ray (single queries, the tail of a batch) is cheaper without the packet.
       RTCRayHit single;
       const Ray& ray = rays[begin];
+      if (!Traceable(ray)) {
+        hits[begin] = RayHit{};
+        continue;
+      }
       single.ray.org_x = ray.origin.x();
       single.ray.org_y = ray.origin.y();
       single.ray.org_z = ray.origin.z();
@@ -500,7 +512,7 @@ void Scene::IntersectBatch(const Ray* rays, std::size_t count, RayHit* hits) con
         continue;
       }
       const Ray& ray = rays[begin + static_cast<std::size_t>(i)];
-      valid[i] = -1;
+      valid[i] = Traceable(ray) ? -1 : 0;
       packet.ray.org_x[i] = ray.origin.x();
       packet.ray.org_y[i] = ray.origin.y();
       packet.ray.org_z[i] = ray.origin.z();
@@ -542,7 +554,7 @@ void Scene::OccludedBatch(const Ray* rays, std::size_t count, std::uint8_t* occl
         continue;
       }
       const Ray& ray = rays[begin + static_cast<std::size_t>(i)];
-      valid[i] = -1;
+      valid[i] = Traceable(ray) ? -1 : 0;
       packet.org_x[i] = ray.origin.x();
       packet.org_y[i] = ray.origin.y();
       packet.org_z[i] = ray.origin.z();
@@ -559,7 +571,7 @@ void Scene::OccludedBatch(const Ray* rays, std::size_t count, std::uint8_t* occl
     rtcOccluded16(valid, s.top, &context, &packet);
     for (int i = 0; i < n; ++i) {
       // Embree marks an occluded ray by setting its tfar to -inf.
-      occluded[begin + static_cast<std::size_t>(i)] = packet.tfar[i] < 0 ? 1 : 0;
+      occluded[begin + static_cast<std::size_t>(i)] = valid[i] != 0 && packet.tfar[i] < 0 ? 1 : 0;
     }
   }
 }

@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
   app.add_option("--method", method, "lis | lio | lio_gicp (overrides the config)");
   bool wall_clock = false;
   app.add_flag("--wall-clock", wall_clock, "use the system clock instead of /clock");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = svr::ParseCommandLine(app, argc, argv)) return *code;
   return svr::ExitCodeOf([&] {
     svr::InitLogging("svr_colocation", common.log_level);
     if (common.config_path.empty()) throw std::invalid_argument("--config is required (e.g. deploy/config/colocation.yaml)");

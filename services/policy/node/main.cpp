@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
   app.add_flag("--wall-clock", wall_clock, "use the system clock instead of /clock (a real robot)");
   bool hold_without_pose = false;
   app.add_flag("--hold-without-pose", hold_without_pose, "brake while there is no fresh ego pose (colocation runs)");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = svr::ParseCommandLine(app, argc, argv)) return *code;
   return svr::ExitCodeOf([&] {
     svr::InitLogging("svr_policy", common.log_level);
     if (common.config_path.empty()) throw std::invalid_argument("--config is required (e.g. deploy/config/policy.yaml)");

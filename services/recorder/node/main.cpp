@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
   app.add_option("-e,--regex", regex, "record topics matching this regex");
   app.add_option("-x,--exclude", exclude, "do not record topics matching this regex");
   app.add_flag("-a,--all", all, "record every topic");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = svr::ParseCommandLine(app, argc, argv)) return *code;
 
   return svr::ExitCodeOf([&] {
     svr::InitLogging("svr_recorder", common.log_level);

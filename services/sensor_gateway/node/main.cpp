@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
   app.add_option("--rtf", real_time_factor, "sim source: real-time factor (0 = as fast as possible)");
   app.add_option("--mode", mode, "initial drive mode: manual, auto_expert, auto_policy");
   app.add_flag("--start-at-rest", start_at_rest, "sim source: the robot starts standing (for colocation's IMU initialisation)");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = svr::ParseCommandLine(app, argc, argv)) return *code;
 
   return svr::ExitCodeOf([&] {
     svr::InitLogging("svr_sensor_gateway", common.log_level);

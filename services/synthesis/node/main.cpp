@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   app.add_option("--save-every", save_every, "N for --save-dir (default 50)")
       ->check(CLI::PositiveNumber)
       ->needs(save_dir_option);
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = svr::ParseCommandLine(app, argc, argv)) return *code;
   return svr::ExitCodeOf([&] {
     svr::InitLogging("svr_synthesis", common.log_level);
     if (common.config_path.empty()) throw std::invalid_argument("--config is required (e.g. deploy/config/synthesis.yaml)");

@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   std::string ego_pose;
   app.add_option("--ego-pose", ego_pose, "passthrough (ground truth) or colocation (overrides the config)")
       ->check(CLI::IsMember({"passthrough", "colocation"}));
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = svr::ParseCommandLine(app, argc, argv)) return *code;
   return svr::ExitCodeOf([&] {
     svr::InitLogging("svr_virtual_world", common.log_level);
     if (common.config_path.empty()) {

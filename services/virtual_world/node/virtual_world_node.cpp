@@ -14,6 +14,7 @@
 #include "sensor_msgs/msg/CameraInfo.h"
 #include "sensor_msgs/msg/Image.h"
 #include "sensor_msgs/msg/PointCloud2.h"
+#include "svr/base/log_throttle.h"
 #include "svr/base/time.h"
 #include "svr/dds/timer.h"
 #include "svr/dds/topics.h"
@@ -161,6 +162,13 @@ void VirtualWorldNode::Impl::CreateEndpoints() {
 void VirtualWorldNode::Impl::OnGroundTruth(const nav_msgs::msg::Odometry& odom) {
   const FeedOutcome fed = passthrough.Push(PhysicalPoseSampleFromOdometry(odom));
   if (fed.result == FeedResult::kRepeatedOrOld) node.GetCounter("ground_truth repeated_or_old").fetch_add(1);
+  if (fed.result == FeedResult::kImplausible) {
+    const std::uint64_t count = node.GetCounter("ground_truth implausible").fetch_add(1) + 1;
+    if (base::WorthALogLine(count)) {
+      spdlog::warn("ground truth stamped {} ns dropped: non-finite or beyond {} m or {} m/s: {} so far",
+                   msgs::ToNanoseconds(odom.header().stamp()), kMaxPoseCoordinateM, kMaxPoseRate, count);
+    }
+  }
   for (const PoseSample& pose : fed.released) {
     OnEgoPose(pose);
     virtual_odom->Publish(ToOdometryMsg(pose, MakeHeader(pose.t_ns, frames::kVirtualWorld), frames::kBase));
@@ -168,7 +176,12 @@ void VirtualWorldNode::Impl::OnGroundTruth(const nav_msgs::msg::Odometry& odom) 
 }
 
 void VirtualWorldNode::Impl::OnEgoPose(const PoseSample& sample) {
-  if (poses.Push(sample) != PushResult::kAccepted) node.GetCounter("ego_pose rejected").fetch_add(1);
+  if (const PushResult pushed = poses.Push(sample); pushed != PushResult::kAccepted) {
+    const std::uint64_t count = node.GetCounter("ego_pose rejected").fetch_add(1) + 1;
+    if (base::WorthALogLine(count)) {
+      spdlog::warn("ego pose stamped {} ns rejected ({}): {} so far", sample.t_ns, ToString(pushed), count);
+    }
+  }
   // The first pose starts the scenario at once: a sim holding its clock until the driver is
   // ready gives the tick timer no later time to do it at.
   bool waiting = false;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -112,6 +113,48 @@ TEST(Scene, BatchQueriesAgreeWithSingleRayQueries) {
     EXPECT_EQ(single->instance, hits[i].instance) << "ray " << i;
   }
   EXPECT_GT(hit_count, 500);  // most rays point down or at a box
+}
+
+// A pose gone wild outside (x = 1e30, NaN) makes rays Embree cannot trace; it asserts on
+// them (SIGABRT). They miss instead, and the good rays of the same packet still hit.
+TEST(Scene, UntraceableRaysMissAndTheirPacketStillHits) {
+  world::World w = GroundWorld();
+  w.boxes.push_back(MakeBox("crate", 7, 4, 5, -3, 3, 1));
+  const Scene scene(w);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<Ray> rays(40);
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    Ray& ray = rays[i];
+    ray.origin = Eigen::Vector3f(0, 0, 0.5F);
+    ray.t_far = 100;
+    switch (i % 5) {
+      case 0: break;  // hits the crate at 4 m
+      case 1: ray.origin.x() = 1e30F; break;
+      case 2: ray.origin.y() = nan; break;
+      case 3: ray.direction = Eigen::Vector3f(nan, 0, 0); break;
+      case 4: ray.t_far = nan; break;
+    }
+  }
+  std::vector<RayHit> hits(rays.size());
+  std::vector<std::uint8_t> occluded(rays.size(), 7);
+  for (const std::size_t count : {rays.size(), std::size_t{1}, std::size_t{2}}) {  // packets and a lone ray
+    for (std::size_t begin = 0; begin + count <= rays.size(); begin += count) {
+      scene.IntersectBatch(rays.data() + begin, count, hits.data() + begin);
+      scene.OccludedBatch(rays.data() + begin, count, occluded.data() + begin);
+    }
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+      if (i % 5 == 0) {
+        ASSERT_TRUE(hits[i].IsHit()) << "ray " << i << ", batches of " << count;
+        EXPECT_NEAR(hits[i].distance, 4.0, kFloatDistanceTolerance);
+        EXPECT_EQ(occluded[i], 1);
+      } else {
+        EXPECT_FALSE(hits[i].IsHit()) << "ray " << i << ", batches of " << count;
+        EXPECT_EQ(occluded[i], 0) << "ray " << i << ", batches of " << count;
+      }
+    }
+  }
+  EXPECT_FALSE(scene.Intersect({1e30, 0, 0.5}, {1, 0, 0}, 100).has_value());
+  EXPECT_FALSE(scene.Occluded({std::nan(""), 0, 0.5}, {1, 0, 0}, 100));
 }
 
 TEST(Scene, AgentIsInvisibleUntilPosedAndSeenAtEachNewPose) {

@@ -1,4 +1,6 @@
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 
 #include <gmock/gmock.h>
@@ -64,6 +66,25 @@ TEST(PassthroughFeed, DropsRepeatedAndOlderSamplesKeepingTheFirst) {
   EXPECT_EQ(next.result, FeedResult::kFed);
   ASSERT_EQ(next.released.size(), 1U);
   EXPECT_DOUBLE_EQ(next.released[0].p_virtual_base.x(), 3.0);
+}
+
+// Ground truth at x = 1e20 made the virtual world abort in the ray tracer; such a sample is
+// dropped, and its stamp is not remembered (the next good sample goes through).
+TEST(PassthroughFeed, DropsImplausibleSamples) {
+  PassthroughFeed feed;
+  feed.Calibrate(ShiftedBy(0.0));
+  EXPECT_EQ(feed.Push(SampleAt(kT0Ns, 1e20)).result, FeedResult::kImplausible);
+  EXPECT_EQ(feed.Push(SampleAt(kT0Ns, std::nan(""))).result, FeedResult::kImplausible);
+  PhysicalPoseSample fast = SampleAt(kT0Ns, 1.0);
+  fast.v_physical_base.y() = 1e30;
+  EXPECT_EQ(feed.Push(fast).result, FeedResult::kImplausible);
+  PhysicalPoseSample broken_rotation = SampleAt(kT0Ns, 1.0);
+  broken_rotation.X_physical_base.linear()(0, 1) = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(feed.Push(broken_rotation).result, FeedResult::kImplausible);
+  const FeedOutcome good = feed.Push(SampleAt(kT0Ns, 1.0));
+  EXPECT_EQ(good.result, FeedResult::kFed);
+  ASSERT_EQ(good.released.size(), 1U);
+  EXPECT_DOUBLE_EQ(good.released[0].p_virtual_base.x(), 1.0);
 }
 
 TEST(PassthroughFeed, AFedSampleHeldBackByTheLatencyReleasesNothingYet) {

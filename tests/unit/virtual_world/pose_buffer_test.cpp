@@ -122,6 +122,17 @@ TEST(PoseBuffer, RejectsAndCountsOutOfOrderDuplicateAndNonFiniteSamples) {
   PoseSample not_unit = At(200 * kMs, 0, 0, 0);
   not_unit.q_virtual_base.coeffs() *= 2.0;
   EXPECT_EQ(buffer.Push(not_unit), PushResult::kRejectedNonFinite);
+  // Finite but no place (the x = y = 1e30 that made the ray tracer abort), or a rate that
+  // extrapolates out of every world.
+  EXPECT_EQ(buffer.Push(At(200 * kMs, 1e30, 1e30, 0)), PushResult::kRejectedOutOfRange);
+  EXPECT_EQ(buffer.Push(At(200 * kMs, 0, -2 * kMaxPoseCoordinateM, 0)), PushResult::kRejectedOutOfRange);
+  PoseSample fast = At(200 * kMs, 0, 0, 0);
+  fast.v_virtual_base.x() = 1e20;
+  EXPECT_EQ(buffer.Push(fast), PushResult::kRejectedOutOfRange);
+  PoseSample spinning = At(200 * kMs, 0, 0, 0);
+  spinning.w_virtual_base.z() = 2 * kMaxPoseRate;
+  EXPECT_EQ(buffer.Push(spinning), PushResult::kRejectedOutOfRange);
+  EXPECT_EQ(buffer.stats().rejected_out_of_range, 4U);
   EXPECT_EQ(buffer.size(), 1U);
   EXPECT_EQ(buffer.stats().accepted, 1U);
   EXPECT_EQ(buffer.stats().rejected_out_of_order, 1U);

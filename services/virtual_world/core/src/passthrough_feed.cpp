@@ -21,6 +21,11 @@ FeedOutcome PassthroughFeed::Push(const PhysicalPoseSample& sample) {
     outcome.result = FeedResult::kNotCalibrated;
     return outcome;
   }
+  if (!WithinPoseBounds(sample.X_physical_base.translation(), sample.v_physical_base, sample.w_physical_base) ||
+      !sample.X_physical_base.linear().allFinite()) {
+    outcome.result = FeedResult::kImplausible;
+    return outcome;
+  }
   if (last_fed_ns_ && sample.t_ns <= *last_fed_ns_) {
     outcome.result = FeedResult::kRepeatedOrOld;
     return outcome;

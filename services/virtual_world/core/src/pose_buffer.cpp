@@ -83,6 +83,17 @@ PoseSample Extrapolate(const PoseSample& sample, std::int64_t t_ns) {
   return s;
 }
 
+const char* ToString(PushResult result) {
+  switch (result) {
+    case PushResult::kAccepted: return "accepted";
+    case PushResult::kRejectedNonFinite: return "non-finite";
+    case PushResult::kRejectedOutOfRange: return "out of range";
+    case PushResult::kRejectedDuplicate: return "duplicate stamp";
+    case PushResult::kRejectedOutOfOrder: return "out of order";
+  }
+  return "?";
+}
+
 PoseBuffer::PoseBuffer(PoseBufferConfig config) : config_(config) { config_.Validate(); }
 
 PushResult PoseBuffer::Push(const PoseSample& sample) {
@@ -92,6 +103,10 @@ PushResult PoseBuffer::Push(const PoseSample& sample) {
       !sample.q_virtual_base.coeffs().allFinite() || !(std::abs(q_norm - 1.0) <= kQuaternionNormTolerance)) {
     ++stats_.rejected_non_finite;
     return PushResult::kRejectedNonFinite;
+  }
+  if (!WithinPoseBounds(sample.p_virtual_base, sample.v_virtual_base, sample.w_virtual_base)) {
+    ++stats_.rejected_out_of_range;
+    return PushResult::kRejectedOutOfRange;
   }
   if (!samples_.empty()) {
     const std::int64_t newest = samples_.back().t_ns;

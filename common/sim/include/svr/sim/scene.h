@@ -155,11 +155,13 @@ class Scene {
                 double max_range) const;
 
   /// Traces @p count rays (directions unit length — not checked) into @p hits, in packets.
+  /// A ray Embree cannot trace (a NaN, or a coordinate beyond 1e18: a pose gone wild) misses.
   /// Single-threaded; call it from several threads on disjoint ranges for more throughput.
   void IntersectBatch(const Ray* rays, std::size_t count, RayHit* hits) const;
 
   /// Occlusion for @p count rays: @p occluded[i] = 1 if ray i hits anything in
-  /// [t_near, t_far], else 0. Single-threaded like IntersectBatch.
+  /// [t_near, t_far], else 0 (also for a ray that cannot be traced). Single-threaded like
+  /// IntersectBatch.
   void OccludedBatch(const Ray* rays, std::size_t count, std::uint8_t* occluded) const;
 
   /// The World's lighting, copied at construction (for the camera).

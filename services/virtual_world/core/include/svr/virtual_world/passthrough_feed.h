@@ -23,6 +23,7 @@ enum class FeedResult {
   kFed,             ///< went through the passthrough (which may hold it back for its rate or latency)
   kNotCalibrated,   ///< dropped: no calibration yet
   kRepeatedOrOld,   ///< dropped: its stamp is not after the last sample fed
+  kImplausible,     ///< dropped: a non-finite or out-of-bounds pose or twist (WithinPoseBounds)
 };
 
 struct FeedOutcome {

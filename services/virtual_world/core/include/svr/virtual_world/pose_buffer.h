@@ -41,9 +41,13 @@ struct PoseBufferConfig {
 enum class PushResult {
   kAccepted,
   kRejectedNonFinite,    ///< a NaN or infinite field, or a quaternion far from unit length
+  kRejectedOutOfRange,   ///< finite but not WithinPoseBounds (pose_sample.h)
   kRejectedDuplicate,    ///< same stamp as the newest sample
   kRejectedOutOfOrder,   ///< older than the newest sample
 };
+
+/// "accepted", "non-finite", "out of range", "duplicate stamp", "out of order".
+const char* ToString(PushResult result);
 
 /// How At() answered.
 enum class PoseStatus {
@@ -67,6 +71,7 @@ struct PoseLookup {
 struct PoseBufferStats {
   std::size_t accepted = 0;
   std::size_t rejected_non_finite = 0;
+  std::size_t rejected_out_of_range = 0;
   std::size_t rejected_duplicate = 0;
   std::size_t rejected_out_of_order = 0;
   std::size_t stale_queries = 0;  ///< At() calls answered kStale

@@ -15,6 +15,22 @@
 
 namespace svr::virtual_world {
 
+/// A pose coordinate farther than this from the origin is a fault, not a place, m: a world
+/// spans a few hundred metres, and the ray tracer cannot start a ray beyond about 1e18.
+inline constexpr double kMaxPoseCoordinateM = 1e6;
+/// A linear (m/s) or angular (rad/s) rate above this is a fault: extrapolating it would carry
+/// the pose beyond any world.
+inline constexpr double kMaxPoseRate = 1e3;
+
+/// Whether @p position, @p velocity and @p angular_velocity are finite and within the bounds
+/// above.
+inline bool WithinPoseBounds(const Eigen::Vector3d& position, const Eigen::Vector3d& velocity,
+                             const Eigen::Vector3d& angular_velocity) {
+  // Written so that a NaN fails every comparison.
+  return position.cwiseAbs().maxCoeff() <= kMaxPoseCoordinateM && velocity.norm() <= kMaxPoseRate &&
+         angular_velocity.norm() <= kMaxPoseRate;
+}
+
 struct PoseSample {
   std::int64_t t_ns = 0;                                         ///< stamp, ns (any epoch, one clock)
   Eigen::Vector3d p_virtual_base = Eigen::Vector3d::Zero();      ///< m, origin of B in V
