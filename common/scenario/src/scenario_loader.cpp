@@ -1,3 +1,5 @@
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <optional>
 #include <set>
@@ -22,7 +24,8 @@ LanePosition ReadLanePosition(const ConfigNode& node, const world::World& world)
   position.s_m = node.Get<double>("s_m", 0.0);
   const world::Road& road = *world.FindRoad(position.lane.road);
   const double length = world::LaneTravelPath(road, position.lane.lane).Length();
-  if (position.s_m < 0 || (!road.closed && position.s_m > length)) {
+  // Written so that a NaN fails; a closed lane takes one lap at most.
+  if (!(position.s_m >= 0 && position.s_m <= length)) {
     throw node.Error("s_m", "must be in [0, " + std::to_string(length) + "] (the length of lane " +
                                 std::to_string(position.lane.lane) + " of road '" + road.id + "')");
   }
@@ -142,8 +145,8 @@ AgentSpec ReadAgent(const ConfigNode& node, const world::World& world) {
   }
   if (node.Has("size")) {
     const std::vector<double> size = node.Get<std::vector<double>>("size");
-    if (size.size() != 3 || size[0] <= 0 || size[1] <= 0 || size[2] <= 0) {
-      throw node.Error("size", "expected [length, width, height] in metres, each > 0");
+    if (size.size() != 3 || !std::all_of(size.begin(), size.end(), [](double v) { return v > 0 && v <= 1e3; })) {
+      throw node.Error("size", "expected [length, width, height] in metres, each in (0, 1000]");
     }
     agent.size = {size[0], size[1], size[2]};
   }
@@ -157,7 +160,9 @@ AgentSpec ReadAgent(const ConfigNode& node, const world::World& world) {
   if (node.Has("waypoints")) {
     for (const ConfigNode& point : node.ChildList("waypoints")) {
       const std::vector<double> xy = point.Get<std::vector<double>>("xy");
-      if (xy.size() != 2) throw point.Error("xy", "expected [x, y] in metres");
+      if (xy.size() != 2 || !std::all_of(xy.begin(), xy.end(), [](double v) { return std::abs(v) <= 1e6; })) {
+        throw point.Error("xy", "expected [x, y] in metres, each finite and within +-1e6");
+      }
       agent.waypoints.emplace_back(xy[0], xy[1]);
     }
     if (agent.waypoints.size() < 2) throw node.Error("waypoints", "needs at least 2 points");

@@ -20,9 +20,17 @@ std::string Number(double value) {
   return out.str();
 }
 
+// The largest magnitude of a number in a world file (m, deg, s). A world spans kilometres at
+// most; a box or a road point at 1e30 would give geometry the triangulator, the ray tracer
+// and the image writers cannot handle.
+constexpr double kMaxMagnitude = 1e6;
+
 double CheckFinite(const ConfigNode& node, const std::string& key, double value) {
   if (!std::isfinite(value)) {
     throw node.Error(key, "must be a finite number, got " + Number(value));
+  }
+  if (std::abs(value) > kMaxMagnitude) {
+    throw node.Error(key, "must be within +-" + Number(kMaxMagnitude) + ", got " + Number(value));
   }
   return value;
 }
@@ -31,7 +39,7 @@ double CheckPositive(const ConfigNode& node, const std::string& key, double valu
   if (!(value > 0) || !std::isfinite(value)) {
     throw node.Error(key, "must be > 0, got " + Number(value));
   }
-  return value;
+  return CheckFinite(node, key, value);
 }
 
 Pose2 PoseFields(const ConfigNode& node) {
@@ -113,7 +121,7 @@ double NonNegative(const ConfigNode& node, const std::string& key, double defaul
   if (!(value >= 0) || !std::isfinite(value)) {
     throw node.Error(key, "must be >= 0, got " + Number(value));
   }
-  return value;
+  return CheckFinite(node, key, value);
 }
 
 Eigen::Vector3f Color(const ConfigNode& node, const std::string& key,
@@ -141,6 +149,7 @@ std::vector<Eigen::Vector2d> Points(const ConfigNode& node, const std::string& k
     throw node.Error(key, "expected x, y pairs [x0, y0, x1, y1, ...], got an odd number (" +
                               std::to_string(flat.size()) + ") of values");
   }
+  for (const double value : flat) CheckFinite(node, key, value);
   std::vector<Eigen::Vector2d> points;
   for (std::size_t i = 0; i + 1 < flat.size(); i += 2) {
     points.emplace_back(flat[i], flat[i + 1]);
@@ -279,8 +288,9 @@ Box ParseBox(const ConfigNode& node, const MaterialSet* materials) {
   }
   static const char* const kAxes[] = {"length", "width", "height"};
   for (std::size_t i = 0; i < 3; ++i) {
-    if (!(size[i] > 0) || !std::isfinite(size[i])) {
-      throw node.Error("size", std::string(kAxes[i]) + " must be > 0, got " + Number(size[i]));
+    if (!(size[i] > 0) || !std::isfinite(size[i]) || size[i] > kMaxMagnitude) {
+      throw node.Error("size", std::string(kAxes[i]) + " must be in (0, " + Number(kMaxMagnitude) + "], got " +
+                                   Number(size[i]));
     }
   }
   box.size = Eigen::Vector3d(size[0], size[1], size[2]);

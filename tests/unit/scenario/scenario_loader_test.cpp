@@ -94,6 +94,11 @@ TEST(LoadScenario, RejectsUnknownKeysMissingFieldsAndBadReferences) {
   EXPECT_THAT(ErrorOf(Replace(kValid, "lane: 1, s_m: 0.2", "lane: 7, s_m: 0.2")),
               AllOf(HasSubstr("agents[0].start.lane"), HasSubstr("out of range")));
   EXPECT_THAT(ErrorOf(Replace(kValid, "s_m: 0.2", "s_m: 99")), AllOf(HasSubstr("agents[0].start.s_m"), HasSubstr("must be in [0, 20")));
+  // A NaN passed every comparison and failed later with messages that never named it.
+  EXPECT_THAT(ErrorOf(Replace(kValid, "s_m: 0.2", "s_m: .nan")), AllOf(HasSubstr("agents[0].start.s_m"), HasSubstr("must be in [0, 20")));
+  EXPECT_THAT(ErrorOf(Replace(kValid, "s_m: 1.0}", "s_m: .nan}")), HasSubstr("ego.start.s_m"));
+  EXPECT_THAT(ErrorOf(Replace(kValid, "speed_mps: 0.5\n    events", "speed_mps: 0.5\n    size: [0.4, 1e30, 0.2]\n    events")),
+              AllOf(HasSubstr("agents[0].size"), HasSubstr("each in (0, 1000]")));
   EXPECT_THAT(ErrorOf(Replace(kValid, "{change_lane: 0,", "{change_lane: 2,")),
               HasSubstr("not a lane in the agent's direction of travel"));
   EXPECT_THAT(ErrorOf(Replace(kValid, "{id: cut, delay_s: 0.5}", "{id: cutt, delay_s: 0.5}")),

@@ -597,7 +597,7 @@ TEST(LoadPerturbationErrors, OutOfRangeValuesAreRejected) {
             "worlds/test.physical.yaml: key 'appearance.texture_contrast' (line 2): must be >= 0, "
             "got -0.5");
   EXPECT_EQ(ReadError("world: small\nadd: {boxes: [{id: p, x: 0, y: 0, size: [0.2, 0, 0.2]}]}\n"),
-            "worlds/test.physical.yaml: key 'add.boxes[0].size' (line 2): width must be > 0, got "
+            "worlds/test.physical.yaml: key 'add.boxes[0].size' (line 2): width must be in (0, 1e+06], got "
             "0");
 }
 

@@ -503,7 +503,7 @@ TEST(LoadWorldErrors, ZeroLanesAreRejected) {
 
 TEST(LoadWorldErrors, ZeroOrNegativeSizesAreRejected) {
   EXPECT_EQ(LoadError("name: test\nboxes:\n  - {id: b1, x: 0, y: 0, size: [1, 1, 0]}\n"),
-            "worlds/test.yaml: key 'boxes[0].size' (line 3): height must be > 0, got 0");
+            "worlds/test.yaml: key 'boxes[0].size' (line 3): height must be in (0, 1e+06], got 0");
   EXPECT_EQ(LoadError("name: test\nboxes:\n  - {id: b1, x: 0, y: 0, size: [1, 1]}\n"),
             "worlds/test.yaml: key 'boxes[0].size' (line 3): expected [length, width, height] "
             "(3 numbers, m), got 2 values");
@@ -675,6 +675,21 @@ TEST(LoadWorldErrors, MeshFileMustExistAndBeObj) {
 TEST(LoadWorldErrors, NonFiniteCoordinatesAreRejected) {
   EXPECT_EQ(LoadError("name: test\nboxes:\n  - {id: b1, x: .inf, y: 0, size: [1, 1, 1]}\n"),
             "worlds/test.yaml: key 'boxes[0].x' (line 3): must be a finite number, got inf");
+}
+
+// A box or ground at 1e30 ended in an OpenCV assertion when the world was drawn, a road to 1e30
+// in a triangulator growing without bound: no number in a world exceeds 1e6 (m, deg, s).
+TEST(LoadWorldErrors, HugeNumbersAreRejected) {
+  EXPECT_EQ(LoadError("name: test\nboxes:\n  - {id: b1, x: 1e30, y: 0, size: [1, 1, 1]}\n"),
+            "worlds/test.yaml: key 'boxes[0].x' (line 3): must be within +-1e+06, got 1e+30");
+  EXPECT_EQ(LoadError("name: test\nboxes:\n  - {id: b1, x: 0, y: 0, size: [1, 1e30, 1]}\n"),
+            "worlds/test.yaml: key 'boxes[0].size' (line 3): width must be in (0, 1e+06], got 1e+30");
+  EXPECT_EQ(LoadError("name: test\nground: {size_m: 1e30}\n"),
+            "worlds/test.yaml: key 'ground.size_m' (line 2): must be within +-1e+06, got 1e+30");
+  EXPECT_EQ(LoadError(std::string(kRoadHeader) + "    points: [0, 0, 1e30, 0]\n"),
+            "worlds/test.yaml: key 'roads[0].points' (line 4): must be within +-1e+06, got 1e+30");
+  EXPECT_EQ(LoadError(std::string(kRoadHeader) + "    points: [0, 0, .nan, 0]\n"),
+            "worlds/test.yaml: key 'roads[0].points' (line 4): must be a finite number, got nan");
 }
 
 }  // namespace
