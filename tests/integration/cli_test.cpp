@@ -132,6 +132,27 @@ TEST_F(CliTest, EchoOfAMissingTopicFailsWithAClearMessage) {
   EXPECT_THAT(echo.output, HasSubstr("no writer of /svr/nothing/here seen on domain"));
 }
 
+// An echo whose writer is killed (its discovery entry stale until the lease runs out) waited
+// forever for the rest of its --count: each next sample gets --timeout, then it fails.
+TEST_F(CliTest, EchoWhoseWriterIsKilledEndsAfterTheTimeout) {
+  const std::string profile = svr::testing::WriteUdpOnlyProfile(::testing::TempDir() + "/svr_cli_echo_udp_only.xml");
+  ::setenv("FASTRTPS_DEFAULT_PROFILES_FILE", profile.c_str(), 1);  // for the child only: no shared memory left
+  Process demo({kDemo, "--config", kDemoConfig, "--duration", "60"});
+  ::unsetenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+  std::thread killer([&] {
+    std::this_thread::sleep_for(6s);
+    demo.StopWith(SIGKILL);
+  });
+  const auto start = std::chrono::steady_clock::now();
+  const Result echo = RunCommand("timeout 60 " + kSvr + " topic echo /svr/demo/imu --count 100000000 --timeout 3");
+  const double elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  killer.join();
+  EXPECT_EQ(echo.exit_code, 1) << echo.output.substr(echo.output.size() > 2000 ? echo.output.size() - 2000 : 0);
+  EXPECT_THAT(echo.output, HasSubstr("no sample of /svr/demo/imu for 3000 ms after"));
+  EXPECT_THAT(echo.output, HasSubstr("its writer may be gone"));
+  EXPECT_LT(elapsed_s, 40.0) << "the echo outlived its writer";
+}
+
 TEST_F(CliTest, BadConfigExitsNonZeroNamingFileKeyAndExpectedType) {
   const std::string path = ::testing::TempDir() + "/bad_demo.yaml";
   std::ofstream(path) << "imu:\n  rate_hz: fast\nlidar:\n  beams: 16\n";

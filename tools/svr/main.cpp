@@ -1,5 +1,6 @@
 // svr: inspect an SVR (or any ROS 2 / Fast DDS) domain from the command line.
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <limits>
@@ -22,11 +23,11 @@ namespace {
 
 void AddStreamOptions(CLI::App& command, svr::cli::StreamOptions& options) {
   command.add_option("topic", options.topic, "ROS 2 topic name, e.g. /svr/real/imu")->required();
-  command.add_option("--duration", options.duration_s, "stop after this many seconds");
-  command.add_option("--timeout", [&options](const CLI::results_t& r) {
-    options.discovery_timeout = std::chrono::milliseconds(static_cast<long>(std::stod(r.at(0)) * 1000));
+  svr::FiniteIn(command.add_option("--duration", options.duration_s, "stop after this many seconds"), 0, 1e7);
+  svr::FiniteIn(command.add_option("--timeout", [&options](const CLI::results_t& r) {
+    options.discovery_timeout = std::chrono::milliseconds(std::llround(std::stod(r.at(0)) * 1000));
     return true;
-  }, "seconds to wait for a writer of the topic (default 5)");
+  }, "seconds to wait for a writer of the topic, and with echo --count for each next sample (default 5)"), 0, 1e6);
   command.add_flag("--reliable", options.reliable, "subscribe reliable instead of best effort");
   command.add_flag("--transient-local", options.transient_local, "also receive latched samples (implies --reliable)");
 }
@@ -49,17 +50,19 @@ int main(int argc, char** argv) {
   CLI::App* topic = app.add_subcommand("topic", "topics on the domain");
   topic->require_subcommand(1);
   CLI::App* list = topic->add_subcommand("list", "topics with their types and writer/reader counts");
-  list->add_option("--wait", wait_s, "seconds to listen for discovery (default 2)");
+  svr::FiniteIn(list->add_option("--wait", wait_s, "seconds to listen for discovery (default 2)"), 0, 3600);
   list->add_flag("--dds", graph.show_dds_names, "also show DDS topic and type names");
 
   CLI::App* echo = topic->add_subcommand("echo", "print samples, decoded");
   AddStreamOptions(*echo, stream);
-  echo->add_option("--count", stream.count, "stop after this many samples");
+  echo->add_option("--count", stream.count, "stop after this many samples")
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1000000000000}));
   echo->add_option("--max-elements", stream.max_elements, "summarise arrays longer than this (default 32)");
 
   CLI::App* hz = topic->add_subcommand("hz", "publishing rate");
   AddStreamOptions(*hz, stream);
-  hz->add_option("--window", stream.window, "samples in the statistics window (default 10000)");
+  hz->add_option("--window", stream.window, "samples in the statistics window (default 10000)")
+      ->check(CLI::Range(std::size_t{2}, std::size_t{10'000'000}));
 
   CLI::App* bw = topic->add_subcommand("bw", "bandwidth");
   AddStreamOptions(*bw, stream);
@@ -67,7 +70,7 @@ int main(int argc, char** argv) {
   CLI::App* node = app.add_subcommand("node", "nodes (DDS participants) on the domain");
   node->require_subcommand(1);
   CLI::App* node_list = node->add_subcommand("list", "node names");
-  node_list->add_option("--wait", wait_s, "seconds to listen for discovery (default 2)");
+  svr::FiniteIn(node_list->add_option("--wait", wait_s, "seconds to listen for discovery (default 2)"), 0, 3600);
 
   CLI::App* world = app.add_subcommand("world", "pictures of the world engine");
   world->require_subcommand(1);
@@ -186,8 +189,9 @@ int main(int argc, char** argv) {
                        "0: the normal scheduler)")
       ->check(CLI::Range(0, 99))
       ->capture_default_str();
-  bag_play->add_option("--wait-for-subscribers", play.wait_for_subscribers_s,
-                       "wait up to this many seconds for a reader on every topic");
+  svr::FiniteIn(bag_play->add_option("--wait-for-subscribers", play.wait_for_subscribers_s,
+                                     "wait up to this many seconds for a reader on every topic"),
+                0, 3600);
 
   svr::cli::BagExportCommand export_command;
   CLI::App* bag_export = bag->add_subcommand("export", "training dataset for the CIL policy: PNG images + index.csv");

@@ -172,6 +172,10 @@ int TopicEcho(const StreamOptions& options, ShutdownSignal& shutdown) {
 
   std::mutex mutex;
   std::uint64_t printed = 0;
+  // With --count the echo ends: a writer that dies (or a stale discovery entry) must not keep
+  // it waiting forever, so each next sample gets the discovery timeout too.
+  auto last_sample = Clock::now();
+  bool silent = false;
   dds::PrintOptions print;
   print.max_elements = options.max_elements;
   auto subscription = node.CreateRawSubscription(
@@ -182,11 +186,19 @@ int TopicEcho(const StreamOptions& options, ShutdownSignal& shutdown) {
         dds::PrintCdr(message.bytes, type, text, print);  // a DecodeError is a counted, logged drop
         std::cout << text.str() << "---" << std::endl;
         ++printed;
+        last_sample = Clock::now();
       });
   RunStream(options, shutdown, [&] {
     std::lock_guard<std::mutex> lock(mutex);
-    return options.count && printed >= *options.count;
+    if (!options.count) return false;
+    silent = printed < *options.count && Clock::now() - last_sample > options.discovery_timeout;
+    return printed >= *options.count || silent;
   }, [] {});
+  if (silent) {
+    throw std::runtime_error("no sample of " + options.topic + " for " + std::to_string(options.discovery_timeout.count()) +
+                             " ms after " + std::to_string(printed) + " of " + std::to_string(*options.count) +
+                             " (--timeout): its writer may be gone");
+  }
   return 0;
 }
 
