@@ -52,6 +52,12 @@ constexpr std::size_t kMaxQuotedLength = 60;
 constexpr std::size_t kCharsPerAllowedEdit = 3;
 // Deeper trees are rejected rather than risking unbounded recursion (alias cycles).
 constexpr int kMaxNestingDepth = 64;
+// Nodes of a document with its aliases expanded. yaml-cpp shares an aliased node instead of
+// copying it, so a few lines of nested aliases (a "billion laughs") parse fast and then take
+// forever to walk; the shipped worlds have a few thousand.
+constexpr std::size_t kMaxExpandedNodes = 1'000'000;
+// Largest configuration file read, bytes (the shipped ones are a few tens of KB).
+constexpr std::uintmax_t kMaxFileBytes = 64ULL << 20;
 
 // Operator-facing description of a value type: "a number" + "double".
 struct TypeText {
@@ -425,10 +431,15 @@ std::string ClosestKey(const std::string& unknown, const std::set<std::string>& 
 }
 
 void CheckStructure(const YAML::Node& node, const std::string& path, const std::string& origin,
-                    int depth) {
+                    int depth, std::size_t& visited) {
   if (depth > kMaxNestingDepth) {
     throw ConfigError(origin + ": key '" + path + "'" + LineSuffix(LineOf(node)) +
                       ": nested deeper than " + std::to_string(kMaxNestingDepth) + " levels");
+  }
+  if (++visited > kMaxExpandedNodes) {
+    throw ConfigError(origin + ": more than " + std::to_string(kMaxExpandedNodes) +
+                      " values with its aliases expanded (nested aliases?), at key '" + path + "'" +
+                      LineSuffix(LineOf(node)));
   }
   if (node.IsMap()) {
     std::map<std::string, int> first_line;
@@ -441,11 +452,11 @@ void CheckStructure(const YAML::Node& node, const std::string& path, const std::
                           LineSuffix(LineOf(it->first)) + "; first defined on line " +
                           std::to_string(previous->second));
       }
-      CheckStructure(it->second, child_path, origin, depth + 1);
+      CheckStructure(it->second, child_path, origin, depth + 1, visited);
     }
   } else if (node.IsSequence()) {
     for (std::size_t i = 0; i < node.size(); ++i) {
-      CheckStructure(node[i], IndexPath(path, i), origin, depth + 1);
+      CheckStructure(node[i], IndexPath(path, i), origin, depth + 1, visited);
     }
   }
 }
@@ -471,7 +482,8 @@ ConfigNode ConfigNode::FromString(const std::string& yaml, const std::string& or
   } else if (!root.IsMap()) {
     throw ConfigError(origin_name + ": expected a mapping at the top level, got " + Describe(root));
   }
-  CheckStructure(root, "", origin_name, 0);
+  std::size_t visited = 0;
+  CheckStructure(root, "", origin_name, 0, visited);
   auto state = std::make_shared<config_detail::SharedState>();
   state->origin = origin_name;
   return ConfigNode(root, "", 0, std::move(state));
@@ -489,6 +501,10 @@ ConfigNode ConfigNode::LoadFile(const std::string& path) {
   }
   if (!fs::is_regular_file(status)) {
     throw ConfigError(path + ": configuration path is not a regular file");
+  }
+  if (const std::uintmax_t bytes = fs::file_size(path, error); !error && bytes > kMaxFileBytes) {
+    throw ConfigError(path + ": configuration file of " + std::to_string(bytes) + " bytes, more than the " +
+                      std::to_string(kMaxFileBytes) + " read");
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) {

@@ -1,9 +1,11 @@
 #include "svr/base/config.h"
 
+#include <chrono>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -376,6 +378,26 @@ TEST(ConfigNode, SyntaxErrorNamesFileLineAndColumn) {
 TEST(ConfigNode, TopLevelMustBeAMapping) {
   EXPECT_THAT(ConfigErrorOf([] { Parse("- 1\n- 2\n"); }),
               HasSubstr("config/demo.yaml: expected a mapping at the top level, got a list"));
+}
+
+// Nine levels of ten aliases each: 10^9 values once expanded, from 12 lines. Walking them
+// spun at 100 % CPU for good; the walk stops at its budget instead.
+TEST(ConfigNode, AliasBombIsRejectedQuickly) {
+  std::string yaml = "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int level = 1; level <= 9; ++level) {
+    const std::string previous = "*a" + std::to_string(level - 1);
+    yaml += "a" + std::to_string(level) + ": &a" + std::to_string(level) + " [";
+    for (int i = 0; i < 10; ++i) yaml += (i ? ", " : "") + previous;
+    yaml += "]\n";
+  }
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_THAT(ConfigErrorOf([&] { Parse(yaml); }),
+              HasSubstr("config/demo.yaml: more than 1000000 values with its aliases expanded (nested aliases?)"));
+  // Loose on purpose (a loaded machine): the unbounded walk takes hours.
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 30.0);
+  // A few aliases, as the shipped worlds use them, are fine.
+  const ConfigNode root = Parse("cycle: &c [1, 2]\nagain: *c\n");
+  EXPECT_EQ(root.Get<std::vector<int>>("again"), (std::vector<int>{1, 2}));
 }
 
 TEST(ConfigNode, EmptyDocumentIsAnEmptyMapping) {
