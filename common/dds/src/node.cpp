@@ -29,6 +29,7 @@
 
 #include "qos_fastdds.h"
 #include "rosgraph_msgs/msg/Clock.h"
+#include "svr/base/log_throttle.h"
 #include "svr/base/time.h"
 #include "svr/dds/domain.h"
 #include "svr/dds/error.h"
@@ -591,6 +592,17 @@ void Node::SetHealth(Health health, const std::string& message) {
   std::lock_guard<std::mutex> lock(extras_->mutex);
   extras_->health = health;
   extras_->health_message = message;
+}
+
+bool Node::RejectFromTheFuture(const std::string& what, std::int64_t stamp_ns) {
+  const std::int64_t now_ns = Now();
+  if (!StampFromTheFuture(stamp_ns, now_ns)) return false;
+  const std::uint64_t count = GetCounter(what + " from the future").fetch_add(1) + 1;
+  if (base::WorthALogLine(count)) {
+    spdlog::warn("{} stamped {} ns dropped: {:.3f} s ahead of this node's clock ({} so far)", what, stamp_ns,
+                 NsToSeconds(stamp_ns - now_ns), count);
+  }
+  return true;
 }
 
 std::int64_t Node::Now() const {

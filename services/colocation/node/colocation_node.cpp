@@ -158,6 +158,7 @@ void ColocationNode::Impl::OnVirtualScan(const std::optional<VirtualScan>& scan)
 
 void ColocationNode::Impl::OnImu(const sensor_msgs::msg::Imu& imu) {
   const ImuReading reading = ToImuReading(imu);
+  if (node.RejectFromTheFuture("imu", reading.t_ns)) return;
   std::optional<PoseOutput> pose;
   {
     std::lock_guard<std::mutex> lock(mutex);
@@ -181,6 +182,7 @@ void ColocationNode::Impl::OnLidar(const sensor_msgs::msg::PointCloud2& cloud) {
     spdlog::warn("real scan rejected: {}", e.what());
     return;
   }
+  if (node.RejectFromTheFuture("scan", msgs::ToNanoseconds(cloud.header().stamp()))) return;
   if (scan.skipped_non_finite > 0) node.GetCounter("points non_finite").fetch_add(scan.skipped_non_finite);
   if (!scan.has_time) node.GetCounter("scan without point times").fetch_add(1);
   std::lock_guard<std::mutex> lock(mutex);

@@ -160,6 +160,7 @@ void VirtualWorldNode::Impl::CreateEndpoints() {
 }
 
 void VirtualWorldNode::Impl::OnGroundTruth(const nav_msgs::msg::Odometry& odom) {
+  if (node.RejectFromTheFuture("ground_truth", msgs::ToNanoseconds(odom.header().stamp()))) return;
   const FeedOutcome fed = passthrough.Push(PhysicalPoseSampleFromOdometry(odom));
   if (fed.result == FeedResult::kRepeatedOrOld) node.GetCounter("ground_truth repeated_or_old").fetch_add(1);
   if (fed.result == FeedResult::kImplausible) {
@@ -176,6 +177,8 @@ void VirtualWorldNode::Impl::OnGroundTruth(const nav_msgs::msg::Odometry& odom) 
 }
 
 void VirtualWorldNode::Impl::OnEgoPose(const PoseSample& sample) {
+  // Adopted, a pose from the future would make every later one look out of order.
+  if (node.RejectFromTheFuture("ego_pose", sample.t_ns)) return;
   if (const PushResult pushed = poses.Push(sample); pushed != PushResult::kAccepted) {
     const std::uint64_t count = node.GetCounter("ego_pose rejected").fetch_add(1) + 1;
     if (base::WorthALogLine(count)) {

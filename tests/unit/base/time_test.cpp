@@ -55,6 +55,24 @@ TEST(NsToSeconds, ConvertsAndRoundTrips) {
   EXPECT_EQ(SecondsToNs(NsToSeconds(short_span)), short_span);
 }
 
+// One IMU sample stamped 2^31-1 s kept colocation initialising for good, one far-future scan
+// made every later scan "out of order": such stamps are judged against the receiver's clock.
+TEST(StampFromTheFuture, JudgesAgainstTheReceiversClockWithAMargin) {
+  const Nanoseconds now = 1'700'000'000 * kNanosecondsPerSecond;
+  EXPECT_FALSE(StampFromTheFuture(now, now));
+  EXPECT_FALSE(StampFromTheFuture(now - 3600 * kNanosecondsPerSecond, now));  // old is for the receiver to judge
+  EXPECT_FALSE(StampFromTheFuture(now + kMaxStampAheadNs, now));               // within the margin
+  EXPECT_TRUE(StampFromTheFuture(now + kMaxStampAheadNs + 1, now));
+  EXPECT_TRUE(StampFromTheFuture(Nanoseconds{2147483647} * kNanosecondsPerSecond, now));
+  EXPECT_TRUE(StampFromTheFuture(std::numeric_limits<Nanoseconds>::max(), now));
+  // Sim time: 5 s on /clock, a sample stamped 5.02 s is fine, one at 100 s is not.
+  EXPECT_FALSE(StampFromTheFuture(5'020'000'000, 5'000'000'000));
+  EXPECT_TRUE(StampFromTheFuture(100 * kNanosecondsPerSecond, 5'000'000'000));
+  // Before the receiver's clock runs (no /clock yet) nothing is judged.
+  EXPECT_FALSE(StampFromTheFuture(100 * kNanosecondsPerSecond, 0));
+  EXPECT_FALSE(StampFromTheFuture(std::numeric_limits<Nanoseconds>::max(), std::numeric_limits<Nanoseconds>::min()));
+}
+
 TEST(NowNs, SteadyClockDoesNotGoBackwards) {
   const Nanoseconds first = SteadyNowNs();
   const Nanoseconds second = SteadyNowNs();

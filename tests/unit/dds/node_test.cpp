@@ -50,6 +50,16 @@ TEST_F(NodeTest, ACounterIsCreatedOnceAndKeepsItsCount) {
   EXPECT_EQ(node.GetCounter("another").load(), 0U);
 }
 
+TEST_F(NodeTest, ASampleFromTheFutureIsCountedAndRejected) {
+  Node node(Options("svr_node_future_test"));
+  const std::int64_t now = node.Now();
+  EXPECT_FALSE(node.RejectFromTheFuture("imu", now));
+  EXPECT_FALSE(node.RejectFromTheFuture("imu", now - 3'600'000'000'000));
+  EXPECT_TRUE(node.RejectFromTheFuture("imu", std::int64_t{2147483647} * 1'000'000'000));
+  EXPECT_TRUE(node.RejectFromTheFuture("imu", now + 60'000'000'000));
+  EXPECT_EQ(node.GetCounter("imu from the future").load(), 2U);
+}
+
 TEST_F(NodeTest, WithoutSimTimeNowIsTheSystemClock) {
   Node node(Options("svr_node_clock_test"));
   const auto system_ns = [] {

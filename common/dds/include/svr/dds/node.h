@@ -139,6 +139,11 @@ class Node {
   /// Health and reason reported in the next heartbeats.
   void SetHealth(Health health, const std::string& message = "");
 
+  /// Whether a @p what sample stamped @p stamp_ns is from the future (svr::StampFromTheFuture
+  /// against Now()): then it is counted ("<what> from the future") and logged, and the caller
+  /// drops it.
+  bool RejectFromTheFuture(const std::string& what, std::int64_t stamp_ns);
+
   /// Nanoseconds since the epoch: sim time from /clock when use_sim_time (0 before the first
   /// clock sample), the system clock otherwise.
   std::int64_t Now() const;
