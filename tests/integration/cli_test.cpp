@@ -186,10 +186,19 @@ TEST(ExitCodes, EveryProgramExitsTwoForAUsageError) {
     }
     EXPECT_EQ(RunCommand("timeout 20 " + program + " --help").exit_code, 0) << program;
   }
+  for (const char* rtf : {"nan", "-3", "1e30"}) {  // ran at factor 1
+    const Result result = RunCommand("timeout 20 " + programs[0] + " --rtf " + rtf);
+    EXPECT_EQ(result.exit_code, 2) << "--rtf " << rtf << ":\n" << result.output;
+  }
   const std::string world = std::string(SVR_SOURCE_DIR) + "/deploy/worlds/agx_indoor.yaml";
   for (const std::string& arguments :
        {std::string("topic list --no-such-option"), std::string("no-such-command"), "world render " + world + " --x nan",
-        "world render " + world + " --yaw 1e30", "world render " + world + " --y inf", std::string("world render")}) {
+        "world render " + world + " --yaw 1e30", "world render " + world + " --y inf", std::string("world render"),
+        // Seconds past int64 nanoseconds played everything, copied nothing or printed nonsense.
+        "bag play " + ::testing::TempDir() + " --start-offset 1e10", "bag play " + ::testing::TempDir() + " --rate 1e-300",
+        "bag filter " + ::testing::TempDir() + " /tmp/x --end 1e300", "bag export " + ::testing::TempDir() + " /tmp/x --start nan",
+        std::string("topic echo /x --count -1"), std::string("topic hz /x --duration -1"),
+        std::string("topic list --wait -5")}) {
     const Result result = RunCommand("timeout 20 " + kSvr + " " + arguments);
     EXPECT_EQ(result.exit_code, 2) << "svr " << arguments << ":\n" << result.output;
   }

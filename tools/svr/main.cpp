@@ -170,15 +170,16 @@ int main(int argc, char** argv) {
   CLI::App* bag_filter = bag->add_subcommand("filter", "copy a time range and/or topics into a new bag");
   bag_filter->add_option("bag", bag_path, "bag folder or .db3 file")->required()->check(CLI::ExistingPath);
   bag_filter->add_option("output", filter_output, "new bag folder")->required();
-  bag_filter->add_option("--start", filter_start, "seconds from the bag's start (inclusive)");
-  bag_filter->add_option("--end", filter_end, "seconds from the bag's start (exclusive)");
+  // Bag times are int64 nanoseconds: 1e9 s (31 years) keeps every conversion exact and in range.
+  svr::FiniteIn(bag_filter->add_option("--start", filter_start, "seconds from the bag's start (inclusive)"), 0, 1e9);
+  svr::FiniteIn(bag_filter->add_option("--end", filter_end, "seconds from the bag's start (exclusive)"), 0, 1e9);
   bag_filter->add_option("--topics", filter_topics, "only these topics");
 
   svr::cli::BagPlayCommand play;
   CLI::App* bag_play = bag->add_subcommand("play", "republish with the recorded timing");
   bag_play->add_option("bag", play.path, "bag folder or .db3 file")->required()->check(CLI::ExistingPath);
-  bag_play->add_option("-r,--rate", play.rate, "speed factor (default 1)")->check(CLI::PositiveNumber);
-  bag_play->add_option("--start-offset", play.start_offset_s, "skip this many seconds of the bag")->check(CLI::NonNegativeNumber);
+  svr::FiniteIn(bag_play->add_option("-r,--rate", play.rate, "speed factor (default 1)"), 1e-3, 1e3);
+  svr::FiniteIn(bag_play->add_option("--start-offset", play.start_offset_s, "skip this many seconds of the bag"), 0, 1e9);
   bag_play->add_flag("-l,--loop", play.loop, "start over at the end");
   bag_play->add_option("--topics", play.topics, "only these topics");
   bag_play->add_option("--remap", play.remaps, "FROM:=TO topic renames");
@@ -203,9 +204,10 @@ int main(int argc, char** argv) {
   bag_export->add_option("--max-age", export_command.max_age_s,
                          "skip a frame whose drive command, speed or pose is older than this (s, default 0.2)")
       ->check(CLI::PositiveNumber);
-  bag_export->add_option("--start", export_command.start_s, "seconds from the bag's start (inclusive)")
-      ->check(CLI::NonNegativeNumber);
-  bag_export->add_option("--end", export_command.end_s, "seconds from the bag's start (exclusive)");
+  svr::FiniteIn(bag_export->add_option("--start", export_command.start_s, "seconds from the bag's start (inclusive)"),
+                0, 1e9);
+  svr::FiniteIn(bag_export->add_option("--end", export_command.end_s, "seconds from the bag's start (exclusive)"), 0,
+                1e9);
 
   svr::cli::PlotTrajectoryCommand plot;
   CLI::App* bag_plot = bag->add_subcommand("plot-trajectory",

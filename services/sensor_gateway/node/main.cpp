@@ -21,7 +21,8 @@ int main(int argc, char** argv) {
   std::string mode;
   bool start_at_rest = false;
   app.add_option("--scenario", scenario, "sim source: drive this scenario's physical world (overrides the config)");
-  app.add_option("--rtf", real_time_factor, "sim source: real-time factor (0 = as fast as possible)");
+  svr::FiniteIn(app.add_option("--rtf", real_time_factor, "sim source: real-time factor (0 = as fast as possible)"),
+                0, 1000);
   app.add_option("--mode", mode, "initial drive mode: manual, auto_expert, auto_policy");
   app.add_flag("--start-at-rest", start_at_rest, "sim source: the robot starts standing (for colocation's IMU initialisation)");
   if (const auto code = svr::ParseCommandLine(app, argc, argv)) return *code;
